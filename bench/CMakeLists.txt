@@ -1,0 +1,1 @@
+# Benchmarks: built with the project, run by scripts/bench.sh (see README.md).

@@ -1,0 +1,22 @@
+# Every dependency comes from Debian 12's apt (see scripts/install-deps.sh).
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Debian's OpenVDB 10 ships its Find module outside CMake's default path.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Catch2 REQUIRED)
+
+# OpenImageIO's CMake config names /usr/include/opencv4 and OpenColorIO 2.1's is broken
+# on Debian 12: pkg-config works for both.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(OpenColorIO REQUIRED IMPORTED_TARGET OpenColorIO)

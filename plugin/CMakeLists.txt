@@ -1,0 +1,30 @@
+# The render-stage module: the C++ core (colour, grids, medium, camera, marcher,
+# walls) as pyre_core, and the shared plugin library with the C ABI over it.
+
+set(PYRE_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+pyre_embed_text(${PYRE_GENERATED_DIR}/cie1931_2deg_cmf.cpp cie1931_2deg_cmf_csv
+                ${CMAKE_CURRENT_SOURCE_DIR}/data/cie1931_2deg_cmf.csv)
+pyre_embed_text(${PYRE_GENERATED_DIR}/default_ocio_config.cpp default_ocio_config
+                ${PROJECT_SOURCE_DIR}/ocio/config.ocio)
+
+configure_file(src/version.cpp.in ${PYRE_GENERATED_DIR}/version.cpp @ONLY)
+
+# Grid I/O and shared infrastructure.
+set(PYRE_CORE_SOURCES
+  src/grid_io.cpp
+  ${PYRE_GENERATED_DIR}/version.cpp
+)
+# Colour science: Planck, CIE observer, temperature table, OCIO pipeline, baker.
+set(PYRE_COLOUR_SOURCES
+  ${PYRE_GENERATED_DIR}/cie1931_2deg_cmf.cpp
+  ${PYRE_GENERATED_DIR}/default_ocio_config.cpp
+)
+# The render stage: medium, camera, marcher, walls.
+set(PYRE_RENDER_SOURCES
+)
+
+add_library(pyre_core STATIC ${PYRE_CORE_SOURCES} ${PYRE_COLOUR_SOURCES} ${PYRE_RENDER_SOURCES})
+target_include_directories(pyre_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(pyre_core
+  PUBLIC OpenVDB::openvdb PkgConfig::OpenColorIO OpenMP::OpenMP_CXX
+  PRIVATE pyre_warnings)

@@ -1,0 +1,134 @@
+#include "pyre/grid_io.hpp"
+
+#include "pyre/error.hpp"
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace pyre {
+
+void initialize_vdb() {
+    static std::once_flag once;
+    std::call_once(once, [] { openvdb::initialize(); });
+}
+
+openvdb::GridBase::Ptr VdbFile::find(const std::string& name) const {
+    for (const auto& grid : grids)
+        if (grid->getName() == name) return grid;
+    return nullptr;
+}
+
+std::string VdbFile::describe_grids() const {
+    if (grids.empty()) return "no grids";
+    std::string out;
+    for (const auto& grid : grids) {
+        if (!out.empty()) out += ", ";
+        out += grid->getName() + " (" + grid->valueType() + ")";
+    }
+    return out;
+}
+
+VdbFile read_vdb(const std::string& path) {
+    initialize_vdb();
+    std::error_code ec;
+    if (!fs::exists(path, ec))
+        throw Error(ErrorKind::InputFile, path + ": no such file");
+    if (fs::is_directory(path, ec))
+        throw Error(ErrorKind::InputFile, path + ": is a directory, not a VDB file");
+    {
+        std::ifstream probe(path, std::ios::binary);
+        if (!probe) throw Error(ErrorKind::InputFile, path + ": cannot be opened for reading");
+        char magic[4] = {};
+        probe.read(magic, 4);
+        // OpenVDB files start with the 32-bit magic number 0x56444220 ("VDB " little-endian).
+        if (probe.gcount() < 4 || magic[0] != 0x20 || magic[1] != 0x42 || magic[2] != 0x44 ||
+            magic[3] != 0x56)
+            throw Error(ErrorKind::InputFile, path + ": not an OpenVDB file (bad magic number)");
+    }
+    VdbFile result;
+    result.path = path;
+    try {
+        openvdb::io::File file(path);
+        file.setCopyMaxBytes(0);
+        file.open(/*delayLoad=*/false);
+        result.metadata = file.getMetadata();
+        result.grids = *file.getGrids();
+        file.close();
+    } catch (const std::exception& e) {
+        throw Error(ErrorKind::InputFile,
+                    path + ": truncated or corrupt VDB file (" + std::string(e.what()) + ")");
+    }
+    if (!result.metadata) result.metadata = std::make_shared<openvdb::MetaMap>();
+    return result;
+}
+
+template <typename GridT>
+static typename GridT::Ptr require_grid(const VdbFile& file, const std::string& name,
+                                        const char* expected) {
+    auto base = file.find(name);
+    if (!base)
+        throw Error(ErrorKind::InputFile, file.path + ": no grid named '" + name +
+                                              "'; the file has " + file.describe_grids());
+    auto grid = openvdb::gridPtrCast<GridT>(base);
+    if (!grid)
+        throw Error(ErrorKind::InputFile, file.path + ": grid '" + name + "' holds " +
+                                              base->valueType() + " values, expected " +
+                                              expected);
+    return grid;
+}
+
+openvdb::FloatGrid::Ptr require_float_grid(const VdbFile& file, const std::string& name) {
+    return require_grid<openvdb::FloatGrid>(file, name, "float");
+}
+
+openvdb::Vec3SGrid::Ptr require_vec3_grid(const VdbFile& file, const std::string& name) {
+    return require_grid<openvdb::Vec3SGrid>(file, name, "vec3s");
+}
+
+std::string temporary_path_for(const std::string& path) {
+    static std::atomic<unsigned> counter{0};
+    const fs::path p(path);
+    std::ostringstream name;
+    name << "." << p.filename().string() << ".tmp-" << ::getpid() << "-" << counter++;
+    return (p.parent_path() / name.str()).string();
+}
+
+void require_output_directory(const std::string& path) {
+    fs::path dir = fs::path(path).parent_path();
+    if (dir.empty()) dir = ".";
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        throw Error(ErrorKind::OutputFile,
+                    path + ": output directory '" + dir.string() + "' does not exist");
+}
+
+void write_vdb_atomic(const std::string& path, const openvdb::GridCPtrVec& grids,
+                      const openvdb::MetaMap& metadata) {
+    initialize_vdb();
+    require_output_directory(path);
+    const std::string tmp = temporary_path_for(path);
+    try {
+        openvdb::io::File file(tmp);
+        file.write(grids, metadata);
+        file.close();
+    } catch (const std::exception& e) {
+        std::remove(tmp.c_str());
+        throw Error(ErrorKind::OutputFile, path + ": write failed (" + e.what() + ")");
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        std::remove(tmp.c_str());
+        throw Error(ErrorKind::OutputFile, path + ": rename failed (" + ec.message() + ")");
+    }
+}
+
+}  // namespace pyre

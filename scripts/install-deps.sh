@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs pyre's build, test and validation dependencies from Debian 12's apt.
+# Usage: scripts/install-deps.sh [--bench]   (--bench adds the peers: Blender)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config ccache
+  libopenvdb-dev libboost-iostreams-dev libtbb-dev libopenvdb-tools
+  libopenimageio-dev openimageio-tools
+  libopencolorio-dev opencolorio-tools
+  catch2 libcli11-dev libtomlplusplus-dev libfmt-dev
+  povray
+)
+[[ "${1:-}" == "--bench" ]] && packages+=(blender hyperfine)
+
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "install-deps: run as root or install sudo" >&2; exit 1; }
+  sudo="sudo"
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update
+$sudo apt-get install -y --no-install-recommends "${missing[@]}"

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The two set-up commands of the README:
+#   scripts/pyre.sh demo   install deps, build, run simulate -> bake -> render on the
+#                          embedded default scene; images land in out/demo/
+#   scripts/pyre.sh test   install deps, build, run the whole test suite (CTest)
+# Environment: BUILD_DIR (default build), JOBS (default: number of cores).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${BUILD_DIR:-$root/build}
+jobs=${JOBS:-$(nproc)}
+
+"$root/scripts/install-deps.sh"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j "$jobs"
+
+case "${1:-}" in
+  demo)
+    exec "$root/scripts/demo.sh" "$build/standalone/pyre" "$root/out/demo" ;;
+  test)
+    cd "$build"
+    exec ctest --output-on-failure -j "$jobs" ;;
+  *)
+    echo "usage: scripts/pyre.sh demo|test" >&2; exit 2 ;;
+esac

@@ -1,0 +1,60 @@
+// `pyre`: simulate, bake, render, export and validate physically based fire.
+//
+// Exit codes (also in README.md):
+//   0  success
+//   1  internal error (a bug: please report it)
+//   2  invalid command line or parameter value
+//   3  bad input file (missing, not a VDB, truncated, missing or mistyped grid)
+//   4  output could not be written (missing directory, disk full, OUT equal to IN)
+//   5  numerical failure (NaN/Inf, CFL blow-up)
+//   6  an external tool or configuration failed (OCIO config, povray)
+//   7  validation above tolerance (`pyre validate`)
+#include "commands.hpp"
+#include "pyre/error.hpp"
+#include "pyre/version.hpp"
+
+#include <omp.h>
+
+#include <cstdio>
+#include <map>
+
+int main(int argc, char** argv) {
+    using namespace pyre::cli;
+    CLI::App app{"pyre: physically based fire (Nguyen, Fedkiw & Jensen 2002) - simulate, "
+                 "bake black-body emission, render with the ray marcher"};
+    app.set_version_flag("--version", std::string("pyre ") + pyre::version_string());
+    GlobalOptions global;
+    app.add_option("--threads", global.threads, "Worker threads (default: all cores)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_flag("-q,--quiet", global.quiet, "No progress bar or informational output");
+    app.add_option("--ocio", global.ocio_config,
+                   "OCIO config (default: $OCIO, else pyre's built-in config)");
+    app.require_subcommand(1, 1);
+    app.fallthrough();
+
+    std::map<std::string, CommandRun> commands;
+    const auto add = [&](CommandRun run, const char* name) { commands[name] = std::move(run); };
+    add(add_bake_command(app, global), "bake");
+    add(add_render_command(app, global), "render");
+    add(add_simulate_command(app, global), "simulate");
+    add(add_export_command(app, global), "export");
+    add(add_validate_command(app, global), "validate");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    }
+    if (global.threads > 0) omp_set_num_threads(global.threads);
+
+    try {
+        for (auto* sub : app.get_subcommands()) return commands.at(sub->get_name())();
+    } catch (const pyre::Error& e) {
+        std::fprintf(stderr, "pyre: error: %s\n", e.what());
+        return static_cast<int>(e.kind());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "pyre: internal error: %s\n", e.what());
+        return 1;
+    }
+    return 1;
+}

@@ -1,0 +1,21 @@
+include(Catch)
+
+# pyre_add_test(NAME SOURCES... [LIBS ...]): one Catch2 executable, its cases
+# registered with CTest.
+function(pyre_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 pyre_core pyre_warnings ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    PYRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PYRE_BINARY="$<TARGET_FILE:pyre>")
+  add_dependencies(${name} pyre)
+  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+endfunction()
+
+add_library(pyre_test_main OBJECT test_main.cpp)
+target_link_libraries(pyre_test_main PRIVATE Catch2::Catch2)
+
+pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp
+              LIBS pyre_test_main pyre_cli_support)
