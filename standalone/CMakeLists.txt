@@ -11,10 +11,17 @@ set(PYRE_CLI_SOURCES
 set(PYRE_SIM_SOURCES
 )
 
+# Scene files (TOML -> pyre::sim::Scene), with scenes/default.toml compiled in.
+pyre_embed_text(${CMAKE_CURRENT_BINARY_DIR}/generated/default_scene.cpp default_scene_toml
+                ${PROJECT_SOURCE_DIR}/scenes/default.toml)
+add_library(pyre_scene STATIC sim/scene_file.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scene.cpp)
+target_include_directories(pyre_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pyre_scene PUBLIC pyre_core PRIVATE tomlplusplus::tomlplusplus fmt::fmt pyre_warnings)
+
 add_library(pyre_cli_support STATIC progress.cpp frames.cpp)
 target_include_directories(pyre_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pyre_cli_support PUBLIC pyre_core PRIVATE pyre_warnings)
 
 add_executable(pyre ${PYRE_CLI_SOURCES})
-target_link_libraries(pyre PRIVATE pyre_core pyre_cli_support CLI11::CLI11 tomlplusplus::tomlplusplus
+target_link_libraries(pyre PRIVATE pyre_core pyre_scene pyre_cli_support CLI11::CLI11 tomlplusplus::tomlplusplus
                       fmt::fmt pyre_warnings)
