@@ -1,0 +1,139 @@
+#pragma once
+// The emitting–absorbing medium the marcher integrates (the medium describes; the
+// integrator estimates). It answers σa and the emission coefficient at world points:
+// the active bounding box of the grids it reads, widened by ½ voxel (OpenVDB voxel
+// centres sit at index × voxel size), sampled trilinearly with clamp-to-edge inside
+// the box and zero outside. For speed the active region is cached densely, all
+// channels of a voxel side by side, with a brick map of per-brick maxima for
+// empty-space skipping and majorants.
+#include "pyre/ray.hpp"
+#include "pyre/spectrum.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pyre {
+
+struct VdbFile;
+
+enum class MediumMode {
+    Rgb,       // `emission` (vec3s, already contains σa) + `density`
+    Spectral,  // `emission_<nm>nm` band grids or `temperature`, + `density`
+};
+
+// Which grids to read and how to interpret them.
+struct MediumOptions {
+    MediumMode mode = MediumMode::Rgb;
+    std::string emission_grid = "emission";
+    std::string density_grid = "density";
+    std::string temperature_grid = "temperature";
+    // σa = density × this (1/m). Empty: the file's `pyre:sigma_a_per_density`
+    // metadata, else 1. An artistic control: it changes absorption only, never emission.
+    std::optional<double> sigma_a_per_density_per_m;
+    // Spectral mode: the bands integrated (count 0 = 16 over 380–780 nm). From
+    // `temperature` each channel is scale · σa · ∫_band L_λ(T) dλ (Kirchhoff: emission =
+    // absorption × Planck), in W·m⁻²·sr⁻¹ per metre of path; band grids
+    // `emission_<nm>nm` named by bands.grid_names() are used as they are.
+    SpectralBands bands;
+    // Multiplier on physical units (the baker's emission scale; the file's
+    // `pyre:emission_scale` metadata when empty).
+    std::optional<double> spectral_emission_scale;
+};
+
+// The dense cache: channel c of voxel (x, y, z) at
+// data[((z·ny + y)·nx + x)·channel_count + c]; channel 0 is σa (1/m), channels
+// 1.. are emission (radiance per metre, one per RGB primary or wavelength).
+// Voxel (x, y, z) is centred at world_origin + (x, y, z)·voxel_size_m.
+struct DenseLattice {
+    int nx = 0, ny = 0, nz = 0;
+    int channel_count = 0;
+    double voxel_size_m = 0.0;
+    Vec3 world_origin;  // centre of voxel (0, 0, 0)
+    std::vector<float> data;
+
+    std::size_t voxel_index(int x, int y, int z) const {
+        return (static_cast<std::size_t>(z) * ny + y) * nx + x;
+    }
+    const float* voxel(int x, int y, int z) const {
+        return data.data() + voxel_index(x, y, z) * channel_count;
+    }
+};
+
+// Per-brick maxima over the voxels a trilinear sample inside the brick can touch.
+struct BrickMap {
+    static constexpr int brick_voxels = 8;
+    int bx = 0, by = 0, bz = 0;
+    std::vector<float> max_sigma_a;  // per brick
+    std::vector<std::uint8_t> emits;  // per brick: any emission channel non-zero
+    std::size_t index(int x, int y, int z) const {
+        return (static_cast<std::size_t>(z) * by + y) * bx + x;
+    }
+    bool empty(std::size_t b) const { return max_sigma_a[b] == 0.0f && emits[b] == 0; }
+};
+
+// One interval of a ray where the medium has data, with its majorant (maximum σa).
+struct RayExtent {
+    double t0 = 0.0, t1 = 0.0;
+    float max_sigma_a = 0.0f;
+};
+
+class GridMedium {
+public:
+    // Reads the grids of `file` named by `options`. Throws pyre::Error(InputFile)
+    // naming the file and grid when a required grid is missing or mistyped, or when
+    // the grids' transforms are not axis-aligned with uniform voxels.
+    static GridMedium from_vdb(const VdbFile& file, const MediumOptions& options);
+    static GridMedium load(const std::string& path, const MediumOptions& options);
+    // A medium from an already filled lattice (tests, procedural volumes).
+    static GridMedium from_lattice(DenseLattice lattice, std::vector<std::string> channel_names,
+                                   std::string colour_space = "");
+
+    MediumMode mode() const { return mode_; }
+    // World-space box of the medium: active voxels widened by ½ voxel.
+    const Box& bounds() const { return bounds_; }
+    double voxel_size_m() const { return lattice_.voxel_size_m; }
+    // Δx chosen when the user gives none: ½ voxel.
+    double auto_step_m() const { return 0.5 * lattice_.voxel_size_m; }
+    // "sigma_a", then "emission.r/g/b" (rgb) or "emission_<nm>nm" (spectral).
+    const std::vector<std::string>& channel_names() const { return channel_names_; }
+    int channel_count() const { return lattice_.channel_count; }
+    int emission_channel_count() const { return lattice_.channel_count - 1; }
+    // -1 when there is no channel called `name`.
+    int channel_index(const std::string& name) const;
+    const SpectralBands& bands() const { return bands_; }  // spectral mode
+    // Colour space of the rgb emission (file metadata); empty when the file does not say.
+    const std::string& colour_space() const { return colour_space_; }
+    double sigma_a_per_density() const { return sigma_a_per_density_; }
+    bool has_density() const { return has_density_; }
+
+    // All channels at world point p (channel_count floats): trilinear, clamp-to-edge
+    // inside bounds(), zero outside.
+    void sample(const Vec3& p_world, float* out) const;
+    // Minimum and maximum of channel c over the lattice voxels whose trilinear support
+    // overlaps the world box [lo, hi] (a bound on every sample inside it).
+    void value_range(int channel, const Vec3& lo, const Vec3& hi, float* vmin, float* vmax) const;
+    // Intervals of [t_min, t_max] along `ray` (unit direction) crossing non-empty bricks,
+    // merged, each with its majorant. Outside them every sample is exactly zero.
+    void ray_extents(const Ray& ray, double t_min, double t_max, std::vector<RayExtent>& out) const;
+
+    const DenseLattice& lattice() const { return lattice_; }
+    const BrickMap& bricks() const { return bricks_; }
+
+private:
+    void finish();  // bounds, brick map
+
+    MediumMode mode_ = MediumMode::Rgb;
+    DenseLattice lattice_;
+    BrickMap bricks_;
+    Box bounds_;
+    std::vector<std::string> channel_names_;
+    SpectralBands bands_;
+    std::string colour_space_;
+    double sigma_a_per_density_ = 1.0;
+    bool has_density_ = false;
+};
+
+}  // namespace pyre

@@ -1,0 +1,60 @@
+#pragma once
+// The medium's box sides as Lambertian walls lit by the fire's emission (Nilsson &
+// Kinner 2013 §4–5). Every emitting voxel is an isotropic point source of intensity
+// I = e·V (e the emission coefficient, V the voxel volume); a wall point x with inward
+// normal n receives E(x) = Σ I·cosθ/r² and reflects L = albedo·E/π. The light is not
+// attenuated by the medium on its way to the wall (as in the report).
+#include "pyre/grid_medium.hpp"
+
+#include <array>
+#include <memory>
+
+namespace pyre {
+
+enum class WallMethod {
+    None,
+    Exact,      // the report's naive sum over every emitting voxel
+    MeanPoint,  // the report's speed-up: total intensity at its mean position, per channel
+    Tree,       // Barnes–Hut sum over an emission octree: nodes that subtend less than
+                // `tree_opening` (size / distance) are one point source at their centroid
+};
+
+WallMethod parse_wall_method(const std::string& name);  // none|exact|mean-point|tree
+const char* wall_method_name(WallMethod method);
+
+struct WallSettings {
+    WallMethod method = WallMethod::None;
+    // Per face (BoxFace order: x−, x+, y− floor, y+ ceiling, z−, z+).
+    std::array<bool, 6> enabled{{true, true, true, false, true, true}};
+    std::array<float, 6> albedo{{0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f}};
+    // Tree only: opening criterion (node size / distance); smaller is more accurate.
+    double tree_opening = 0.25;
+};
+
+class WallLighting {
+public:
+    // Gathers the emitting voxels of `medium` (done once; O(voxels)).
+    WallLighting(const GridMedium& medium, const WallSettings& settings);
+    ~WallLighting();
+    WallLighting(const WallLighting&) = delete;
+    WallLighting& operator=(const WallLighting&) = delete;
+
+    bool enabled(BoxFace face) const;
+    const WallSettings& settings() const { return settings_; }
+    // Irradiance per emission channel at p on `face` (inward normal), W·m⁻² (per unit
+    // of the emission channel). E_out gets medium.emission_channel_count() values.
+    void irradiance(BoxFace face, const Vec3& p, float* E_out) const;
+    // Reflected Lambertian radiance albedo·E/π at p on `face`.
+    void radiance(BoxFace face, const Vec3& p, float* L_out) const;
+    // Number of emitting voxels (point sources of the exact sum).
+    std::size_t emitter_count() const;
+
+    struct Impl;
+
+private:
+    const GridMedium& medium_;
+    WallSettings settings_;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pyre

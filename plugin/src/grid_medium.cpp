@@ -1,0 +1,476 @@
+#include "pyre/grid_medium.hpp"
+
+#include "pyre/error.hpp"
+#include "pyre/grid_io.hpp"
+#include "pyre/temperature_table.hpp"
+#include "trilinear.hpp"
+
+#include <openvdb/tools/Interpolation.h>
+#include <openvdb/tree/LeafManager.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pyre {
+
+namespace {
+
+using openvdb::Coord;
+using openvdb::CoordBBox;
+
+// Metadata value `key` as double from the grid or file, if present and numeric.
+std::optional<double> numeric_meta(const openvdb::MetaMap& meta, const std::string& key) {
+    if (auto f = meta.getMetadata<openvdb::FloatMetadata>(key)) return f->value();
+    if (auto d = meta.getMetadata<openvdb::DoubleMetadata>(key)) return d->value();
+    if (auto i = meta.getMetadata<openvdb::Int32Metadata>(key)) return i->value();
+    if (auto s = meta.getMetadata<openvdb::StringMetadata>(key)) {
+        try {
+            return std::stod(s->value());
+        } catch (...) {
+            return std::nullopt;
+        }
+    }
+    return std::nullopt;
+}
+
+std::string string_meta(const openvdb::MetaMap& meta, const std::string& key) {
+    if (auto s = meta.getMetadata<openvdb::StringMetadata>(key)) return s->value();
+    return {};
+}
+
+// Looks `key` up on the grid first, then on the file.
+template <typename T, typename F>
+T lookup_meta(const openvdb::GridBase* grid, const openvdb::MetaMap& file, const std::string& key,
+              F get) {
+    if (grid) {
+        auto v = get(static_cast<const openvdb::MetaMap&>(*grid), key);
+        if (v != T{}) return v;
+    }
+    return get(file, key);
+}
+
+// The grids' index spaces must be axis aligned with cubic voxels (what the marcher's
+// dense cache assumes).
+void require_axis_aligned(const std::string& path, const openvdb::GridBase& grid) {
+    const auto& xform = grid.transform();
+    const auto vs = xform.voxelSize();
+    bool ok = xform.isLinear() && std::abs(vs[0] - vs[1]) <= 1e-6 * vs[0] &&
+              std::abs(vs[0] - vs[2]) <= 1e-6 * vs[0] && vs[0] > 0.0;
+    if (ok) {
+        const openvdb::Mat4d m = xform.baseMap()->getAffineMap()->getMat4();
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                if (r != c && std::abs(m(r, c)) > 1e-9 * vs[0]) ok = false;
+        for (int a = 0; a < 3; ++a)
+            if (m(a, a) <= 0.0) ok = false;
+    }
+    if (!ok)
+        throw Error(ErrorKind::InputFile,
+                    path + ": grid '" + grid.getName() +
+                        "' has a rotated, non-uniform or non-linear transform; the marcher "
+                        "needs axis-aligned cubic voxels");
+}
+
+// A lattice-filling plan: where the reference lattice sits.
+struct LatticePlan {
+    openvdb::math::Transform::Ptr reference;
+    CoordBBox box;  // in the reference index space
+};
+
+// Writes grid values into channel `channel` (and the next ones for vectors) of the
+// lattice: background where the tree has nothing; all leaf values (active or not,
+// as OpenVDB's samplers read them) and tile values; resampled trilinearly when the
+// grid's transform differs from the lattice's.
+template <typename GridT, typename Put>
+void fill_from_grid(const GridT& grid, const LatticePlan& plan, const DenseLattice& L, Put put) {
+    using TreeT = typename GridT::TreeType;
+    const Coord lo = plan.box.min();
+    const auto inside = [&](const Coord& c) {
+        return c.x() >= lo.x() && c.y() >= lo.y() && c.z() >= lo.z() && c.x() < lo.x() + L.nx &&
+               c.y() < lo.y() + L.ny && c.z() < lo.z() + L.nz;
+    };
+    const auto index = [&](const Coord& c) {
+        return L.voxel_index(c.x() - lo.x(), c.y() - lo.y(), c.z() - lo.z());
+    };
+    const auto background = grid.background();
+    const long n = static_cast<long>(L.nx) * L.ny * L.nz;
+#pragma omp parallel for schedule(static)
+    for (long v = 0; v < n; ++v) put(static_cast<std::size_t>(v), background);
+
+    if (grid.transform() != *plan.reference) {
+        // Different resolution or offset: trilinear resampling at the lattice's centres.
+#pragma omp parallel
+        {
+            openvdb::tools::GridSampler<typename GridT::ConstAccessor, openvdb::tools::BoxSampler>
+                sampler(grid.getConstAccessor(), grid.transform());
+#pragma omp for schedule(static)
+            for (int z = 0; z < L.nz; ++z)
+                for (int y = 0; y < L.ny; ++y)
+                    for (int x = 0; x < L.nx; ++x) {
+                        const openvdb::Vec3d w = plan.reference->indexToWorld(
+                            openvdb::Vec3d(lo.x() + x, lo.y() + y, lo.z() + z));
+                        put(L.voxel_index(x, y, z), sampler.wsSample(w));
+                    }
+        }
+        return;
+    }
+    // Tiles above the leaf level (active or inactive).
+    {
+        auto it = grid.tree().cbeginValueAll();
+        it.setMaxDepth(it.getLeafDepth() - 1);
+        for (; it; ++it) {
+            CoordBBox tile;
+            it.getBoundingBox(tile);
+            tile.intersect(plan.box);
+            if (tile.empty()) continue;
+            const auto value = *it;
+            for (int z = tile.min().z(); z <= tile.max().z(); ++z)
+                for (int y = tile.min().y(); y <= tile.max().y(); ++y)
+                    for (int x = tile.min().x(); x <= tile.max().x(); ++x)
+                        put(index(Coord(x, y, z)), value);
+        }
+    }
+    // Leaves, in parallel: each leaf writes its own voxels.
+    openvdb::tree::LeafManager<const TreeT> leaves(grid.tree());
+    const long leaf_count = static_cast<long>(leaves.leafCount());
+#pragma omp parallel for schedule(dynamic, 16)
+    for (long l = 0; l < leaf_count; ++l) {
+        const auto& leaf = leaves.leaf(static_cast<std::size_t>(l));
+        if (!plan.box.hasOverlap(leaf.getNodeBoundingBox())) continue;
+        for (auto v = leaf.cbeginValueAll(); v; ++v) {
+            const Coord c = v.getCoord();
+            if (inside(c)) put(index(c), *v);
+        }
+    }
+}
+
+CoordBBox active_box(const openvdb::GridBase& grid, const openvdb::math::Transform& reference) {
+    const CoordBBox own = grid.evalActiveVoxelBoundingBox();
+    if (own.empty() || grid.transform() == reference) return own;
+    // Map the other grid's widened box into the reference index space.
+    const openvdb::Vec3d a = reference.worldToIndex(
+        grid.transform().indexToWorld(own.min().asVec3d() - openvdb::Vec3d(0.5)));
+    const openvdb::Vec3d b = reference.worldToIndex(
+        grid.transform().indexToWorld(own.max().asVec3d() + openvdb::Vec3d(0.5)));
+    return CoordBBox(Coord::round(a + openvdb::Vec3d(0.5)), Coord::round(b - openvdb::Vec3d(0.5)));
+}
+
+}  // namespace
+
+GridMedium GridMedium::load(const std::string& path, const MediumOptions& options) {
+    return from_vdb(read_vdb(path), options);
+}
+
+GridMedium GridMedium::from_vdb(const VdbFile& file, const MediumOptions& options) {
+    initialize_vdb();
+    GridMedium medium;
+    medium.mode_ = options.mode;
+    const openvdb::MetaMap& file_meta = *file.metadata;
+
+    // Which grids: density (optional) and the emission source.
+    openvdb::FloatGrid::Ptr density;
+    if (auto base = file.find(options.density_grid)) {
+        density = require_float_grid(file, options.density_grid);
+        (void)base;
+    }
+    openvdb::Vec3SGrid::Ptr emission;
+    openvdb::FloatGrid::Ptr temperature;
+    std::vector<openvdb::FloatGrid::Ptr> band_grids;
+    if (options.mode == MediumMode::Rgb) {
+        if (!file.find(options.emission_grid)) {
+            std::string hint;
+            if (file.find(options.temperature_grid))
+                hint = " (it has '" + options.temperature_grid +
+                       "': bake it with `pyre bake`, or render with --mode spectral)";
+            throw Error(ErrorKind::InputFile, file.path + ": no grid named '" +
+                                                  options.emission_grid + "' for rgb mode" +
+                                                  hint + "; the file has " + file.describe_grids());
+        }
+        emission = require_vec3_grid(file, options.emission_grid);
+        medium.channel_names_ = {"sigma_a", "emission.r", "emission.g", "emission.b"};
+    } else {
+        medium.bands_ = options.bands;
+        if (medium.bands_.count == 0) medium.bands_.count = 16;
+        if (medium.bands_.count < 1 || !(medium.bands_.lambda_max_nm > medium.bands_.lambda_min_nm))
+            throw Error(ErrorKind::InvalidArgument, "--wavelengths: need at least one band and "
+                                                    "a range with min < max");
+        const auto names = medium.bands_.grid_names();
+        bool all_bands = true;
+        for (const auto& name : names) all_bands = all_bands && file.find(name) != nullptr;
+        if (all_bands) {
+            for (const auto& name : names) band_grids.push_back(require_float_grid(file, name));
+        } else {
+            if (!file.find(options.temperature_grid))
+                throw Error(ErrorKind::InputFile,
+                            file.path + ": spectral mode needs the band grids (" + names.front() +
+                                " …) or a grid named '" + options.temperature_grid +
+                                "'; the file has " + file.describe_grids());
+            temperature = require_float_grid(file, options.temperature_grid);
+        }
+        medium.channel_names_ = {"sigma_a"};
+        for (const auto& name : names) medium.channel_names_.push_back(name);
+    }
+
+    // σa per density: option, else the file's metadata, else 1/m.
+    medium.sigma_a_per_density_ =
+        options.sigma_a_per_density_per_m
+            ? *options.sigma_a_per_density_per_m
+            : lookup_meta<double>(density.get(), file_meta, "pyre:sigma_a_per_density",
+                                  [](const openvdb::MetaMap& m, const std::string& k) {
+                                      return numeric_meta(m, k).value_or(0.0);
+                                  });
+    if (!options.sigma_a_per_density_per_m && medium.sigma_a_per_density_ == 0.0 &&
+        !numeric_meta(file_meta, "pyre:sigma_a_per_density"))
+        medium.sigma_a_per_density_ = 1.0;
+    if (!std::isfinite(medium.sigma_a_per_density_) || medium.sigma_a_per_density_ < 0.0)
+        throw Error(ErrorKind::InvalidArgument,
+                    "--sigma-a-per-density: must be finite and >= 0 (got " +
+                        std::to_string(medium.sigma_a_per_density_) + ")");
+    for (const char* key : {"pyre:emission_colour_space", "pyre:colour_space", "pyre:colorspace"}) {
+        medium.colour_space_ = lookup_meta<std::string>(
+            emission.get(), file_meta, key,
+            [](const openvdb::MetaMap& m, const std::string& k) { return string_meta(m, k); });
+        if (!medium.colour_space_.empty()) break;
+    }
+
+    // The lattice: the union of the read grids' active boxes in the first grid's space.
+    std::vector<const openvdb::GridBase*> read;
+    if (emission) read.push_back(emission.get());
+    if (temperature) read.push_back(temperature.get());
+    for (const auto& g : band_grids) read.push_back(g.get());
+    if (density) read.push_back(density.get());
+    for (const auto* g : read) require_axis_aligned(file.path, *g);
+    LatticePlan plan;
+    plan.reference = read.front()->transform().copy();
+    for (const auto* g : read) plan.box.expand(active_box(*g, *plan.reference));
+    if (plan.box.empty()) {
+        std::string names;
+        for (const auto* g : read) names += (names.empty() ? "" : ", ") + g->getName();
+        throw Error(ErrorKind::InputFile, file.path + ": grids " + names +
+                                              " have no active voxels: the medium is empty");
+    }
+    DenseLattice& L = medium.lattice_;
+    const auto dim = plan.box.dim();
+    L.nx = static_cast<int>(dim.x());
+    L.ny = static_cast<int>(dim.y());
+    L.nz = static_cast<int>(dim.z());
+    const double voxels = double(L.nx) * L.ny * L.nz;
+    L.channel_count = static_cast<int>(medium.channel_names_.size());
+    if (voxels * L.channel_count * sizeof(float) > 16.0e9)
+        throw Error(ErrorKind::InputFile, file.path + ": active region " + std::to_string(L.nx) +
+                                              "x" + std::to_string(L.ny) + "x" +
+                                              std::to_string(L.nz) +
+                                              " is too large for the dense render cache");
+    L.voxel_size_m = plan.reference->voxelSize()[0];
+    const openvdb::Vec3d o = plan.reference->indexToWorld(plan.box.min().asVec3d());
+    L.world_origin = Vec3(o.x(), o.y(), o.z());
+    L.data.assign(static_cast<std::size_t>(voxels) * L.channel_count, 0.0f);
+    const int nc = L.channel_count;
+    float* data = L.data.data();
+    const float k_sigma = static_cast<float>(medium.sigma_a_per_density_);
+
+    medium.has_density_ = density && !density->tree().empty();
+    if (density)
+        fill_from_grid(*density, plan, L, [&](std::size_t v, float d) { data[v * nc] = d * k_sigma; });
+    if (emission)
+        fill_from_grid(*emission, plan, L, [&](std::size_t v, const openvdb::Vec3s& e) {
+            data[v * nc + 1] = e.x();
+            data[v * nc + 2] = e.y();
+            data[v * nc + 3] = e.z();
+        });
+    for (std::size_t b = 0; b < band_grids.size(); ++b)
+        fill_from_grid(*band_grids[b], plan, L,
+                       [&](std::size_t v, float e) { data[v * nc + 1 + b] = e; });
+    if (temperature) {
+        // Kirchhoff: emission = σa × Planck, per band, through the black-body band table.
+        const double scale = options.spectral_emission_scale
+                                 ? *options.spectral_emission_scale
+                                 : numeric_meta(file_meta, "pyre:emission_scale").value_or(1.0);
+        const TemperatureTable table = TemperatureTable::blackbody_bands(medium.bands_);
+        std::vector<float> T(static_cast<std::size_t>(voxels));
+        fill_from_grid(*temperature, plan, L, [&](std::size_t v, float t) { T[v] = t; });
+        const long n = static_cast<long>(voxels);
+        const int bands = medium.bands_.count;
+        const float fscale = static_cast<float>(scale);
+#pragma omp parallel for schedule(static)
+        for (long v = 0; v < n; ++v) {
+            float* out = data + v * nc;
+            const float t = T[static_cast<std::size_t>(v)];
+            if (!(std::isfinite(t) && t > 0.0f) || out[0] == 0.0f) {
+                for (int b = 0; b < bands; ++b) out[1 + b] = 0.0f;
+                continue;
+            }
+            table.lookup(t, out + 1);
+            for (int b = 0; b < bands; ++b) out[1 + b] *= out[0] * fscale;
+        }
+    }
+    medium.finish();
+    return medium;
+}
+
+GridMedium GridMedium::from_lattice(DenseLattice lattice, std::vector<std::string> channel_names,
+                                    std::string colour_space) {
+    if (lattice.nx < 1 || lattice.ny < 1 || lattice.nz < 1 || lattice.channel_count < 2 ||
+        !(lattice.voxel_size_m > 0.0) ||
+        lattice.data.size() != static_cast<std::size_t>(lattice.nx) * lattice.ny * lattice.nz *
+                                   lattice.channel_count ||
+        channel_names.size() != static_cast<std::size_t>(lattice.channel_count))
+        throw Error(ErrorKind::InvalidArgument, "GridMedium::from_lattice: inconsistent lattice");
+    GridMedium medium;
+    medium.mode_ = lattice.channel_count == 4 ? MediumMode::Rgb : MediumMode::Spectral;
+    medium.lattice_ = std::move(lattice);
+    medium.channel_names_ = std::move(channel_names);
+    medium.colour_space_ = std::move(colour_space);
+    medium.has_density_ = true;
+    if (medium.mode_ == MediumMode::Spectral) medium.bands_.count = medium.lattice_.channel_count - 1;
+    medium.finish();
+    return medium;
+}
+
+void GridMedium::finish() {
+    const DenseLattice& L = lattice_;
+    const double h = L.voxel_size_m;
+    bounds_.lo = L.world_origin - Vec3(0.5 * h, 0.5 * h, 0.5 * h);
+    bounds_.hi = L.world_origin + Vec3((L.nx - 0.5) * h, (L.ny - 0.5) * h, (L.nz - 0.5) * h);
+    constexpr int B = BrickMap::brick_voxels;
+    BrickMap& M = bricks_;
+    M.bx = (L.nx + B - 1) / B;
+    M.by = (L.ny + B - 1) / B;
+    M.bz = (L.nz + B - 1) / B;
+    const long bricks = static_cast<long>(M.bx) * M.by * M.bz;
+    M.max_sigma_a.assign(static_cast<std::size_t>(bricks), 0.0f);
+    M.emits.assign(static_cast<std::size_t>(bricks), 0);
+    const int nc = L.channel_count;
+#pragma omp parallel for schedule(dynamic, 4)
+    for (long b = 0; b < bricks; ++b) {
+        const int bx = static_cast<int>(b % M.bx), by = static_cast<int>((b / M.bx) % M.by),
+                  bz = static_cast<int>(b / (static_cast<long>(M.bx) * M.by));
+        // A sample in the brick's region touches voxels [kB − 1, kB + B] per axis.
+        const int x0 = std::max(0, bx * B - 1), x1 = std::min(L.nx - 1, bx * B + B);
+        const int y0 = std::max(0, by * B - 1), y1 = std::min(L.ny - 1, by * B + B);
+        const int z0 = std::max(0, bz * B - 1), z1 = std::min(L.nz - 1, bz * B + B);
+        float smax = 0.0f;
+        bool emits = false;
+        for (int z = z0; z <= z1; ++z)
+            for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                    const float* v = L.voxel(x, y, z);
+                    smax = std::max(smax, std::abs(v[0]));
+                    for (int c = 1; c < nc; ++c) emits = emits || v[c] != 0.0f;
+                }
+        M.max_sigma_a[static_cast<std::size_t>(b)] = smax;
+        M.emits[static_cast<std::size_t>(b)] = emits ? 1 : 0;
+    }
+}
+
+int GridMedium::channel_index(const std::string& name) const {
+    for (std::size_t c = 0; c < channel_names_.size(); ++c)
+        if (channel_names_[c] == name) return static_cast<int>(c);
+    return -1;
+}
+
+void GridMedium::sample(const Vec3& p, float* out) const {
+    const int nc = lattice_.channel_count;
+    if (!bounds_.contains(p)) {
+        for (int c = 0; c < nc; ++c) out[c] = 0.0f;
+        return;
+    }
+    const detail::LatticeFrame f(lattice_);
+    const double inv_h = 1.0 / lattice_.voxel_size_m;
+    detail::trilinear_index<0>(lattice_.data.data(), f, nc,
+                               static_cast<float>((p.x - lattice_.world_origin.x) * inv_h),
+                               static_cast<float>((p.y - lattice_.world_origin.y) * inv_h),
+                               static_cast<float>((p.z - lattice_.world_origin.z) * inv_h), out);
+}
+
+void GridMedium::value_range(int channel, const Vec3& lo, const Vec3& hi, float* vmin,
+                             float* vmax) const {
+    const DenseLattice& L = lattice_;
+    if (channel < 0 || channel >= L.channel_count)
+        throw Error(ErrorKind::InvalidArgument, "value_range: no channel " + std::to_string(channel));
+    const double inv_h = 1.0 / L.voxel_size_m;
+    int a[3], b[3];
+    const int n[3] = {L.nx, L.ny, L.nz};
+    bool outside = false;
+    for (int axis = 0; axis < 3; ++axis) {
+        const double qlo = (std::max(lo[axis], bounds_.lo[axis]) - L.world_origin[axis]) * inv_h;
+        const double qhi = (std::min(hi[axis], bounds_.hi[axis]) - L.world_origin[axis]) * inv_h;
+        if (qhi < qlo) outside = true;
+        a[axis] = std::clamp(static_cast<int>(std::floor(qlo)), 0, n[axis] - 1);
+        b[axis] = std::clamp(static_cast<int>(std::floor(qhi)) + 1, 0, n[axis] - 1);
+    }
+    // Outside the box every sample is zero.
+    const bool touches_outside = outside || !(bounds_.contains(lo) && bounds_.contains(hi));
+    float mn = touches_outside ? 0.0f : std::numeric_limits<float>::infinity();
+    float mx = touches_outside ? 0.0f : -std::numeric_limits<float>::infinity();
+    if (!outside)
+        for (int z = a[2]; z <= b[2]; ++z)
+            for (int y = a[1]; y <= b[1]; ++y)
+                for (int x = a[0]; x <= b[0]; ++x) {
+                    const float v = L.voxel(x, y, z)[channel];
+                    mn = std::min(mn, v);
+                    mx = std::max(mx, v);
+                }
+    *vmin = mn;
+    *vmax = mx;
+}
+
+void GridMedium::ray_extents(const Ray& ray, double t_min, double t_max,
+                             std::vector<RayExtent>& out) const {
+    out.clear();
+    const BoxHit hit = intersect(ray, bounds_, t_min, t_max);
+    if (!hit.hit) return;
+    const DenseLattice& L = lattice_;
+    const BrickMap& M = bricks_;
+    constexpr int B = BrickMap::brick_voxels;
+    // Brick space: g = (p − lo)/(B·h), brick k covers [k, k + 1) per axis.
+    const double scale = 1.0 / (B * L.voxel_size_m);
+    const int nb[3] = {M.bx, M.by, M.bz};
+    int cell[3], step[3];
+    double t_next[3], t_delta[3];
+    const double t_mid_start = hit.t_enter;
+    for (int a = 0; a < 3; ++a) {
+        const double d = ray.direction[a] * scale;
+        // Position slightly inside the chord to pick the first brick robustly.
+        const double g = (ray.origin[a] + ray.direction[a] * t_mid_start - bounds_.lo[a]) * scale;
+        int c = static_cast<int>(std::floor(g));
+        if (d < 0.0 && g == std::floor(g)) c -= 1;  // on a boundary, moving down
+        cell[a] = std::clamp(c, 0, nb[a] - 1);
+        if (d > 0.0) {
+            step[a] = 1;
+            t_delta[a] = 1.0 / d;
+            t_next[a] = t_mid_start + (cell[a] + 1 - g) / d;
+        } else if (d < 0.0) {
+            step[a] = -1;
+            t_delta[a] = -1.0 / d;
+            t_next[a] = t_mid_start + (cell[a] - g) / d;
+        } else {
+            step[a] = 0;
+            t_delta[a] = std::numeric_limits<double>::infinity();
+            t_next[a] = std::numeric_limits<double>::infinity();
+        }
+    }
+    double t = hit.t_enter;
+    while (t < hit.t_exit) {
+        int axis = 0;
+        if (t_next[1] < t_next[axis]) axis = 1;
+        if (t_next[2] < t_next[axis]) axis = 2;
+        const double t_end = std::min(t_next[axis], hit.t_exit);
+        const std::size_t b = M.index(cell[0], cell[1], cell[2]);
+        if (!M.empty(b) && t_end > t) {
+            if (!out.empty() && out.back().t1 >= t) {
+                out.back().t1 = t_end;
+                out.back().max_sigma_a = std::max(out.back().max_sigma_a, M.max_sigma_a[b]);
+            } else {
+                out.push_back({t, t_end, M.max_sigma_a[b]});
+            }
+        }
+        t = std::max(t, t_end);
+        cell[axis] += step[axis];
+        if (cell[axis] < 0 || cell[axis] >= nb[axis]) break;
+        t_next[axis] += t_delta[axis];
+    }
+}
+
+}  // namespace pyre

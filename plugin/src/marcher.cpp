@@ -1,0 +1,191 @@
+#include "pyre/marcher.hpp"
+
+#include "pyre/error.hpp"
+#include "pyre/walls.hpp"
+#include "trilinear.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace pyre {
+
+namespace {
+
+constexpr int max_channels = 512;
+
+// Step k of the lattice along the chord [ts, te] with jitter u ∈ (0, 1]:
+// [ts + max(0, k − 1 + u)·Δx, min(ts + (k + u)·Δx, te)]; only the first and last are short.
+struct StepLattice {
+    double ts, te, dx, u;
+    long count;
+    StepLattice(double ts_, double te_, double dx_, double u_) : ts(ts_), te(te_), dx(dx_), u(u_) {
+        count = static_cast<long>(std::ceil((te - ts) / dx - u)) + 1;
+        if (count < 1) count = 1;
+        // Guard against rounding: the last step must start before te.
+        while (count > 1 && begin(count - 1) >= te) --count;
+    }
+    double begin(long k) const { return k == 0 ? ts : ts + (static_cast<double>(k) - 1.0 + u) * dx; }
+    double end(long k) const { return std::min(ts + (static_cast<double>(k) + u) * dx, te); }
+    // Steps overlapping [a, b].
+    long first_overlapping(double a) const {
+        const long k = static_cast<long>(std::floor((a - ts) / dx - u)) + 1;
+        return std::clamp(k, 0L, count - 1);
+    }
+    long last_overlapping(double b) const {
+        const long k = static_cast<long>(std::ceil((b - ts) / dx + 1.0 - u)) - 1;
+        return std::clamp(k, 0L, count - 1);
+    }
+};
+
+// Exact per-step weight (1 − e^{−x})/σa with x = σa·ℓ; a series near x = 0 avoids the
+// cancellation in 1 − e^{−x}.
+inline float exact_weight(float sigma_a, float ell, float tau) {
+    const float x = sigma_a * ell;
+    if (std::fabs(x) < 0.05f) return ell * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f))));
+    return (1.0f - tau) / sigma_a;
+}
+
+template <int NC>
+MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLighting* walls,
+                  const Ray& ray, double t0, double t1, float* L_out, double jitter) {
+    const DenseLattice& lat = medium.lattice();
+    const int nc = NC > 0 ? NC : lat.channel_count;
+    const int ne = nc - 1;
+    MarchResult result;
+    for (int c = 0; c < ne; ++c) L_out[c] = 0.0f;
+    const BoxHit hit = intersect(ray, medium.bounds(), t0, t1);
+    result.box = hit;
+    const double sigma_amb = s.ambient_sigma_a_per_m;
+    if (!hit.hit) {
+        // Only the ambient medium: its transmittance over the whole segment.
+        result.transmittance =
+            sigma_amb > 0.0 ? static_cast<float>(std::exp(-sigma_amb * (t1 - t0))) : 1.0f;
+        return result;
+    }
+    result.hit_box = true;
+    // Energy lost between the near plane (t0) and the box entry.
+    const float T_ambient =
+        sigma_amb > 0.0 ? static_cast<float>(std::exp(-sigma_amb * (hit.t_enter - t0))) : 1.0f;
+
+    float L_wall[max_channels];
+    bool has_wall = walls && hit.leaves_box && walls->enabled(hit.exit_face);
+    if (has_wall) walls->radiance(hit.exit_face, ray.at(hit.t_exit), L_wall);
+
+    thread_local std::vector<RayExtent> extents;
+    if (s.skip_empty) {
+        medium.ray_extents(ray, hit.t_enter, hit.t_exit, extents);
+    } else {
+        extents.assign(1, RayExtent{hit.t_enter, hit.t_exit, 0.0f});
+    }
+
+    const StepLattice steps(hit.t_enter, hit.t_exit, s.step_m, jitter);
+    const detail::LatticeFrame frame(lat);
+    const float* data = lat.data.data();
+    const double inv_h = 1.0 / lat.voxel_size_m;
+    // Index-space position at the chord start and per metre of t.
+    const Vec3 p_enter = ray.at(hit.t_enter);
+    const float q0x = static_cast<float>((p_enter.x - lat.world_origin.x) * inv_h);
+    const float q0y = static_cast<float>((p_enter.y - lat.world_origin.y) * inv_h);
+    const float q0z = static_cast<float>((p_enter.z - lat.world_origin.z) * inv_h);
+    const float dqx = static_cast<float>(ray.direction.x * inv_h);
+    const float dqy = static_cast<float>(ray.direction.y * inv_h);
+    const float dqz = static_cast<float>(ray.direction.z * inv_h);
+    const bool exact = s.quadrature == Quadrature::Exact;
+
+    float v[max_channels];
+    // One step: sample at the midpoint, return (τ, w) through refs.
+    const auto sample_step = [&](long k, float& tau, float& w) {
+        const double a = steps.begin(k), b = steps.end(k);
+        const float ell = static_cast<float>(b - a);
+        const float tm = static_cast<float>(0.5 * (a + b) - hit.t_enter);
+        detail::trilinear_index<NC>(data, frame, nc, q0x + tm * dqx, q0y + tm * dqy,
+                                    q0z + tm * dqz, v);
+        const float sigma_a = v[0];
+        tau = std::exp(-sigma_a * ell);
+        w = exact ? exact_weight(sigma_a, ell, tau) : ell;
+    };
+
+    std::uint64_t samples = 0;
+    float T = 1.0f;
+    if (s.order == MarchOrder::FrontToBack) {
+        const float T_min = static_cast<float>(s.min_transmittance);
+        bool terminated = false;
+        long next = 0;
+        for (const RayExtent& e : extents) {
+            const long k0 = std::max(next, steps.first_overlapping(e.t0));
+            const long k1 = steps.last_overlapping(e.t1);
+            for (long k = k0; k <= k1; ++k) {
+                float tau, w;
+                sample_step(k, tau, w);
+                const float tw = T * w;
+                for (int c = 0; c < ne; ++c) L_out[c] += tw * v[1 + c];
+                T *= tau;
+                ++samples;
+                if (T < T_min) {
+                    terminated = true;
+                    break;
+                }
+            }
+            next = k1 + 1;
+            if (terminated) break;
+        }
+        if (has_wall && !terminated)
+            for (int c = 0; c < ne; ++c) L_out[c] += T * L_wall[c];
+    } else {
+        // Nilsson & Kinner Eq. 5 as written: from the far end back to the eye.
+        if (has_wall)
+            for (int c = 0; c < ne; ++c) L_out[c] = L_wall[c];
+        long next = steps.count - 1;
+        for (auto it = extents.rbegin(); it != extents.rend(); ++it) {
+            const long k1 = std::min(next, steps.last_overlapping(it->t1));
+            const long k0 = steps.first_overlapping(it->t0);
+            for (long k = k1; k >= k0; --k) {
+                float tau, w;
+                sample_step(k, tau, w);
+                for (int c = 0; c < ne; ++c) L_out[c] = L_out[c] * tau + w * v[1 + c];
+                T *= tau;
+                ++samples;
+            }
+            next = k0 - 1;
+        }
+    }
+    for (int c = 0; c < ne; ++c) L_out[c] *= T_ambient;
+    result.transmittance = T * T_ambient;
+    result.samples = samples;
+    return result;
+}
+
+}  // namespace
+
+Marcher::Marcher(const GridMedium& medium, const MarchSettings& settings,
+                 const WallLighting* walls)
+    : medium_(medium), settings_(settings), walls_(walls) {
+    if (!(settings.step_m > 0.0) || !std::isfinite(settings.step_m))
+        throw Error(ErrorKind::InvalidArgument,
+                    "--step " + std::to_string(settings.step_m) + ": the step must be > 0 metres");
+    if (settings.step_m < 1e-4 * medium.voxel_size_m())
+        throw Error(ErrorKind::InvalidArgument,
+                    "--step " + std::to_string(settings.step_m) +
+                        ": more than 10000 steps per voxel; use a larger step");
+    if (!(settings.min_transmittance >= 0.0 && settings.min_transmittance < 1.0))
+        throw Error(ErrorKind::InvalidArgument, "min transmittance must lie in [0, 1)");
+    if (!(settings.ambient_sigma_a_per_m >= 0.0) || !std::isfinite(settings.ambient_sigma_a_per_m))
+        throw Error(ErrorKind::InvalidArgument,
+                    "--ambient-sigma-a: must be finite and >= 0 per metre");
+    if (medium.channel_count() > max_channels)
+        throw Error(ErrorKind::InvalidArgument, "too many channels for the marcher");
+}
+
+MarchResult Marcher::integrate(const Ray& ray, double t0, double t1, float* L_out,
+                               double jitter) const {
+    if (!(jitter > 0.0 && jitter <= 1.0)) jitter = 1.0;
+    switch (medium_.channel_count()) {
+        case 4: return march<4>(medium_, settings_, walls_, ray, t0, t1, L_out, jitter);
+        case 17: return march<17>(medium_, settings_, walls_, ray, t0, t1, L_out, jitter);
+        default: return march<0>(medium_, settings_, walls_, ray, t0, t1, L_out, jitter);
+    }
+}
+
+}  // namespace pyre

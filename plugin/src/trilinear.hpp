@@ -1,0 +1,61 @@
+#pragma once
+// The one trilinear kernel over a DenseLattice (cell-centred voxels, clamp-to-edge),
+// shared by GridMedium::sample, the C ABI and the marcher's inner loop. NC is the
+// channel count when known at compile time (0: use lattice.channel_count).
+#include "pyre/grid_medium.hpp"
+
+#include <cmath>
+
+namespace pyre::detail {
+
+// Index-space position q = (p − origin)/h of a world point, as floats.
+struct LatticeFrame {
+    float ox, oy, oz;  // world_origin
+    float inv_h;
+    float qmax_x, qmax_y, qmax_z;  // n − 1 per axis
+    long sy, sz;                   // voxel strides (in voxels) for y and z
+    int nx1, ny1, nz1;             // n − 1 per axis (ints)
+
+    explicit LatticeFrame(const DenseLattice& L)
+        : ox(static_cast<float>(L.world_origin.x)), oy(static_cast<float>(L.world_origin.y)),
+          oz(static_cast<float>(L.world_origin.z)),
+          inv_h(static_cast<float>(1.0 / L.voxel_size_m)),
+          qmax_x(static_cast<float>(L.nx - 1)), qmax_y(static_cast<float>(L.ny - 1)),
+          qmax_z(static_cast<float>(L.nz - 1)), sy(L.nx), sz(static_cast<long>(L.nx) * L.ny),
+          nx1(L.nx - 1), ny1(L.ny - 1), nz1(L.nz - 1) {}
+};
+
+// Trilinear interpolation at index-space q (already inside the widened box, i.e.
+// q ∈ [−½, n − ½]): the coordinate is clamped to [0, n − 1] (clamp-to-edge) and the
+// eight neighbours blended. Writes nc channels to out.
+template <int NC>
+inline void trilinear_index(const float* data, const LatticeFrame& f, int nc_runtime, float qx,
+                            float qy, float qz, float* out) {
+    const int nc = NC > 0 ? NC : nc_runtime;
+    qx = std::fmin(std::fmax(qx, 0.0f), f.qmax_x);
+    qy = std::fmin(std::fmax(qy, 0.0f), f.qmax_y);
+    qz = std::fmin(std::fmax(qz, 0.0f), f.qmax_z);
+    int ix = static_cast<int>(qx), iy = static_cast<int>(qy), iz = static_cast<int>(qz);
+    // Keep i0 + 1 inside: at the top edge i0 = n − 2 with weight 1 on i0 + 1.
+    const int jx = ix < f.nx1 ? 1 : 0, jy = iy < f.ny1 ? 1 : 0, jz = iz < f.nz1 ? 1 : 0;
+    const float wx = qx - static_cast<float>(ix), wy = qy - static_cast<float>(iy),
+                wz = qz - static_cast<float>(iz);
+    const long base = (iz * f.sz + iy * f.sy + ix) * nc;
+    const long dx = static_cast<long>(jx) * nc, dy = jy * f.sy * nc, dz = jz * f.sz * nc;
+    const float* p000 = data + base;
+    const float* p100 = p000 + dx;
+    const float* p010 = p000 + dy;
+    const float* p110 = p010 + dx;
+    const float* p001 = p000 + dz;
+    const float* p101 = p001 + dx;
+    const float* p011 = p001 + dy;
+    const float* p111 = p011 + dx;
+    const float ux = 1.0f - wx, uy = 1.0f - wy, uz = 1.0f - wz;
+    const float w000 = ux * uy * uz, w100 = wx * uy * uz, w010 = ux * wy * uz, w110 = wx * wy * uz;
+    const float w001 = ux * uy * wz, w101 = wx * uy * wz, w011 = ux * wy * wz, w111 = wx * wy * wz;
+    for (int c = 0; c < nc; ++c)
+        out[c] = w000 * p000[c] + w100 * p100[c] + w010 * p010[c] + w110 * p110[c] +
+                 w001 * p001[c] + w101 * p101[c] + w011 * p011[c] + w111 * p111[c];
+}
+
+}  // namespace pyre::detail
