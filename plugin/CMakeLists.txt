@@ -16,11 +16,22 @@ set(PYRE_CORE_SOURCES
 )
 # Colour science: Planck, CIE observer, temperature table, OCIO pipeline, baker.
 set(PYRE_COLOUR_SOURCES
+  src/spectrum.cpp
+  src/colour.cpp
+  src/temperature_table.cpp
+  src/colour_pipeline.cpp
+  src/emission_baker.cpp
   ${PYRE_GENERATED_DIR}/cie1931_2deg_cmf.cpp
   ${PYRE_GENERATED_DIR}/default_ocio_config.cpp
 )
 # The render stage: medium, camera, marcher, walls.
 set(PYRE_RENDER_SOURCES
+  src/ray.cpp
+  src/camera.cpp
+  src/grid_medium.cpp
+  src/marcher.cpp
+  src/walls.cpp
+  src/render.cpp
 )
 
 add_library(pyre_core STATIC ${PYRE_CORE_SOURCES} ${PYRE_COLOUR_SOURCES} ${PYRE_RENDER_SOURCES})

@@ -1,0 +1,439 @@
+#include "pyre/emission_baker.hpp"
+
+#include "pyre/error.hpp"
+#include "pyre/version.hpp"
+
+#include <openvdb/tools/Interpolation.h>
+#include <openvdb/tree/LeafManager.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+namespace pyre {
+
+using openvdb::Coord;
+using openvdb::FloatGrid;
+using openvdb::FloatTree;
+using openvdb::Vec3SGrid;
+using openvdb::Vec3STree;
+using FloatLeaf = FloatTree::LeafNodeType;
+using Vec3SLeaf = Vec3STree::LeafNodeType;
+constexpr openvdb::Index leaf_voxels = FloatLeaf::SIZE;
+
+// ---------------------------------------------------------------------------------------
+// Adaptation
+
+Adaptation Adaptation::parse(const std::string& text, const std::string& option) {
+    if (text == "auto") return {Mode::Auto, 0.0};
+    if (text == "none") return {Mode::None, 0.0};
+    char* end = nullptr;
+    const double T = std::strtod(text.c_str(), &end);
+    if (text.empty() || end == text.c_str() || *end != '\0' || !std::isfinite(T))
+        throw Error(ErrorKind::InvalidArgument,
+                    option + ": '" + text + "' is not 'auto', 'none' or a temperature in kelvin");
+    if (T < TemperatureTable::cutoff_K || T > TemperatureTable::max_K)
+        throw Error(ErrorKind::InvalidArgument,
+                    option + ": adapting temperature " + text + " K is outside " +
+                        std::to_string(static_cast<int>(TemperatureTable::cutoff_K)) + "-" +
+                        std::to_string(static_cast<int>(TemperatureTable::max_K)) + " K");
+    return {Mode::Blackbody, T};
+}
+
+std::string Adaptation::describe() const {
+    switch (mode) {
+        case Mode::None: return "none";
+        case Mode::Auto: return "auto";
+        case Mode::Blackbody: {
+            std::ostringstream s;
+            s << temperature_K << " K";
+            return s.str();
+        }
+    }
+    return "none";
+}
+
+// ---------------------------------------------------------------------------------------
+// TemperatureSurvey
+
+TemperatureSurvey& TemperatureSurvey::operator+=(const TemperatureSurvey& o) {
+    if (o.active_voxels > 0 && o.min_K <= o.max_K) {
+        const bool first = active_voxels == 0 || min_K > max_K;
+        min_K = first ? o.min_K : std::min(min_K, o.min_K);
+        max_K = first ? o.max_K : std::max(max_K, o.max_K);
+    }
+    active_voxels += o.active_voxels;
+    nan_count += o.nan_count;
+    inf_count += o.inf_count;
+    negative_count += o.negative_count;
+    weight_sum += o.weight_sum;
+    weighted_temperature_sum += o.weighted_temperature_sum;
+    return *this;
+}
+
+std::string TemperatureSurvey::describe_invalid() const {
+    std::ostringstream s;
+    s << nan_count << " NaN, " << inf_count << " Inf, " << negative_count << " negative of "
+      << active_voxels << " active voxels";
+    return s.str();
+}
+
+std::optional<double> auto_adapting_temperature_K(const TemperatureSurvey& survey) {
+    if (!(survey.weight_sum > 0.0)) return std::nullopt;
+    return survey.weighted_temperature_sum / survey.weight_sum;
+}
+
+// ---------------------------------------------------------------------------------------
+// Leaf traversal shared by the survey and the bake
+
+namespace {
+
+// Density values for the voxels of one temperature leaf: a leaf buffer, a constant
+// (tile or background), or world-space trilinear samples when the grids' transforms differ.
+class DensitySource {
+public:
+    DensitySource(const FloatGrid* density, const openvdb::math::Transform& temperature_xform)
+        : density_(density),
+          aligned_(density && density->transform() == temperature_xform),
+          temperature_xform_(temperature_xform) {}
+
+    struct Leaf {
+        const float* values = nullptr;  // 512 values, or null: use `constant` / sampler
+        float constant = 1.0f;
+    };
+
+    template <typename Accessor>
+    Leaf leaf_at(const Coord& origin, Accessor& acc) const {
+        Leaf l;
+        if (!density_) return l;
+        if (!aligned_) { l.constant = std::numeric_limits<float>::quiet_NaN(); return l; }
+        if (const FloatLeaf* leaf = acc.probeConstLeaf(origin)) l.values = leaf->buffer().data();
+        else l.constant = acc.getValue(origin);
+        return l;
+    }
+    bool aligned() const { return !density_ || aligned_; }
+    // World-space sample for the unaligned case.
+    template <typename Sampler>
+    float sample(const Coord& ijk, Sampler& sampler) const {
+        return sampler.wsSample(temperature_xform_.indexToWorld(ijk));
+    }
+    const FloatGrid* grid() const { return density_; }
+
+private:
+    const FloatGrid* density_;
+    bool aligned_;
+    const openvdb::math::Transform& temperature_xform_;
+};
+
+using DensitySampler =
+    openvdb::tools::GridSampler<FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>;
+
+// Classifies a scaled temperature: counts NaN/Inf/negative into `s` and returns the
+// temperature to bake (0 for invalid values: no emission).
+inline float screen(float T, TemperatureSurvey& s) {
+    if (std::isnan(T)) { ++s.nan_count; return 0.0f; }
+    if (std::isinf(T)) { ++s.inf_count; return 0.0f; }
+    if (T < 0.0f) { ++s.negative_count; return 0.0f; }
+    if (s.min_K > s.max_K) { s.min_K = s.max_K = T; }
+    else { s.min_K = std::min(s.min_K, double(T)); s.max_K = std::max(s.max_K, double(T)); }
+    return T;
+}
+
+TemperatureSurvey empty_survey() {
+    TemperatureSurvey s;
+    s.min_K = 1.0;
+    s.max_K = 0.0;  // min > max: no finite value seen yet
+    return s;
+}
+
+void finish_survey(TemperatureSurvey& s) {
+    if (s.min_K > s.max_K) s.min_K = s.max_K = 0.0;
+}
+
+}  // namespace
+
+TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGrid* density,
+                                     double temperature_scale, double sigma_a_per_density_per_m) {
+    const TemperatureTable& table = TemperatureTable::blackbody_xyz();
+    // Active tiles are voxelised on a copy, so every active voxel is visited once.
+    FloatTree::ConstPtr tree = temperature.treePtr();
+    if (temperature.tree().activeTileCount() > 0) {
+        auto copy = std::make_shared<FloatTree>(temperature.tree());
+        copy->voxelizeActiveTiles();
+        tree = copy;
+    }
+    openvdb::tree::LeafManager<const FloatTree> leaves(*tree);
+    const DensitySource source(density, temperature.transform());
+    const float scale = static_cast<float>(temperature_scale);
+    const double sigma_per_density = sigma_a_per_density_per_m;
+    TemperatureSurvey total = empty_survey();
+    const long n = static_cast<long>(leaves.leafCount());
+#pragma omp parallel
+    {
+        TemperatureSurvey local = empty_survey();
+        double wsum = 0.0, wtsum = 0.0;
+        std::unique_ptr<FloatGrid::ConstAccessor> dacc;
+        std::unique_ptr<DensitySampler> sampler;
+        if (density) {
+            dacc = std::make_unique<FloatGrid::ConstAccessor>(density->getConstAccessor());
+            sampler = std::make_unique<DensitySampler>(*dacc, density->transform());
+        }
+#pragma omp for schedule(dynamic, 16)
+        for (long i = 0; i < n; ++i) {
+            const FloatLeaf& leaf = leaves.leaf(static_cast<size_t>(i));
+            DensitySource::Leaf d;
+            if (density) d = source.leaf_at(leaf.origin(), *dacc);
+            const float* t = leaf.buffer().data();
+            for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
+                const openvdb::Index k = it.pos();
+                ++local.active_voxels;
+                const float T = screen(t[k] * scale, local);
+                float rho = d.values ? d.values[k] : d.constant;
+                if (density && std::isnan(rho) && !source.aligned())
+                    rho = source.sample(leaf.offsetToGlobalCoord(k), *sampler);
+                float xyz[3];
+                table.lookup(T, xyz);
+                const double w = double(rho) * sigma_per_density * double(xyz[1]);
+                wsum += w;
+                wtsum += w * double(T);
+            }
+        }
+        local.weight_sum = wsum;
+        local.weighted_temperature_sum = wtsum;
+#pragma omp critical(pyre_survey_reduce)
+        total += local;
+    }
+    finish_survey(total);
+    return total;
+}
+
+// ---------------------------------------------------------------------------------------
+// EmissionBaker
+
+EmissionBaker::EmissionBaker(const ColourPipeline& pipeline, const BakeSettings& settings,
+                             std::optional<double> adapting_temperature_K)
+    : xyz_table_(TemperatureTable::blackbody_xyz()),
+      settings_(settings),
+      adapting_temperature_K_(adapting_temperature_K),
+      config_description_(pipeline.description()) {
+    if (!std::isfinite(settings.exposure_EV))
+        throw Error(ErrorKind::InvalidArgument, "--exposure: must be a finite number of EV");
+    if (!(settings.temperature_scale > 0.0) || !std::isfinite(settings.temperature_scale))
+        throw Error(ErrorKind::InvalidArgument, "--temperature-scale: must be > 0");
+    if (!(settings.sigma_a_per_density_per_m >= 0.0) || !std::isfinite(settings.sigma_a_per_density_per_m))
+        throw Error(ErrorKind::InvalidArgument, "--sigma-a-per-density: must be >= 0 (1/m)");
+    if (settings.bands < 0 || settings.bands > 400)
+        throw Error(ErrorKind::InvalidArgument, "--bands: must be 0-400 (380-780 nm, >= 1 nm per band)");
+    if (settings.normalise_temperature_K != 0.0 &&
+        (settings.normalise_temperature_K < TemperatureTable::cutoff_K ||
+         settings.normalise_temperature_K > TemperatureTable::max_K))
+        throw Error(ErrorKind::InvalidArgument, "--normalise: temperature must lie in 500-40000 K");
+
+    const std::string space =
+        settings.colour_space.empty() ? pipeline.scene_linear_space() : settings.colour_space;
+    std::optional<XYZ> white;
+    if (adapting_temperature_K) white = blackbody_xyz(*adapting_temperature_K);
+    rgb_from_xyz_ = pipeline.rgb_from_xyz(space, white);
+    if (settings_.colour_space.empty()) settings_.colour_space = rgb_from_xyz_.space;
+
+    emission_scale_ = std::exp2(settings.exposure_EV);
+    if (settings.normalise_temperature_K > 0.0)
+        emission_scale_ /= blackbody_xyz(settings.normalise_temperature_K).Y;
+
+    if (settings.bands > 0) {
+        bands_.count = settings.bands;
+        band_table_ = std::make_shared<const TemperatureTable>(TemperatureTable::blackbody_bands(bands_));
+    }
+}
+
+std::string EmissionBaker::brightness_convention() const {
+    std::ostringstream s;
+    s.precision(10);
+    s << "emission = sigma_a * XYZ-integrated black-body radiance (W m^-3 sr^-1) * scale " << emission_scale_
+      << " (2^" << settings_.exposure_EV << " EV";
+    if (settings_.normalise_temperature_K > 0.0)
+        s << " / Y(" << settings_.normalise_temperature_K << " K black body): sigma_a = 1/m at "
+          << settings_.normalise_temperature_K << " K has Y = 1";
+    else
+        s << ", physical units";
+    s << ")";
+    return s.str();
+}
+
+namespace {
+
+openvdb::Vec3STree::Ptr vec3_topology(const FloatTree& t) {
+    auto tree = std::make_shared<Vec3STree>(t, openvdb::Vec3s(0.0f), openvdb::TopologyCopy());
+    if (tree->activeTileCount() > 0) tree->voxelizeActiveTiles();
+    return tree;
+}
+
+FloatTree::Ptr float_topology(const FloatTree& t) {
+    auto tree = std::make_shared<FloatTree>(t, 0.0f, openvdb::TopologyCopy());
+    if (tree->activeTileCount() > 0) tree->voxelizeActiveTiles();
+    return tree;
+}
+
+}  // namespace
+
+BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid* density,
+                                  double sigma_a_per_density_per_m, const std::string& source_name) const {
+    BakedEmission out;
+    auto tree = vec3_topology(temperature.tree());
+    std::vector<FloatTree::Ptr> band_trees;
+    for (int b = 0; b < bands_.count; ++b) band_trees.push_back(float_topology(temperature.tree()));
+
+    openvdb::tree::LeafManager<Vec3STree> leaves(*tree);
+    const long n = static_cast<long>(leaves.leafCount());
+    const DensitySource source(density, temperature.transform());
+    const float scale_T = static_cast<float>(settings_.temperature_scale);
+    // The whole chain folded into one matrix: colour matrix (adaptation included) ×
+    // brightness scale × σa per unit density.
+    const double k = emission_scale_ * sigma_a_per_density_per_m;
+    float M[9];
+    for (int i = 0; i < 9; ++i) M[i] = static_cast<float>(rgb_from_xyz_.matrix.m[static_cast<size_t>(i)] * k);
+    const float band_k = static_cast<float>(k);
+    const int nb = bands_.count;
+    const TemperatureTable& table = xyz_table_;
+    const TemperatureTable* btable = band_table_.get();
+
+    TemperatureSurvey total = empty_survey();
+#pragma omp parallel
+    {
+        TemperatureSurvey local = empty_survey();
+        auto tacc = temperature.getConstAccessor();
+        std::unique_ptr<FloatGrid::ConstAccessor> dacc;
+        std::unique_ptr<DensitySampler> sampler;
+        if (density) {
+            dacc = std::make_unique<FloatGrid::ConstAccessor>(density->getConstAccessor());
+            sampler = std::make_unique<DensitySampler>(*dacc, density->transform());
+        }
+        std::vector<float*> band_out(static_cast<size_t>(nb));
+        std::vector<float> spectrum(static_cast<size_t>(nb));
+        float tile_values[leaf_voxels];
+#pragma omp for schedule(dynamic, 16)
+        for (long i = 0; i < n; ++i) {
+            Vec3SLeaf& leaf = leaves.leaf(static_cast<size_t>(i));
+            const Coord origin = leaf.origin();
+            const float* t;
+            if (const FloatLeaf* tleaf = tacc.probeConstLeaf(origin)) {
+                t = tleaf->buffer().data();
+            } else {  // a voxelised active tile of the temperature grid
+                std::fill(tile_values, tile_values + leaf_voxels, tacc.getValue(origin));
+                t = tile_values;
+            }
+            DensitySource::Leaf d;
+            if (density) d = source.leaf_at(origin, *dacc);
+            for (int b = 0; b < nb; ++b)
+                band_out[static_cast<size_t>(b)] =
+                    band_trees[static_cast<size_t>(b)]->probeLeaf(origin)->buffer().data();
+            openvdb::Vec3s* e = leaf.buffer().data();
+            for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
+                const openvdb::Index v = it.pos();
+                ++local.active_voxels;
+                const float T = screen(t[v] * scale_T, local);
+                float rho = d.values ? d.values[v] : d.constant;
+                if (density && std::isnan(rho) && !source.aligned())
+                    rho = source.sample(leaf.offsetToGlobalCoord(v), *sampler);
+                float xyz[3];
+                table.lookup(T, xyz);
+                e[v] = openvdb::Vec3s(rho * (M[0] * xyz[0] + M[1] * xyz[1] + M[2] * xyz[2]),
+                                      rho * (M[3] * xyz[0] + M[4] * xyz[1] + M[5] * xyz[2]),
+                                      rho * (M[6] * xyz[0] + M[7] * xyz[1] + M[8] * xyz[2]));
+                if (nb > 0) {
+                    btable->lookup(T, spectrum.data());
+                    const float s = rho * band_k;
+                    for (int b = 0; b < nb; ++b)
+                        band_out[static_cast<size_t>(b)][v] = s * spectrum[static_cast<size_t>(b)];
+                }
+            }
+        }
+#pragma omp critical(pyre_bake_reduce)
+        total += local;
+    }
+    finish_survey(total);
+    out.survey = total;
+    if (total.invalid_count() > 0 && settings_.invalid_temperatures == InvalidTemperaturePolicy::Error)
+        throw Error(ErrorKind::Numerical,
+                    (source_name.empty() ? std::string() : source_name + ": ") + "grid '" +
+                        settings_.temperature_grid + "' has invalid temperatures (" +
+                        total.describe_invalid() +
+                        "); use --invalid-temperatures zero to bake them as no emission");
+
+    out.emission = Vec3SGrid::create(tree);
+    out.emission->setName("emission");
+    out.emission->setTransform(temperature.transform().copy());
+    out.emission->setGridClass(openvdb::GRID_UNKNOWN);
+    out.emission->setSaveFloatAsHalf(false);
+    out.emission->insertMeta("pyre:colour_space", openvdb::StringMetadata(rgb_from_xyz_.space));
+    out.emission->insertMeta("pyre:units", openvdb::StringMetadata("W m^-3 sr^-1 x pyre:emission_scale"));
+    out.emission->insertMeta("pyre:emission_scale", openvdb::DoubleMetadata(emission_scale_));
+    out.emission->insertMeta("pyre:adapting_white_K",
+                             openvdb::DoubleMetadata(adapting_temperature_K_.value_or(0.0)));
+    const auto names = bands_.grid_names();
+    for (int b = 0; b < nb; ++b) {
+        auto g = FloatGrid::create(band_trees[static_cast<size_t>(b)]);
+        g->setName(names[static_cast<size_t>(b)]);
+        g->setTransform(temperature.transform().copy());
+        g->setSaveFloatAsHalf(false);
+        g->insertMeta("pyre:band_lower_nm", openvdb::DoubleMetadata(bands_.lower_nm(b)));
+        g->insertMeta("pyre:band_upper_nm", openvdb::DoubleMetadata(bands_.upper_nm(b)));
+        g->insertMeta("pyre:band_centre_nm", openvdb::DoubleMetadata(bands_.centre_nm(b)));
+        g->insertMeta("pyre:units", openvdb::StringMetadata(
+                                        "W m^-3 sr^-1 (band integral of sigma_a L_lambda, unadapted) "
+                                        "x pyre:emission_scale"));
+        g->insertMeta("pyre:emission_scale", openvdb::DoubleMetadata(emission_scale_));
+        out.bands.push_back(g);
+    }
+    return out;
+}
+
+void EmissionBaker::annotate(openvdb::MetaMap& m) const {
+    const auto put = [&m](const char* key, const std::string& value) {
+        m.removeMeta(key);
+        m.insertMeta(key, openvdb::StringMetadata(value));
+    };
+    const auto put_d = [&m](const char* key, double value) {
+        m.removeMeta(key);
+        m.insertMeta(key, openvdb::DoubleMetadata(value));
+    };
+    put("pyre:version", version_string());
+    put("pyre:ocio_config", config_description_);
+    put("pyre:emission_colour_space", rgb_from_xyz_.space);
+    put("pyre:emission_units", "W m^-3 sr^-1 (radiance per metre of path) x pyre:emission_scale");
+    put("pyre:brightness_convention", brightness_convention());
+    put_d("pyre:emission_scale", emission_scale_);
+    put_d("pyre:exposure_EV", settings_.exposure_EV);
+    put_d("pyre:normalise_temperature_K", settings_.normalise_temperature_K);
+    put("pyre:adaptation", settings_.adaptation.describe());
+    if (adapting_temperature_K_) {
+        const Chromaticity xy = chromaticity(blackbody_xyz(*adapting_temperature_K_));
+        std::ostringstream s;
+        s.precision(7);
+        s << "black body " << *adapting_temperature_K_ << " K, xy " << xy.x << " " << xy.y
+          << " -> D65 (CAT02 von Kries, equal luminance)";
+        put("pyre:adapting_white", s.str());
+        put_d("pyre:adapting_white_K", *adapting_temperature_K_);
+    } else {
+        put("pyre:adapting_white", "none (no chromatic adaptation)");
+        put_d("pyre:adapting_white_K", 0.0);
+    }
+    put_d("pyre:temperature_cutoff_K", TemperatureTable::cutoff_K);
+    put_d("pyre:temperature_scale", settings_.temperature_scale);
+    put_d("pyre:sigma_a_per_density", settings_.sigma_a_per_density_per_m);
+    put("pyre:temperature_grid", settings_.temperature_grid);
+    m.removeMeta("pyre:emission_bands");
+    m.insertMeta("pyre:emission_bands", openvdb::Int32Metadata(bands_.count));
+    if (bands_.count > 0) {
+        std::ostringstream s;
+        s << bands_.count << " equal bands " << bands_.lambda_min_nm << "-" << bands_.lambda_max_nm
+          << " nm, " << bands_.width_nm() << " nm wide";
+        put("pyre:emission_band_layout", s.str());
+    }
+}
+
+}  // namespace pyre
