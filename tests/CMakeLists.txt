@@ -20,3 +20,4 @@ target_link_libraries(pyre_test_main PRIVATE Catch2::Catch2)
 pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp
               LIBS pyre_test_main pyre_cli_support)
 pyre_add_test(test_scene_file SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
+pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp LIBS pyre_test_main)
