@@ -57,6 +57,9 @@ struct Scene {
     double sigma_a_soot_per_m = 20.0;       // σa per unit soot density (1/m)
     double sigma_a_hot_gas_per_m = 2.0;     // σa of hot products at T_max (1/m)
     bool low_oxygen_smoke = false;          // the seed's "future work: smoke"
+    // Domain boundaries: the floor (y = 0) is a wall, the top always open (p = 0
+    // outside). The four sides (x and z faces) are open when true, walls when false.
+    bool open_sides = true;
 
     // Time.
     double duration_s = 2.0;

@@ -1,0 +1,22 @@
+#pragma once
+// Transport: semi-Lagrangian velocity advection with ghost values across the front
+// (Nguyen02 Sec. 4.2, Stam 1999), and MacCormack scalar advection with the min/max
+// limiter of Selle et al. 2008 on the (possibly finer) scalar grids.
+#include "sim/ghost_fluid.hpp"
+#include "sim/mac_grid.hpp"
+
+#include <vector>
+
+namespace pyre::sim {
+
+// out = u advected by itself over dt. A face of phase P traces back with, and
+// samples, the velocity of its own phase (u_fuel or u_hot: ghost values on the far
+// side of the front), so that the jump does not smear into either gas.
+void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces, float dt_s,
+                     MacGrid& out);
+
+// Advects every field of `fields` (same dims, cell centred) with u over dt
+// (MacCormack with the limiter clamping to the 8 points of the backward sample).
+void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float dt_s);
+
+}  // namespace pyre::sim

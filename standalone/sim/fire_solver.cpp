@@ -1,0 +1,380 @@
+#include "sim/fire_solver.hpp"
+
+#include "pyre/error.hpp"
+#include "sim/advection.hpp"
+#include "sim/combustion.hpp"
+#include "sim/forces.hpp"
+#include "sim/ghost_fluid.hpp"
+#include "sim/level_set.hpp"
+#include "sim/mac_grid.hpp"
+#include "sim/pressure_solver.hpp"
+#include "sim/sources.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <sstream>
+
+namespace pyre::sim {
+
+namespace {
+
+constexpr int kMaxSubstepsPerFrame = 500;  // more means a CFL blow-up
+constexpr char kStateMagic[8] = {'P', 'Y', 'R', 'E', 'S', 'I', 'M', '1'};
+
+std::string cell_name(Dims d, std::size_t n) {
+    const std::size_t i = n % std::size_t(d.nx), j = (n / std::size_t(d.nx)) % std::size_t(d.ny),
+                      k = n / (std::size_t(d.nx) * std::size_t(d.ny));
+    std::ostringstream s;
+    s << "(" << i << ", " << j << ", " << k << ")";
+    return s.str();
+}
+
+}  // namespace
+
+struct FireSolver::State {
+    Scene scene;
+    Dims cells;
+    float dx_m = 0;
+    Dims scalar_cells;
+    float scalar_h_m = 0;
+    float band_m = 0;
+
+    // Evolving state (saved by save_state).
+    MacGrid u;              // velocity of the phase each face lies in
+    Field3 phi;             // Nguyen's level set, metres, > 0 in the fuel
+    Field3 Y, T_K, soot;    // scalar grid
+    std::vector<float> p_Pa;
+    int frames_done = 0;
+    double time_s = 0;
+
+    // Derived from the scene.
+    FrontProperties front;
+    CombustionModel combustion;
+    FluidBoundary boundary;
+    std::array<std::vector<float>, 3> fixed_velocity;
+    Field3 phi_source;
+    PressureSolver solver;
+    float max_source_speed = 0;
+
+    void apply_sources(Field3& level_set) const {
+        const std::size_t size = level_set.data().size();
+#pragma omp parallel for schedule(static)
+        for (std::size_t n = 0; n < size; ++n) level_set[n] = std::max(level_set[n], phi_source[n]);
+    }
+    void apply_fixed_velocity(MacGrid& vel) const {
+        for (int a = 0; a < 3; ++a) {
+            std::vector<float>& d = vel.component(a).data();
+            const std::size_t size = d.size();
+#pragma omp parallel for schedule(static)
+            for (std::size_t n = 0; n < size; ++n)
+                if (boundary.fixed[a][n]) d[n] = fixed_velocity[a][n];
+        }
+    }
+    void substep(float dt_s, StepStats& stats);
+    void check_finite() const;
+};
+
+FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
+    State& s = *state_;
+    s.scene = scene;
+    for (int a = 0; a < 3; ++a)
+        if (scene.cells[std::size_t(a)] < 2)
+            throw Error(ErrorKind::InvalidArgument, "scene '" + scene.name + "': cells must be >= 2 on every axis");
+    if (!(scene.cell_size_m > 0) || scene.scalar_upres < 1 || !(scene.fps > 0) || !(scene.cfl > 0) ||
+        !(scene.rho_fuel_kg_per_m3 > 0) || !(scene.rho_hot_kg_per_m3 > 0) || !(scene.T_max_K > scene.T_air_K))
+        throw Error(ErrorKind::InvalidArgument, "scene '" + scene.name +
+                                                    "': cell_size, scalar_upres, fps, cfl and densities must be > 0 "
+                                                    "and T_max above T_air");
+    s.cells = Dims{scene.cells[0], scene.cells[1], scene.cells[2]};
+    s.dx_m = float(scene.cell_size_m);
+    const int r = scene.scalar_upres;
+    s.scalar_cells = Dims{s.cells.nx * r, s.cells.ny * r, s.cells.nz * r};
+    s.scalar_h_m = s.dx_m / float(r);
+    s.band_m = float(std::max(6.0, scene.cfl + 4.0)) * s.dx_m;
+
+    s.front.S_m_per_s = float(scene.flame_speed_m_per_s);
+    s.front.rho_f_kg_per_m3 = float(scene.rho_fuel_kg_per_m3);
+    s.front.rho_h_kg_per_m3 = float(scene.rho_hot_kg_per_m3);
+    s.combustion = CombustionModel::from(scene);
+
+    const Vec3f centred{0.5f, 0.5f, 0.5f};
+    s.u = MacGrid(s.cells, s.dx_m);
+    s.phi = Field3(s.cells, s.dx_m, centred, -s.band_m);
+    s.Y = Field3(s.scalar_cells, s.scalar_h_m, centred, 0.0f);
+    s.T_K = Field3(s.scalar_cells, s.scalar_h_m, centred, float(scene.T_air_K));
+    s.soot = Field3(s.scalar_cells, s.scalar_h_m, centred, 0.0f);
+    s.p_Pa.assign(s.cells.count(), 0.0f);
+
+    SourceGeometry geometry = build_sources(scene, s.cells, s.dx_m);
+    s.phi_source = std::move(geometry.phi);
+    s.boundary = std::move(geometry.boundary);
+    s.fixed_velocity = std::move(geometry.fixed_velocity);
+    s.max_source_speed = geometry.max_speed_m_per_s;
+    s.apply_sources(s.phi);
+    reinitialise(s.phi, s.band_m);
+}
+
+FireSolver::~FireSolver() = default;
+
+int FireSolver::frames_done() const { return state_->frames_done; }
+double FireSolver::time_s() const { return state_->time_s; }
+const Scene& FireSolver::scene() const { return state_->scene; }
+
+void FireSolver::State::substep(float dt_s, StepStats& stats) {
+    apply_sources(phi);
+    apply_fixed_velocity(u);
+
+    FacePhases faces_old;
+    classify_faces(phi, front, band_m, faces_old);
+    MacGrid u_fuel, u_hot;
+    phase_velocity(u, faces_old, true, u_fuel);
+    phase_velocity(u, faces_old, false, u_hot);
+
+    // Level set: w = u_f + S n, then back to a signed distance.
+    Field3 phi_new;
+    advect_level_set(phi, u_fuel, front.S_m_per_s, dt_s, phi_new);
+    apply_sources(phi_new);
+    reinitialise(phi_new, band_m);
+
+    // Velocity and scalars.
+    MacGrid u_new;
+    advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);
+    advect_scalars({&Y, &T_K, &soot}, u_hot, dt_s);
+    update_combustion(phi_new, Y, T_K, soot, combustion, dt_s);
+
+    FacePhases faces_new;
+    classify_faces(phi_new, front, band_m, faces_new);
+    convert_swept_faces(faces_old, faces_new, u_new);
+
+    // Forces: buoyancy from the temperature averaged down to the velocity cells.
+    const int r = scene.scalar_upres;
+    Field3 T_coarse;
+    const Field3* T_for_buoyancy = &T_K;
+    if (r > 1) {
+        T_coarse = Field3(cells, dx_m, {0.5f, 0.5f, 0.5f});
+        const float inv = 1.0f / float(r * r * r);
+#pragma omp parallel for schedule(static)
+        for (int k = 0; k < cells.nz; ++k)
+            for (int j = 0; j < cells.ny; ++j)
+                for (int i = 0; i < cells.nx; ++i) {
+                    float sum = 0.0f;
+                    for (int c = 0; c < r; ++c)
+                        for (int b = 0; b < r; ++b)
+                            for (int a = 0; a < r; ++a) sum += T_K(i * r + a, j * r + b, k * r + c);
+                    T_coarse(i, j, k) = sum * inv;
+                }
+        T_for_buoyancy = &T_coarse;
+    }
+    add_buoyancy(u_new, *T_for_buoyancy, float(scene.buoyancy_alpha_m_per_s2_K), float(scene.T_air_K), dt_s);
+    add_vorticity_confinement(u_new, phi_new, float(scene.vorticity_eps_fuel), float(scene.vorticity_eps_hot), dt_s);
+    apply_fixed_velocity(u_new);
+
+    const ProjectionResult pr =
+        project(u_new, phi_new, faces_new, boundary, front, dt_s, scene.pressure_tolerance, solver, p_Pa);
+    stats.pressure_iterations_max = std::max(stats.pressure_iterations_max, pr.solve.iterations);
+    stats.pressure_residual_max = std::max(stats.pressure_residual_max, pr.solve.relative_residual);
+
+    u = std::move(u_new);
+    phi = std::move(phi_new);
+}
+
+void FireSolver::State::check_finite() const {
+    auto check = [&](const std::vector<float>& d, Dims dims, const char* field) {
+        for (std::size_t n = 0; n < d.size(); ++n)
+            if (!std::isfinite(d[n]))
+                throw Error(ErrorKind::Numerical, "simulation diverged in frame " + std::to_string(frames_done + 1) +
+                                                      ": field '" + field + "' is " + std::to_string(d[n]) +
+                                                      " at cell " + cell_name(dims, n));
+    };
+    const char* names[3] = {"vel.x", "vel.y", "vel.z"};
+    for (int a = 0; a < 3; ++a) check(u.component(a).data(), u.component(a).dims(), names[a]);
+    check(phi.data(), cells, "fuel");
+    check(T_K.data(), scalar_cells, "temperature");
+    check(soot.data(), scalar_cells, "density");
+    check(Y.data(), scalar_cells, "Y");
+}
+
+StepStats FireSolver::advance_frame() {
+    State& s = *state_;
+    StepStats stats;
+    const double frame_dt = 1.0 / s.scene.fps;
+    // Sub-steps from the CFL number with the fastest of: the flow, the sources, and
+    // the front (S plus the expansion jump K S).
+    const double S = double(s.front.S_m_per_s);
+    const double expansion = std::fabs(double(s.front.K())) * S + S;
+    double t = 0.0;
+    while (t < frame_dt * (1.0 - 1e-9)) {
+        const double speed = std::max({double(s.u.max_abs()), double(s.max_source_speed)}) + expansion;
+        stats.max_speed_m_per_s = std::max(stats.max_speed_m_per_s, speed);
+        double dt = speed > 0 ? s.scene.cfl * double(s.dx_m) / speed : frame_dt;
+        const double remaining = frame_dt - t;
+        // Split what is left evenly to avoid a sliver of a last step.
+        const double steps_left = std::ceil(remaining / dt - 1e-9);
+        dt = remaining / std::max(1.0, steps_left);
+        if (stats.substeps >= kMaxSubstepsPerFrame || !std::isfinite(speed)) {
+            std::size_t worst = 0;
+            int axis = 0;
+            float worst_v = -1.0f;
+            for (int a = 0; a < 3; ++a)
+                for (std::size_t n = 0; n < s.u.component(a).data().size(); ++n) {
+                    const float v = std::fabs(s.u.component(a)[n]);
+                    if (!(v <= worst_v)) { worst_v = v; worst = n; axis = a; }
+                }
+            throw Error(ErrorKind::Numerical, "CFL blow-up in frame " + std::to_string(s.frames_done + 1) +
+                                                  ": field 'vel' reaches " + std::to_string(worst_v) +
+                                                  " m/s at face " + cell_name(s.u.component(axis).dims(), worst) +
+                                                  " of axis " + std::to_string(axis));
+        }
+        s.substep(float(dt), stats);
+        ++stats.substeps;
+        t += dt;
+    }
+    s.check_finite();
+    ++s.frames_done;
+    s.time_s = double(s.frames_done) / s.scene.fps;
+    return stats;
+}
+
+namespace {
+
+openvdb::math::Transform::Ptr centred_transform(const Scene& scene, double h_m) {
+    // Voxel centres at (index + 1/2) h from the domain origin.
+    openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(h_m);
+    xf->postTranslate(openvdb::Vec3d(scene.origin_m[0] + 0.5 * h_m, scene.origin_m[1] + 0.5 * h_m,
+                                     scene.origin_m[2] + 0.5 * h_m));
+    return xf;
+}
+
+// A sparse float grid of `values` on `dims`: voxels active where keep(value).
+template <typename Keep>
+openvdb::FloatGrid::Ptr sparse_grid(const std::string& name, Dims dims, const std::vector<float>& values,
+                                    float background, Keep keep, openvdb::math::Transform::Ptr xf) {
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(background);
+    grid->setName(name);
+    grid->setTransform(xf);
+    openvdb::FloatGrid::Accessor acc = grid->getAccessor();
+    std::size_t n = 0;
+    for (int k = 0; k < dims.nz; ++k)
+        for (int j = 0; j < dims.ny; ++j)
+            for (int i = 0; i < dims.nx; ++i, ++n)
+                if (keep(values[n])) acc.setValue(openvdb::Coord(i, j, k), values[n]);
+    return grid;
+}
+
+}  // namespace
+
+openvdb::GridPtrVec FireSolver::output_grids() const {
+    const State& s = *state_;
+    openvdb::initialize();
+    const Scene& sc = s.scene;
+    const auto xf_scalar = centred_transform(sc, s.scalar_h_m);
+    const auto xf_vel = centred_transform(sc, s.dx_m);
+    const std::size_t ns = s.scalar_cells.count();
+
+    // density = sigma_a / (1 1/m): soot plus the hot-gas term (docs/simulator.md).
+    std::vector<float> density(ns), flame(ns);
+#pragma omp parallel for schedule(static)
+    for (std::size_t n = 0; n < ns; ++n) {
+        density[n] = s.combustion.sigma_a_per_m(s.soot[n], s.T_K[n]);
+        flame[n] = s.combustion.flame(s.T_K[n]);
+    }
+    constexpr float kDensityFloor = 1e-4f;  // 1/m: below this a voxel is left inactive
+    auto g_density = sparse_grid("density", s.scalar_cells, density, 0.0f, [](float v) { return v > kDensityFloor; },
+                                 xf_scalar);
+    g_density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    g_density->insertMeta("pyre:sigma_a_per_density", openvdb::FloatMetadata(1.0f));
+    const float T_air = float(sc.T_air_K);
+    auto g_T = sparse_grid("temperature", s.scalar_cells, s.T_K.data(), T_air,
+                           [T_air](float v) { return v > T_air + 1.0f; }, xf_scalar);
+    auto g_flame = sparse_grid("flame", s.scalar_cells, flame, 0.0f, [](float v) { return v > 0.0f; }, xf_scalar);
+
+    // fuel = -phi (OpenVDB's sign: negative inside the blue core), narrow band.
+    std::vector<float> fuel(s.cells.count());
+    for (std::size_t n = 0; n < fuel.size(); ++n) fuel[n] = -s.phi[n];
+    const float band = s.band_m;
+    auto g_fuel = sparse_grid("fuel", s.cells, fuel, band, [band](float v) { return std::fabs(v) < band; }, xf_vel);
+    g_fuel->setGridClass(openvdb::GRID_LEVEL_SET);
+
+    openvdb::Vec3SGrid::Ptr g_vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    g_vel->setName("vel");
+    g_vel->setTransform(xf_vel);
+    g_vel->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
+    {
+        auto acc = g_vel->getAccessor();
+        constexpr float kSpeedFloor = 1e-4f;  // m/s
+        for (int k = 0; k < s.cells.nz; ++k)
+            for (int j = 0; j < s.cells.ny; ++j)
+                for (int i = 0; i < s.cells.nx; ++i) {
+                    const Vec3f v = s.u.cell_centred(i, j, k);
+                    if (std::fabs(v[0]) + std::fabs(v[1]) + std::fabs(v[2]) > kSpeedFloor)
+                        acc.setValue(openvdb::Coord(i, j, k), openvdb::Vec3s(v[0], v[1], v[2]));
+                }
+    }
+    openvdb::GridPtrVec grids;
+    grids.push_back(g_density);
+    grids.push_back(g_T);
+    grids.push_back(g_fuel);
+    grids.push_back(g_flame);
+    grids.push_back(g_vel);
+    return grids;
+}
+
+namespace {
+
+void write_floats(std::ostream& out, const std::vector<float>& v) {
+    const std::uint64_t n = v.size();
+    out.write(reinterpret_cast<const char*>(&n), sizeof n);
+    out.write(reinterpret_cast<const char*>(v.data()), std::streamsize(n * sizeof(float)));
+}
+
+void read_floats(std::istream& in, std::vector<float>& v, const char* what) {
+    std::uint64_t n = 0;
+    in.read(reinterpret_cast<char*>(&n), sizeof n);
+    if (!in || n != v.size())
+        throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what +
+                                              "' is missing or has the wrong size for this scene");
+    in.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(float)));
+    if (!in) throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what + "' is truncated");
+}
+
+}  // namespace
+
+void FireSolver::save_state(std::ostream& out) const {
+    const State& s = *state_;
+    out.write(kStateMagic, sizeof kStateMagic);
+    const std::int32_t header[5] = {s.cells.nx, s.cells.ny, s.cells.nz, s.scene.scalar_upres, s.frames_done};
+    out.write(reinterpret_cast<const char*>(header), sizeof header);
+    out.write(reinterpret_cast<const char*>(&s.time_s), sizeof s.time_s);
+    for (int a = 0; a < 3; ++a) write_floats(out, s.u.component(a).data());
+    write_floats(out, s.phi.data());
+    write_floats(out, s.Y.data());
+    write_floats(out, s.T_K.data());
+    write_floats(out, s.soot.data());
+    write_floats(out, s.p_Pa);
+    if (!out) throw Error(ErrorKind::OutputFile, "solver state: write failed");
+}
+
+void FireSolver::load_state(std::istream& in) {
+    State& s = *state_;
+    char magic[sizeof kStateMagic];
+    in.read(magic, sizeof magic);
+    if (!in || std::memcmp(magic, kStateMagic, sizeof magic) != 0)
+        throw Error(ErrorKind::InputFile, "solver state: not a pyre simulator checkpoint");
+    std::int32_t header[5];
+    in.read(reinterpret_cast<char*>(header), sizeof header);
+    if (!in || header[0] != s.cells.nx || header[1] != s.cells.ny || header[2] != s.cells.nz ||
+        header[3] != s.scene.scalar_upres || header[4] < 0)
+        throw Error(ErrorKind::InputFile, "solver state: grid size or up-res differs from the scene's");
+    in.read(reinterpret_cast<char*>(&s.time_s), sizeof s.time_s);
+    for (int a = 0; a < 3; ++a) read_floats(in, s.u.component(a).data(), "vel");
+    read_floats(in, s.phi.data(), "fuel");
+    read_floats(in, s.Y.data(), "Y");
+    read_floats(in, s.T_K.data(), "temperature");
+    read_floats(in, s.soot.data(), "soot");
+    read_floats(in, s.p_Pa, "pressure");
+    s.frames_done = header[4];
+}
+
+}  // namespace pyre::sim

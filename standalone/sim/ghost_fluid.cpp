@@ -1,0 +1,246 @@
+#include "sim/ghost_fluid.hpp"
+
+#include <cmath>
+
+namespace pyre::sim {
+
+namespace {
+
+inline int extent(Dims d, int axis) { return axis == 0 ? d.nx : axis == 1 ? d.ny : d.nz; }
+
+// Cell on the low (side 0) or high (side 1) side of face (i, j, k) normal to axis,
+// or false when outside the domain.
+inline bool face_cell(Dims cells, int axis, int i, int j, int k, int side, int c[3]) {
+    c[0] = i;
+    c[1] = j;
+    c[2] = k;
+    c[axis] -= side == 0 ? 1 : 0;
+    return c[axis] >= 0 && c[axis] < extent(cells, axis);
+}
+
+}  // namespace
+
+float centred_derivative(const Field3& f, int i, int j, int k, int axis) {
+    const Dims d = f.dims();
+    int lo[3] = {i, j, k}, hi[3] = {i, j, k};
+    lo[axis] = std::max(lo[axis] - 1, 0);
+    hi[axis] = std::min(hi[axis] + 1, extent(d, axis) - 1);
+    const int span = hi[axis] - lo[axis];
+    if (span == 0) return 0.0f;
+    return (f(hi[0], hi[1], hi[2]) - f(lo[0], lo[1], lo[2])) / (float(span) * f.h_m());
+}
+
+void classify_faces(const Field3& phi, const FrontProperties& front, float band_m, FacePhases& out) {
+    const Dims cells = phi.dims();
+    const float KS = front.K() * front.S_m_per_s;
+    for (int axis = 0; axis < 3; ++axis) {
+        const Dims fd = face_dims(cells, axis);
+        out.fuel[axis].assign(fd.count(), 0);
+        out.g_m_per_s[axis].assign(fd.count(), 0.0f);
+        std::uint8_t* fuel = out.fuel[axis].data();
+        float* g = out.g_m_per_s[axis].data();
+#pragma omp parallel for schedule(static)
+        for (int k = 0; k < fd.nz; ++k)
+            for (int j = 0; j < fd.ny; ++j)
+                for (int i = 0; i < fd.nx; ++i) {
+                    int a[3], b[3];
+                    const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
+                    const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
+                    const float pa = has_a ? phi(a[0], a[1], a[2]) : phi(b[0], b[1], b[2]);
+                    const float pb = has_b ? phi(b[0], b[1], b[2]) : pa;
+                    const float phi_face = 0.5f * (pa + pb);
+                    const std::size_t n = std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
+                    fuel[n] = phi_face > 0.0f ? 1 : 0;
+                    if (KS == 0.0f || std::fabs(phi_face) > band_m) continue;
+                    // Normal at the face: mean of the two cells' gradients, the face-axis
+                    // component by the compact difference across the face.
+                    const int* ca = has_a ? a : b;
+                    const int* cb = has_b ? b : a;
+                    float grad[3];
+                    for (int d = 0; d < 3; ++d) {
+                        if (d == axis && has_a && has_b) {
+                            grad[d] = (pb - pa) / phi.h_m();
+                        } else {
+                            grad[d] = 0.5f * (centred_derivative(phi, ca[0], ca[1], ca[2], d) +
+                                              centred_derivative(phi, cb[0], cb[1], cb[2], d));
+                        }
+                    }
+                    const float len = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
+                    if (len > 1e-6f) g[n] = KS * grad[axis] / len;
+                }
+    }
+}
+
+void phase_velocity(const MacGrid& u, const FacePhases& faces, bool fuel, MacGrid& out) {
+    if (!(out.cells() == u.cells())) out = MacGrid(u.cells(), u.dx_m());
+    for (int axis = 0; axis < 3; ++axis) {
+        const std::vector<float>& src = u.component(axis).data();
+        std::vector<float>& dst = out.component(axis).data();
+        const std::uint8_t* phase = faces.fuel[axis].data();
+        const float* g = faces.g_m_per_s[axis].data();
+        const std::size_t size = src.size();
+        const std::uint8_t want = fuel ? 1 : 0;
+        const float sign = fuel ? 1.0f : -1.0f;  // u_f = u_h + g, u_h = u_f - g
+#pragma omp parallel for schedule(static)
+        for (std::size_t n = 0; n < size; ++n) dst[n] = phase[n] == want ? src[n] : src[n] + sign * g[n];
+    }
+}
+
+void convert_swept_faces(const FacePhases& before, const FacePhases& after, MacGrid& u) {
+    for (int axis = 0; axis < 3; ++axis) {
+        std::vector<float>& d = u.component(axis).data();
+        const std::size_t size = d.size();
+#pragma omp parallel for schedule(static)
+        for (std::size_t n = 0; n < size; ++n) {
+            if (before.fuel[axis][n] == after.fuel[axis][n]) continue;
+            // fuel -> hot: u_h = u_f - g; hot -> fuel: u_f = u_h + g (g at the new front).
+            d[n] += after.fuel[axis][n] ? after.g_m_per_s[axis][n] : -after.g_m_per_s[axis][n];
+        }
+    }
+}
+
+namespace {
+
+// Own-phase velocity of cell c's face: stored value, or its ghost value.
+inline float own_phase(const MacGrid& u, const FacePhases& faces, int axis, std::size_t f, bool cell_fuel) {
+    const float value = u.component(axis)[f];
+    const bool face_fuel = faces.fuel[axis][f] != 0;
+    if (face_fuel == cell_fuel) return value;
+    return cell_fuel ? value + faces.g_m_per_s[axis][f] : value - faces.g_m_per_s[axis][f];
+}
+
+inline std::size_t face_at(Dims cells, int axis, int i, int j, int k) {
+    const Dims fd = face_dims(cells, axis);
+    return std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
+}
+
+}  // namespace
+
+void phase_divergence(const MacGrid& u, const FacePhases& faces, const Field3& phi, const FluidBoundary& boundary,
+                      std::vector<float>& div_per_s) {
+    const Dims cells = u.cells();
+    const float inv_dx = 1.0f / u.dx_m();
+    div_per_s.assign(cells.count(), 0.0f);
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < cells.nz; ++k)
+        for (int j = 0; j < cells.ny; ++j)
+            for (int i = 0; i < cells.nx; ++i) {
+                const std::size_t c = phi.index(i, j, k);
+                if (boundary.solid_cell[c]) continue;
+                const bool fuel = phi[c] > 0.0f;
+                float div = 0.0f;
+                for (int axis = 0; axis < 3; ++axis) {
+                    int hi[3] = {i, j, k};
+                    hi[axis] += 1;
+                    div += own_phase(u, faces, axis, face_at(cells, axis, hi[0], hi[1], hi[2]), fuel) -
+                           own_phase(u, faces, axis, face_at(cells, axis, i, j, k), fuel);
+                }
+                div_per_s[c] = div * inv_dx;
+            }
+}
+
+ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces, const FluidBoundary& boundary,
+                         const FrontProperties& front, float dt_s, double tolerance, PressureSolver& solver,
+                         std::vector<float>& p_Pa) {
+    const Dims cells = u.cells();
+    const float dx = u.dx_m();
+    const float J = -front.pressure_jump_Pa();  // p_f - p_h = K rho_f S^2 >= 0
+    auto rho_of = [&](bool fuel) { return fuel ? front.rho_f_kg_per_m3 : front.rho_h_kg_per_m3; };
+
+    // Face coefficients beta = 1/rho (Liu-Fedkiw-Kang: rho interpolated by the front's
+    // position on a face that crosses it), 0 on prescribed faces.
+    std::array<std::vector<float>, 3> beta;
+    for (int axis = 0; axis < 3; ++axis) {
+        const Dims fd = face_dims(cells, axis);
+        beta[axis].assign(fd.count(), 0.0f);
+#pragma omp parallel for schedule(static)
+        for (int k = 0; k < fd.nz; ++k)
+            for (int j = 0; j < fd.ny; ++j)
+                for (int i = 0; i < fd.nx; ++i) {
+                    const std::size_t f = face_at(cells, axis, i, j, k);
+                    if (boundary.fixed[axis][f]) continue;
+                    int a[3], b[3];
+                    const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
+                    const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
+                    if ((has_a && boundary.solid_cell[phi.index(a[0], a[1], a[2])]) ||
+                        (has_b && boundary.solid_cell[phi.index(b[0], b[1], b[2])]))
+                        continue;
+                    if (!has_a || !has_b) {
+                        const int* c = has_a ? a : b;
+                        beta[axis][f] = 1.0f / rho_of(phi(c[0], c[1], c[2]) > 0.0f);
+                        continue;
+                    }
+                    const float pa = phi(a[0], a[1], a[2]), pb = phi(b[0], b[1], b[2]);
+                    const bool fa = pa > 0.0f, fb = pb > 0.0f;
+                    if (fa == fb) {
+                        beta[axis][f] = 1.0f / rho_of(fa);
+                    } else {
+                        const float theta = std::fabs(pa) / (std::fabs(pa) + std::fabs(pb));  // a's share
+                        beta[axis][f] = 1.0f / (theta * rho_of(fa) + (1.0f - theta) * rho_of(fb));
+                    }
+                }
+    }
+    solver.set_operator(cells, dx, beta);
+
+    // Right-hand side: -div(own phase u*)/dt + the known pressure jump (Nguyen02 Eq. 5)
+    // of every face crossing the front, so that A stays the symmetric Laplacian.
+    std::vector<float> rhs;
+    phase_divergence(u, faces, phi, boundary, rhs);
+    const float inv_dt = 1.0f / dt_s, inv_dx2 = 1.0f / (dx * dx);
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < cells.nz; ++k)
+        for (int j = 0; j < cells.ny; ++j)
+            for (int i = 0; i < cells.nx; ++i) {
+                const std::size_t c = phi.index(i, j, k);
+                if (boundary.solid_cell[c]) { rhs[c] = 0.0f; continue; }
+                const bool fuel = phi[c] > 0.0f;
+                float jump_sum = 0.0f;
+                for (int axis = 0; axis < 3; ++axis)
+                    for (int side = 0; side < 2; ++side) {
+                        int nb[3] = {i, j, k};
+                        nb[axis] += side == 0 ? -1 : 1;
+                        if (nb[axis] < 0 || nb[axis] >= extent(cells, axis)) continue;
+                        const bool nb_fuel = phi(nb[0], nb[1], nb[2]) > 0.0f;
+                        if (nb_fuel == fuel) continue;
+                        int fi[3] = {i, j, k};
+                        fi[axis] += side;
+                        const float bf = beta[axis][face_at(cells, axis, fi[0], fi[1], fi[2])];
+                        // outward gradient (p_nb - p_c + j)/dx with j = +J from fuel to hot.
+                        jump_sum += bf * (fuel ? J : -J);
+                    }
+                rhs[c] = -rhs[c] * inv_dt + jump_sum * inv_dx2;
+            }
+
+    ProjectionResult result;
+    p_Pa.resize(cells.count(), 0.0f);
+    result.solve = solver.solve(rhs, p_Pa, tolerance);
+
+    // u -= dt beta (p_b - p_a + j_ab) / dx on every projected face.
+    for (int axis = 0; axis < 3; ++axis) {
+        const Dims fd = face_dims(cells, axis);
+        Field3& comp = u.component(axis);
+#pragma omp parallel for schedule(static)
+        for (int k = 0; k < fd.nz; ++k)
+            for (int j = 0; j < fd.ny; ++j)
+                for (int i = 0; i < fd.nx; ++i) {
+                    const std::size_t f = face_at(cells, axis, i, j, k);
+                    const float bf = beta[axis][f];
+                    if (bf == 0.0f) continue;
+                    int a[3], b[3];
+                    const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
+                    const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
+                    const float pa = has_a ? p_Pa[phi.index(a[0], a[1], a[2])] : 0.0f;
+                    const float pb = has_b ? p_Pa[phi.index(b[0], b[1], b[2])] : 0.0f;
+                    float jab = 0.0f;
+                    if (has_a && has_b) {
+                        const bool fa = phi(a[0], a[1], a[2]) > 0.0f, fb = phi(b[0], b[1], b[2]) > 0.0f;
+                        if (fa && !fb) jab = J;
+                        if (!fa && fb) jab = -J;
+                    }
+                    comp[f] -= dt_s * bf * (pb - pa + jab) / dx;
+                }
+    }
+    return result;
+}
+
+}  // namespace pyre::sim

@@ -1,0 +1,297 @@
+#include "sim/pressure_solver.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+
+namespace pyre::sim {
+
+namespace {
+
+constexpr int kSmoothingSweeps = 2;   // red-black Gauss-Seidel sweeps before and after
+constexpr int kCoarsestSweeps = 24;   // symmetric sweeps on the coarsest level
+constexpr int kCoarsestMaxDim = 4;    // stop coarsening at this size
+
+std::size_t face_index(Dims n, int axis, int i, int j, int k) {
+    const Dims f = face_dims(n, axis);
+    return std::size_t(i) + std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
+}
+
+// sum over faces of beta * x_neighbour (neighbours outside the box are p = 0).
+inline float neighbour_sum(const std::array<std::vector<float>, 3>& beta, Dims n, const float* x, int i, int j,
+                           int k, std::size_t c) {
+    const std::size_t sx = 1, sy = std::size_t(n.nx), sz = std::size_t(n.nx) * std::size_t(n.ny);
+    const std::size_t fx = std::size_t(i) + std::size_t(n.nx + 1) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+    const std::size_t fy = std::size_t(i) + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny + 1) * std::size_t(k));
+    const std::size_t fz = c;  // z-faces share the cell layout for k < nz
+    float s = 0.0f;
+    if (i > 0) s += beta[0][fx] * x[c - sx];
+    if (i < n.nx - 1) s += beta[0][fx + 1] * x[c + sx];
+    if (j > 0) s += beta[1][fy] * x[c - sy];
+    if (j < n.ny - 1) s += beta[1][fy + std::size_t(n.nx)] * x[c + sy];
+    if (k > 0) s += beta[2][fz] * x[c - sz];
+    if (k < n.nz - 1) s += beta[2][fz + sz] * x[c + sz];
+    return s;
+}
+
+// Trilinear prolongation weight, per axis, of coarse point I for fine point i
+// (cell centred; constant extrapolation where the second coarse point is outside).
+inline float weight(int i, int I, int n_coarse) {
+    const int parent = i >> 1;
+    const int other = (i & 1) ? parent + 1 : parent - 1;
+    const bool other_inside = other >= 0 && other < n_coarse;
+    if (I == parent) return other_inside ? 0.75f : 1.0f;
+    if (I == other) return 0.25f;
+    return 0.0f;
+}
+
+}  // namespace
+
+double dot(const std::vector<float>& a, const std::vector<float>& b) {
+    const int threads = omp_get_max_threads();
+    std::vector<double> partial(std::size_t(threads) * 8, 0.0);
+    const std::size_t size = a.size();
+#pragma omp parallel num_threads(threads)
+    {
+        const int t = omp_get_thread_num();
+        const int nt = omp_get_num_threads();
+        const std::size_t begin = size * std::size_t(t) / std::size_t(nt);
+        const std::size_t end = size * std::size_t(t + 1) / std::size_t(nt);
+        double s = 0.0;
+        for (std::size_t n = begin; n < end; ++n) s += double(a[n]) * double(b[n]);
+        partial[std::size_t(t) * 8] = s;
+    }
+    double sum = 0.0;
+    for (int t = 0; t < threads; ++t) sum += partial[std::size_t(t) * 8];
+    return sum;
+}
+
+void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::vector<float>, 3>& beta) {
+    levels_.clear();
+    Level fine;
+    fine.n = cells;
+    fine.h_m = h_m;
+    fine.beta = beta;
+    levels_.push_back(std::move(fine));
+    while (true) {
+        const Dims f = levels_.back().n;
+        if (std::min({f.nx, f.ny, f.nz}) <= kCoarsestMaxDim) break;
+        Level coarse;
+        coarse.n = Dims{(f.nx + 1) / 2, (f.ny + 1) / 2, (f.nz + 1) / 2};
+        coarse.h_m = levels_.back().h_m * 2.0f;
+        const Level& F = levels_.back();
+        for (int axis = 0; axis < 3; ++axis) {
+            const Dims cd = face_dims(coarse.n, axis);
+            const int fine_extent = axis == 0 ? f.nx : axis == 1 ? f.ny : f.nz;
+            coarse.beta[axis].assign(cd.count(), 0.0f);
+#pragma omp parallel for schedule(static)
+            for (int K = 0; K < cd.nz; ++K)
+                for (int J = 0; J < cd.ny; ++J)
+                    for (int I = 0; I < cd.nx; ++I) {
+                        // The coarse face's plane on the fine grid, and its 2x2 fine faces.
+                        int c[3] = {I, J, K};
+                        float sum = 0.0f;
+                        for (int b = 0; b < 2; ++b)
+                            for (int a = 0; a < 2; ++a) {
+                                int fi[3];
+                                int t = 0;
+                                for (int d = 0; d < 3; ++d) {
+                                    if (d == axis) {
+                                        fi[d] = std::min(2 * c[d], fine_extent);
+                                    } else {
+                                        fi[d] = 2 * c[d] + (t++ == 0 ? a : b);
+                                    }
+                                }
+                                const int ext[3] = {f.nx, f.ny, f.nz};
+                                bool inside = true;
+                                for (int d = 0; d < 3; ++d)
+                                    if (d != axis && fi[d] >= ext[d]) inside = false;
+                                if (inside) sum += F.beta[axis][face_index(f, axis, fi[0], fi[1], fi[2])];
+                            }
+                        coarse.beta[axis][face_index(coarse.n, axis, I, J, K)] = 0.25f * sum;
+                    }
+        }
+        levels_.push_back(std::move(coarse));
+    }
+    for (Level& L : levels_) {
+        const Dims n = L.n;
+        L.diag.assign(n.count(), 0.0f);
+#pragma omp parallel for schedule(static)
+        for (int k = 0; k < n.nz; ++k)
+            for (int j = 0; j < n.ny; ++j)
+                for (int i = 0; i < n.nx; ++i) {
+                    const float d = L.beta[0][face_index(n, 0, i, j, k)] + L.beta[0][face_index(n, 0, i + 1, j, k)] +
+                                    L.beta[1][face_index(n, 1, i, j, k)] + L.beta[1][face_index(n, 1, i, j + 1, k)] +
+                                    L.beta[2][face_index(n, 2, i, j, k)] + L.beta[2][face_index(n, 2, i, j, k + 1)];
+                    L.diag[std::size_t(i) + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k))] = d;
+                }
+        L.x.assign(n.count(), 0.0f);
+        L.b.assign(n.count(), 0.0f);
+        L.r.assign(n.count(), 0.0f);
+    }
+}
+
+void PressureSolver::apply_level(const Level& L, const std::vector<float>& x, std::vector<float>& y) const {
+    const Dims n = L.n;
+    const float inv_h2 = 1.0f / (L.h_m * L.h_m);
+    y.resize(n.count());
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < n.nz; ++k)
+        for (int j = 0; j < n.ny; ++j) {
+            std::size_t c = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+            for (int i = 0; i < n.nx; ++i, ++c) {
+                const float d = L.diag[c];
+                y[c] = d > 0.0f ? (d * x[c] - neighbour_sum(L.beta, n, x.data(), i, j, k, c)) * inv_h2 : 0.0f;
+            }
+        }
+}
+
+void PressureSolver::apply(const std::vector<float>& x, std::vector<float>& y) const { apply_level(levels_[0], x, y); }
+
+void PressureSolver::residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
+                              std::vector<float>& r) const {
+    apply_level(L, x, r);
+    const std::size_t size = r.size();
+#pragma omp parallel for schedule(static)
+    for (std::size_t c = 0; c < size; ++c) r[c] = L.diag[c] > 0.0f ? b[c] - r[c] : 0.0f;
+}
+
+void PressureSolver::smooth(Level& L, int colour) const {
+    const Dims n = L.n;
+    const float h2 = L.h_m * L.h_m;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < n.nz; ++k)
+        for (int j = 0; j < n.ny; ++j) {
+            const int i0 = (j + k + colour) & 1;
+            const std::size_t row = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+            for (int i = i0; i < n.nx; i += 2) {
+                const std::size_t c = row + std::size_t(i);
+                const float d = L.diag[c];
+                if (d > 0.0f) L.x[c] = (h2 * L.b[c] + neighbour_sum(L.beta, n, L.x.data(), i, j, k, c)) / d;
+            }
+        }
+}
+
+void PressureSolver::restrict_to(const Level& fine, Level& coarse) const {
+    const Dims f = fine.n, c = coarse.n;
+#pragma omp parallel for schedule(static)
+    for (int K = 0; K < c.nz; ++K)
+        for (int J = 0; J < c.ny; ++J)
+            for (int I = 0; I < c.nx; ++I) {
+                float sum = 0.0f;
+                for (int k = std::max(0, 2 * K - 1); k <= std::min(f.nz - 1, 2 * K + 2); ++k) {
+                    const float wk = weight(k, K, c.nz);
+                    if (wk == 0.0f) continue;
+                    for (int j = std::max(0, 2 * J - 1); j <= std::min(f.ny - 1, 2 * J + 2); ++j) {
+                        const float wjk = wk * weight(j, J, c.ny);
+                        if (wjk == 0.0f) continue;
+                        const std::size_t row = std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
+                        for (int i = std::max(0, 2 * I - 1); i <= std::min(f.nx - 1, 2 * I + 2); ++i)
+                            sum += wjk * weight(i, I, c.nx) * fine.r[row + std::size_t(i)];
+                    }
+                }
+                const std::size_t n = std::size_t(I) + std::size_t(c.nx) * (std::size_t(J) + std::size_t(c.ny) * std::size_t(K));
+                coarse.b[n] = coarse.diag[n] > 0.0f ? 0.125f * sum : 0.0f;
+            }
+}
+
+void PressureSolver::prolongate_add(const Level& coarse, Level& fine) const {
+    const Dims f = fine.n, c = coarse.n;
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < f.nz; ++k)
+        for (int j = 0; j < f.ny; ++j)
+            for (int i = 0; i < f.nx; ++i) {
+                const std::size_t n = std::size_t(i) + std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
+                if (fine.diag[n] <= 0.0f) continue;
+                const int pi = i >> 1, pj = j >> 1, pk = k >> 1;
+                const int oi = (i & 1) ? pi + 1 : pi - 1, oj = (j & 1) ? pj + 1 : pj - 1, ok = (k & 1) ? pk + 1 : pk - 1;
+                float sum = 0.0f;
+                for (int K : {pk, ok}) {
+                    if (K < 0 || K >= c.nz) continue;
+                    const float wk = weight(k, K, c.nz);
+                    for (int J : {pj, oj}) {
+                        if (J < 0 || J >= c.ny) continue;
+                        const float wjk = wk * weight(j, J, c.ny);
+                        for (int I : {pi, oi}) {
+                            if (I < 0 || I >= c.nx) continue;
+                            sum += wjk * weight(i, I, c.nx) *
+                                   coarse.x[std::size_t(I) + std::size_t(c.nx) * (std::size_t(J) + std::size_t(c.ny) * std::size_t(K))];
+                        }
+                    }
+                }
+                fine.x[n] += sum;
+            }
+}
+
+// A symmetric V-cycle: red-black sweeps down, black-red sweeps up, so that the
+// preconditioner is a symmetric positive definite operator (required by CG).
+void PressureSolver::v_cycle(int level) {
+    Level& L = levels_[std::size_t(level)];
+    std::fill(L.x.begin(), L.x.end(), 0.0f);
+    if (level + 1 == int(levels_.size())) {
+        for (int s = 0; s < kCoarsestSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
+        for (int s = 0; s < kCoarsestSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
+        return;
+    }
+    for (int s = 0; s < kSmoothingSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
+    residual(L, L.x, L.b, L.r);
+    Level& C = levels_[std::size_t(level + 1)];
+    restrict_to(L, C);
+    v_cycle(level + 1);
+    prolongate_add(C, L);
+    for (int s = 0; s < kSmoothingSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
+}
+
+void PressureSolver::precondition(const std::vector<float>& r, std::vector<float>& z) {
+    Level& L = levels_[0];
+    L.b = r;
+    v_cycle(0);
+    z = L.x;
+}
+
+PressureSolveStats PressureSolver::solve(const std::vector<float>& b, std::vector<float>& p, double tolerance,
+                                         int max_iterations) {
+    PressureSolveStats stats;
+    const Level& L0 = levels_[0];
+    const std::size_t size = b.size();
+    p.resize(size, 0.0f);
+    for (std::size_t c = 0; c < size; ++c)
+        if (L0.diag[c] <= 0.0f) p[c] = 0.0f;
+    const double b_norm = std::sqrt(dot(b, b));
+    if (b_norm == 0.0) {
+        std::fill(p.begin(), p.end(), 0.0f);
+        return stats;
+    }
+    std::vector<float> r(size), z(size), d(size), q(size);
+    residual(L0, p, b, r);
+    double r_norm = std::sqrt(dot(r, r));
+    stats.relative_residual = r_norm / b_norm;
+    if (stats.relative_residual <= tolerance) return stats;
+    precondition(r, z);
+    d = z;
+    double rz = dot(r, z);
+    for (int it = 1; it <= max_iterations; ++it) {
+        apply_level(L0, d, q);
+        const double dq = dot(d, q);
+        if (!(dq > 0.0)) break;
+        const float alpha = float(rz / dq);
+#pragma omp parallel for schedule(static)
+        for (std::size_t c = 0; c < size; ++c) {
+            p[c] += alpha * d[c];
+            r[c] -= alpha * q[c];
+        }
+        r_norm = std::sqrt(dot(r, r));
+        stats.iterations = it;
+        stats.relative_residual = r_norm / b_norm;
+        if (stats.relative_residual <= tolerance) break;
+        precondition(r, z);
+        const double rz_new = dot(r, z);
+        const float beta = float(rz_new / rz);
+        rz = rz_new;
+#pragma omp parallel for schedule(static)
+        for (std::size_t c = 0; c < size; ++c) d[c] = z[c] + beta * d[c];
+    }
+    return stats;
+}
+
+}  // namespace pyre::sim

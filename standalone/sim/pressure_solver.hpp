@@ -1,0 +1,60 @@
+#pragma once
+// The pressure Poisson solve: multigrid-preconditioned conjugate gradient (MGPCG,
+// McAdams, Sifakis & Teran 2010) for the variable-coefficient operator
+//   (A p)_c = sum over the faces f of cell c of beta_f (p_c - p_neighbour) / h^2,
+// beta = 1/rho on each face (Liu, Fedkiw & Kang 2000 across the front). A face with
+// beta = 0 couples nothing (a wall, or a face with prescribed velocity); a boundary
+// face with beta > 0 is open (p = 0 outside, Dirichlet). A is symmetric positive
+// definite when at least one open face reaches every connected set of cells.
+#include "sim/mac_grid.hpp"
+
+#include <array>
+#include <vector>
+
+namespace pyre::sim {
+
+struct PressureSolveStats {
+    int iterations = 0;
+    double relative_residual = 0.0;  // ||b - A p||_2 / ||b||_2 reached
+};
+
+class PressureSolver {
+public:
+    // Sets the operator: beta[axis] on face_dims(cells, axis). Builds the multigrid
+    // hierarchy (face coefficients averaged 2x2 onto each coarse face).
+    void set_operator(Dims cells, float h_m, const std::array<std::vector<float>, 3>& beta);
+
+    // Solves A p = b to ||r|| <= tolerance * ||b||, starting from p (warm start).
+    // Cells with no coupled face are left at p = 0. Bitwise repeatable for a given
+    // thread count (deterministic reductions).
+    PressureSolveStats solve(const std::vector<float>& b, std::vector<float>& p, double tolerance,
+                             int max_iterations = 200);
+
+    // y = A x on the finest level.
+    void apply(const std::vector<float>& x, std::vector<float>& y) const;
+    int levels() const { return int(levels_.size()); }
+
+private:
+    struct Level {
+        Dims n;
+        float h_m = 1.0f;
+        std::array<std::vector<float>, 3> beta;
+        std::vector<float> diag;  // sum of beta over the six faces; 0: not in the solve
+        std::vector<float> x, b, r;
+    };
+    void apply_level(const Level& L, const std::vector<float>& x, std::vector<float>& y) const;
+    void residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
+                  std::vector<float>& r) const;
+    void smooth(Level& L, int colour) const;
+    void restrict_to(const Level& fine, Level& coarse) const;
+    void prolongate_add(const Level& coarse, Level& fine) const;
+    void v_cycle(int level);
+    void precondition(const std::vector<float>& r, std::vector<float>& z);
+
+    std::vector<Level> levels_;
+};
+
+// Deterministic dot product (fixed partition per thread, partials summed in order).
+double dot(const std::vector<float>& a, const std::vector<float>& b);
+
+}  // namespace pyre::sim
