@@ -9,7 +9,19 @@ set(PYRE_CLI_SOURCES
 )
 # The simulator (Nguyen02) as a library the tests and benchmarks link too.
 set(PYRE_SIM_SOURCES
+  sim/mac_grid.cpp
+  sim/pressure_solver.cpp
+  sim/ghost_fluid.cpp
+  sim/level_set.cpp
+  sim/advection.cpp
+  sim/combustion.cpp
+  sim/forces.cpp
+  sim/sources.cpp
+  sim/fire_solver.cpp
 )
+add_library(pyre_sim STATIC ${PYRE_SIM_SOURCES})
+target_include_directories(pyre_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pyre_sim PUBLIC pyre_core OpenMP::OpenMP_CXX PRIVATE pyre_warnings)
 
 # Scene files (TOML -> pyre::sim::Scene), with scenes/default.toml compiled in.
 pyre_embed_text(${CMAKE_CURRENT_BINARY_DIR}/generated/default_scene.cpp default_scene_toml
@@ -22,6 +34,14 @@ add_library(pyre_cli_support STATIC progress.cpp frames.cpp)
 target_include_directories(pyre_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pyre_cli_support PUBLIC pyre_core PRIVATE pyre_warnings)
 
+# POV-Ray export and validation (`pyre export povray`, `pyre validate povray`).
+add_library(pyre_povray STATIC povray/dense_volume.cpp povray/df3.cpp povray/pov_scene.cpp
+            povray/povray_runner.cpp povray/image_compare.cpp povray/error_plot.cpp
+            povray/validation.cpp povray/synthetic_volume.cpp)
+target_include_directories(pyre_povray PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pyre_povray PUBLIC pyre_core PRIVATE PkgConfig::OpenImageIO pyre_warnings)
+
 add_executable(pyre ${PYRE_CLI_SOURCES})
 target_link_libraries(pyre PRIVATE pyre_core pyre_scene pyre_cli_support CLI11::CLI11 tomlplusplus::tomlplusplus
                       fmt::fmt pyre_warnings)
+target_link_libraries(pyre PRIVATE pyre_povray)
