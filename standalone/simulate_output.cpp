@@ -1,0 +1,189 @@
+#include "simulate_output.hpp"
+
+#include "pyre/error.hpp"
+#include "pyre/grid_io.hpp"
+#include "pyre/version.hpp"
+#include "sim/scene_file.hpp"
+
+#include <fmt/format.h>
+#include <openvdb/tools/Interpolation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace pyre::cli {
+namespace {
+
+openvdb::GridBase::Ptr find_grid(const openvdb::GridPtrVec& grids, const std::string& name) {
+    for (const auto& g : grids)
+        if (g && g->getName() == name) return g;
+    return nullptr;
+}
+
+template <typename GridT>
+void require_finite_grid(const GridT& grid, int frame) {
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        bool finite = true;
+        if constexpr (std::is_same_v<typename GridT::ValueType, float>) finite = std::isfinite(*it);
+        else finite = std::isfinite((*it)[0]) && std::isfinite((*it)[1]) && std::isfinite((*it)[2]);
+        if (finite) continue;
+        const openvdb::CoordBBox box = it.getBoundingBox();
+        const openvdb::Coord ijk = box.min();
+        const openvdb::Vec3d xyz = grid.transform().indexToWorld(ijk);
+        throw Error(ErrorKind::Numerical,
+                    fmt::format("frame {}: grid '{}' holds a non-finite value (NaN or Inf) at voxel ({}, {}, {}), "
+                                "position ({:.4g}, {:.4g}, {:.4g}) m",
+                                frame, grid.getName(), ijk.x(), ijk.y(), ijk.z(), xyz.x(), xyz.y(), xyz.z()));
+    }
+}
+
+// The `density` written to files: σa(x) / sigma_a_per_density, with
+// σa = σa_soot · soot + σa_hot · clamp((T − T_air)/(T_max − T_air), 0, 1), so that a
+// renderer absorbs exactly where the baked emission σa·Le comes from (emission
+// needs σa > 0 wherever the gas is hot, not only where there is soot). On the
+// temperature grid's transform; soot is resampled when its transform differs.
+openvdb::FloatGrid::Ptr absorbing_density(const openvdb::FloatGrid* soot, const openvdb::FloatGrid& temperature,
+                                          const sim::Scene& scene) {
+    const double sigma_ref = sigma_a_per_density_per_m(scene);
+    const float soot_scale = static_cast<float>(scene.sigma_a_soot_per_m / sigma_ref);
+    const float hot_scale = static_cast<float>(scene.sigma_a_hot_gas_per_m / sigma_ref);
+    const float T_air = static_cast<float>(scene.T_air_K);
+    const float inv_range = static_cast<float>(1.0 / (scene.T_max_K - scene.T_air_K));
+    const bool same_space = soot && soot->transform() == temperature.transform();
+
+    auto out = openvdb::FloatGrid::create(0.0f);
+    out->setTransform(temperature.transform().copy());
+    out->tree().topologyUnion(temperature.tree());
+    if (same_space) out->tree().topologyUnion(soot->tree());
+    out->tree().voxelizeActiveTiles();
+
+    std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
+    out->tree().getNodes(leaves);
+    const long n = static_cast<long>(leaves.size());
+#pragma omp parallel
+    {
+        auto T_acc = temperature.getConstAccessor();
+        std::unique_ptr<openvdb::FloatGrid::ConstAccessor> soot_acc;
+        if (soot) soot_acc = std::make_unique<openvdb::FloatGrid::ConstAccessor>(soot->getConstAccessor());
+#pragma omp for schedule(static)
+        for (long l = 0; l < n; ++l) {
+            for (auto it = leaves[l]->beginValueOn(); it; ++it) {
+                const openvdb::Coord ijk = it.getCoord();
+                float soot_value = 0.0f;
+                if (soot_acc) {
+                    if (same_space) soot_value = soot_acc->getValue(ijk);
+                    else {
+                        const openvdb::Vec3d p = soot->transform().worldToIndex(temperature.transform().indexToWorld(ijk));
+                        soot_value = openvdb::tools::BoxSampler::sample(*soot_acc, p);
+                    }
+                }
+                const float hot = std::clamp((T_acc.getValue(ijk) - T_air) * inv_range, 0.0f, 1.0f);
+                const float d = soot_scale * std::max(soot_value, 0.0f) + hot_scale * hot;
+                it.setValue(d);
+                if (d == 0.0f) it.setValueOff();
+            }
+        }
+    }
+    out->pruneGrid(0.0f);
+    out->setName("density");
+    out->setGridClass(openvdb::GRID_FOG_VOLUME);
+    return out;
+}
+
+// Inserts or replaces `key` (whatever type an earlier value had).
+template <typename MetaT, typename T>
+void set_meta(openvdb::MetaMap& meta, const std::string& key, const T& value) {
+    meta.removeMeta(key);
+    meta.insertMeta(key, MetaT(value));
+}
+
+BakeSettings bake_settings(const sim::Scene& scene) {
+    BakeSettings s;
+    s.sigma_a_per_density_per_m = sigma_a_per_density_per_m(scene);
+    s.bands = scene.emission_bands;
+    s.adaptation.mode = Adaptation::Mode::Blackbody;
+    s.adaptation.temperature_K = sequence_adapting_white_K(scene);
+    s.invalid_temperatures = InvalidTemperaturePolicy::Error;
+    return s;
+}
+
+}  // namespace
+
+double sequence_adapting_white_K(const sim::Scene& scene) {
+    return scene.adapt_white_K > 0.0 ? scene.adapt_white_K : scene.T_max_K;
+}
+
+double sigma_a_per_density_per_m(const sim::Scene& scene) {
+    return scene.sigma_a_soot_per_m > 0.0 ? scene.sigma_a_soot_per_m : 1.0;
+}
+
+std::string frame_path(const std::string& dir, int frame) { return fmt::format("{}/fire.{:04d}.vdb", dir, frame); }
+
+void require_finite(const openvdb::GridPtrVec& grids, int frame) {
+    for (const auto& g : grids) {
+        if (!g) continue;
+        if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(g)) require_finite_grid(*f, frame);
+        else if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g)) require_finite_grid(*v, frame);
+    }
+}
+
+FrameWriter::FrameWriter(const sim::Scene& scene, const ColourPipeline& pipeline, double adapting_white_K)
+    : scene_(scene), adapting_white_K_(adapting_white_K), scene_toml_(sim::scene_to_toml(scene)) {
+    BakeSettings settings = bake_settings(scene);
+    settings.adaptation.temperature_K = adapting_white_K;
+    baker_ = std::make_unique<EmissionBaker>(pipeline, settings, adapting_white_K);
+}
+
+openvdb::GridPtrVec FrameWriter::frame_grids(int frame, const openvdb::GridPtrVec& solver_grids) const {
+    require_finite(solver_grids, frame);
+    auto temperature = openvdb::GridBase::grid<openvdb::FloatGrid>(find_grid(solver_grids, "temperature"));
+    if (!temperature)
+        throw Error(ErrorKind::Numerical, fmt::format("frame {}: the solver produced no float 'temperature' grid", frame));
+    auto soot = openvdb::GridBase::grid<openvdb::FloatGrid>(find_grid(solver_grids, "density"));
+
+    openvdb::GridPtrVec out;
+    auto density = absorbing_density(soot.get(), *temperature, scene_);
+    out.push_back(density);
+    for (const auto& g : solver_grids) {
+        if (!g || g->getName() == "density") continue;
+        out.push_back(g);
+        if (g->getName() == "vel") {
+            // The common alias, instanced: the same tree is stored once in the file.
+            auto alias = g->copyGrid();
+            alias->setName("velocity");
+            out.push_back(alias);
+        }
+    }
+    const std::string where = fmt::format("frame {}", frame);
+    BakedEmission baked = baker_->bake(*temperature, density.get(), sigma_a_per_density_per_m(scene_), where);
+    out.push_back(baked.emission);
+    for (auto& band : baked.bands) out.push_back(band);
+    return out;
+}
+
+openvdb::MetaMap FrameWriter::frame_metadata(int frame, double time_s) const {
+    openvdb::MetaMap meta;
+    baker_->annotate(meta);
+    set_meta<openvdb::StringMetadata>(meta, "pyre:version", version_string());
+    set_meta<openvdb::Int32Metadata>(meta, "pyre:frame", frame);
+    set_meta<openvdb::DoubleMetadata>(meta, "pyre:time_s", time_s);
+    set_meta<openvdb::DoubleMetadata>(meta, "pyre:fps", scene_.fps);
+    set_meta<openvdb::StringMetadata>(meta, "pyre:units", "lengths in metres, y up; temperature in kelvin; vel in m/s; "
+                                            "fuel: signed distance in metres, negative inside the blue core "
+                                            "(-phi of Nguyen02); sigma_a = density * pyre:sigma_a_per_density (1/m)");
+    set_meta<openvdb::DoubleMetadata>(meta, "pyre:sigma_a_per_density", sigma_a_per_density_per_m(scene_));
+    set_meta<openvdb::DoubleMetadata>(meta, "pyre:adapting_white_K", adapting_white_K_);
+    set_meta<openvdb::StringMetadata>(meta, "pyre:scene_name", scene_.name);
+    set_meta<openvdb::StringMetadata>(meta, "pyre:scene", scene_toml_);
+    return meta;
+}
+
+void FrameWriter::write(const std::string& path, int frame, double time_s,
+                        const openvdb::GridPtrVec& solver_grids) const {
+    const openvdb::GridPtrVec grids = frame_grids(frame, solver_grids);
+    openvdb::GridCPtrVec cgrids(grids.begin(), grids.end());
+    write_vdb_atomic(path, cgrids, frame_metadata(frame, time_s));
+}
+
+}  // namespace pyre::cli

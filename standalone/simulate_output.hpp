@@ -1,0 +1,55 @@
+#pragma once
+// What `pyre simulate` writes for each frame: the solver's grids checked for NaN/Inf,
+// the absorbing density (soot plus the hot-gas term), the emission baked by the
+// colour pipeline with one adapting white for the whole sequence, the `velocity`
+// alias of `vel`, and the file metadata of docs/grids.md, written atomically.
+#include "pyre/colour_pipeline.hpp"
+#include "pyre/emission_baker.hpp"
+#include "sim/scene.hpp"
+
+#include <openvdb/openvdb.h>
+
+#include <memory>
+#include <string>
+
+namespace pyre::cli {
+
+// The adapting white of a simulated sequence, fixed before the first frame so that
+// frames can be written as they finish and a resumed run bakes identically: the
+// scene's `output.adapt_white_K`, or when 0 a black body at T_max_K (the hottest
+// gas maps to the display white, cooler gas to orange and red).
+double sequence_adapting_white_K(const sim::Scene& scene);
+
+// σa per unit of the `density` grid written to files (pyre:sigma_a_per_density):
+// the scene's soot coefficient, or 1/m when that is 0.
+double sigma_a_per_density_per_m(const sim::Scene& scene);
+
+// DIR/fire.%04d.vdb
+std::string frame_path(const std::string& dir, int frame);
+
+// Throws pyre::Error(Numerical) naming the frame, grid, voxel and world position of
+// the first NaN or Inf among the active values of `grids`.
+void require_finite(const openvdb::GridPtrVec& grids, int frame);
+
+class FrameWriter {
+public:
+    FrameWriter(const sim::Scene& scene, const ColourPipeline& pipeline, double adapting_white_K);
+
+    // Turns the solver's grids of `frame` into the written set (see above) and
+    // writes them to `path` atomically. Throws pyre::Error(Numerical) on NaN/Inf.
+    void write(const std::string& path, int frame, double time_s, const openvdb::GridPtrVec& solver_grids) const;
+
+    // The grids and metadata `write` would write, without writing.
+    openvdb::GridPtrVec frame_grids(int frame, const openvdb::GridPtrVec& solver_grids) const;
+    openvdb::MetaMap frame_metadata(int frame, double time_s) const;
+
+    double adapting_white_K() const { return adapting_white_K_; }
+
+private:
+    const sim::Scene& scene_;
+    double adapting_white_K_;
+    std::string scene_toml_;
+    std::unique_ptr<EmissionBaker> baker_;
+};
+
+}  // namespace pyre::cli

@@ -1,0 +1,273 @@
+// `pyre simulate` end to end: the built binary on a tiny scene. Output files and
+// their grids, --frames, --resume equal to an uninterrupted run (bitwise), errors.
+#include "pyre/error.hpp"
+#include "pyre/grid_io.hpp"
+#include "sim/scene_file.hpp"
+#include "simulate_output.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+using Catch::Contains;
+
+namespace {
+
+// 4 frames of a tiny burner: 8 x 16 x 8 velocity cells, scalars at 2x, 2 bands.
+constexpr const char* kTinyScene = R"(name = "tiny"
+[domain]
+cells = [8, 16, 8]
+cell_size_m = 0.0625
+scalar_upres = 2
+[[source]]
+shape = "disc"
+centre_m = [0.25, 0.0625, 0.25]
+radius_m = 0.1
+speed_m_per_s = 1.0
+[combustion]
+flame_speed_m_per_s = 0.3
+[time]
+duration_s = 0.2
+fps = 20
+[output]
+emission_bands = 2
+checkpoint_every_frames = 2
+)";
+constexpr int kTinyFrames = 4;
+
+fs::path scratch(const std::string& name) {
+    const fs::path dir = fs::temp_directory_path() / ("pyre_test_simulate_" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+fs::path tiny_scene_file() {
+    const fs::path path = scratch("scene") / "tiny.toml";
+    std::ofstream(path) << kTinyScene;
+    return path;
+}
+
+struct Run {
+    int exit_code;
+    std::string stderr_text;
+};
+
+// Runs `pyre --threads 2 -q ARGS`, capturing stderr.
+Run run_pyre(const std::string& args) {
+    const fs::path err = fs::temp_directory_path() / "pyre_test_simulate_stderr.txt";
+    const std::string cmd = std::string("'") + PYRE_BINARY + "' --threads 2 -q " + args + " 2> '" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(err);
+    std::stringstream text;
+    text << in.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+std::set<std::string> vdb_files(const fs::path& dir) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().extension() == ".vdb") names.insert(e.path().filename().string());
+    return names;
+}
+
+std::string frame_name(int f) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "fire.%04d.vdb", f);
+    return buf;
+}
+
+// Exact equality of every grid (same names, transforms, active voxels and values).
+template <typename GridT>
+bool same_grid(const GridT& a, const GridT& b) {
+    if (a.activeVoxelCount() != b.activeVoxelCount() || a.transform() != b.transform()) return false;
+    auto acc = b.getConstAccessor();
+    for (auto it = a.cbeginValueOn(); it; ++it)
+        if (!acc.isValueOn(it.getCoord()) || !(acc.getValue(it.getCoord()) == *it)) return false;
+    return true;
+}
+
+void require_same_frames(const fs::path& a, const fs::path& b) {
+    const auto fa = pyre::read_vdb(a.string());
+    const auto fb = pyre::read_vdb(b.string());
+    REQUIRE(fa.describe_grids() == fb.describe_grids());
+    for (const auto& g : fa.grids) {
+        INFO(a.string() << " vs " << b.string() << ": grid " << g->getName());
+        if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(g))
+            CHECK(same_grid(*f, *openvdb::GridBase::grid<openvdb::FloatGrid>(fb.find(g->getName()))));
+        else if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g))
+            CHECK(same_grid(*v, *openvdb::GridBase::grid<openvdb::Vec3SGrid>(fb.find(g->getName()))));
+        else FAIL("unexpected grid type " << g->valueType());
+    }
+}
+
+// One uninterrupted run of the tiny scene, shared by the cases below.
+const fs::path& full_run() {
+    static const fs::path dir = [] {
+        const fs::path d = scratch("full");  // exists and is empty: that is fine
+        const Run r = run_pyre("simulate '" + tiny_scene_file().string() + "' -o '" + d.string() + "'");
+        INFO(r.stderr_text);
+        REQUIRE(r.exit_code == 0);
+        return d;
+    }();
+    return dir;
+}
+
+}  // namespace
+
+TEST_CASE("simulate writes one VDB per frame with the documented grids and metadata", "[simulate][cli]") {
+    const fs::path& dir = full_run();
+    std::set<std::string> expected;
+    for (int f = 1; f <= kTinyFrames; ++f) expected.insert(frame_name(f));
+    CHECK(vdb_files(dir) == expected);  // nothing else with .vdb, checkpoints elsewhere
+    CHECK(fs::exists(dir / ".checkpoint" / "state.pyrecp"));
+    CHECK(vdb_files(dir / ".checkpoint").empty());
+
+    const pyre::sim::Scene scene = pyre::sim::parse_scene(kTinyScene, "tiny");
+    const auto file = pyre::read_vdb((dir / frame_name(2)).string());
+    for (const char* name : {"density", "temperature", "fuel", "flame", "emission", "vel", "velocity"}) {
+        INFO("grid " << name << " in " << file.describe_grids());
+        CHECK(file.find(name) != nullptr);
+    }
+    int bands = 0;
+    for (const auto& g : file.grids)
+        if (g->getName().rfind("emission_", 0) == 0 && g->getName().size() > 11) ++bands;
+    CHECK(bands == scene.emission_bands);
+
+    // Metadata: frame, time, adapting white (T_max_K for this scene), the scene itself.
+    const auto& meta = *file.metadata;
+    CHECK(meta.metaValue<int32_t>("pyre:frame") == 2);
+    CHECK(meta.metaValue<double>("pyre:time_s") == Approx(2.0 / scene.fps).epsilon(1e-12));
+    CHECK(meta.metaValue<double>("pyre:adapting_white_K") == scene.T_max_K);
+    CHECK(meta.metaValue<double>("pyre:sigma_a_per_density") == scene.sigma_a_soot_per_m);
+    const std::string scene_toml = meta.metaValue<std::string>("pyre:scene");
+    CHECK(pyre::sim::scene_to_toml(pyre::sim::parse_scene(scene_toml, "meta")) == pyre::sim::scene_to_toml(scene));
+
+    // Geometry: voxel centres at (index + 1/2) x voxel size from the domain origin.
+    const auto T = pyre::require_float_grid(file, "temperature");
+    const auto vel = pyre::require_vec3_grid(file, "vel");
+    const double h_scalar = scene.cell_size_m / scene.scalar_upres;
+    CHECK(T->voxelSize()[0] == Approx(h_scalar).epsilon(1e-9));
+    CHECK(T->indexToWorld(openvdb::Coord(0, 0, 0))[1] == Approx(0.5 * h_scalar).epsilon(1e-9));
+    CHECK(vel->voxelSize()[0] == Approx(scene.cell_size_m).epsilon(1e-9));
+    CHECK(vel->indexToWorld(openvdb::Coord(0, 0, 0))[1] == Approx(0.5 * scene.cell_size_m).epsilon(1e-9));
+    CHECK(same_grid(*vel, *pyre::require_vec3_grid(file, "velocity")));
+
+    // Temperatures are physical, finite and in [T_air, T_max] (plus a 1 % overshoot
+    // allowance for the limited advection); the burner has ignited: some gas is hot.
+    constexpr double kOvershoot = 0.01;
+    double T_max_seen = 0.0;
+    for (auto it = T->cbeginValueOn(); it; ++it) {
+        REQUIRE(std::isfinite(*it));
+        CHECK(*it >= scene.T_air_K * (1.0 - kOvershoot));
+        CHECK(*it <= scene.T_max_K * (1.0 + kOvershoot));
+        T_max_seen = std::max(T_max_seen, double(*it));
+    }
+    CHECK(T_max_seen > scene.T_ignition_K);
+    // Emission is baked wherever the gas is hot: non-negative, and positive somewhere.
+    const auto emission = pyre::require_vec3_grid(file, "emission");
+    float emission_max = 0.0f;
+    for (auto it = emission->cbeginValueOn(); it; ++it) emission_max = std::max(emission_max, (*it)[1]);
+    CHECK(emission_max > 0.0f);
+}
+
+TEST_CASE("--frames writes just the frames asked for, identical to the full run", "[simulate][cli]") {
+    const fs::path& full = full_run();
+    const fs::path dir = scratch("range");
+    const Run r = run_pyre("simulate '" + tiny_scene_file().string() + "' -o '" + dir.string() + "' --frames 2-3");
+    INFO(r.stderr_text);
+    REQUIRE(r.exit_code == 0);
+    CHECK(vdb_files(dir) == std::set<std::string>{frame_name(2), frame_name(3)});
+    require_same_frames(dir / frame_name(3), full / frame_name(3));
+
+    const fs::path first = scratch("first_n");
+    REQUIRE(run_pyre("simulate '" + tiny_scene_file().string() + "' -o '" + first.string() + "' --frames 1").exit_code == 0);
+    CHECK(vdb_files(first) == std::set<std::string>{frame_name(1)});
+}
+
+TEST_CASE("--resume continues a stopped run to the same result, bitwise", "[simulate][cli]") {
+    const fs::path& full = full_run();
+    const fs::path dir = scratch("resume");
+    const std::string scene = tiny_scene_file().string();
+    // Stopped after frame 3; its last checkpoint is after frame 2.
+    REQUIRE(run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --frames 3").exit_code == 0);
+    fs::remove(dir / frame_name(3));  // as if killed while frame 3 was being written
+    const Run r = run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --resume");
+    INFO(r.stderr_text);
+    REQUIRE(r.exit_code == 0);
+    CHECK(vdb_files(dir) == vdb_files(full));
+    for (int f = 1; f <= kTinyFrames; ++f) require_same_frames(dir / frame_name(f), full / frame_name(f));
+
+    // A checkpoint from another scene is refused, naming the checkpoint.
+    const fs::path other = scratch("scene_other") / "other.toml";
+    std::string text = kTinyScene;
+    text.replace(text.find("flame_speed_m_per_s = 0.3"), 25, "flame_speed_m_per_s = 0.2");
+    std::ofstream(other) << text;
+    const Run bad = run_pyre("simulate '" + other.string() + "' -o '" + dir.string() + "' --resume");
+    CHECK(bad.exit_code == 2);
+    CHECK_THAT(bad.stderr_text, Contains(".checkpoint") && Contains("different scene"));
+}
+
+TEST_CASE("bad scene files and options fail clearly, writing nothing", "[simulate][cli][errors]") {
+    const fs::path dir = scratch("errors");
+    const fs::path scene = dir / "typo.toml";
+    std::ofstream(scene) << "[domain]\ncells = [8, 16, 8]\ncel_size_m = 0.1\n";
+    Run r = run_pyre("simulate '" + scene.string() + "' -o '" + (dir / "out").string() + "'");
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.stderr_text, Contains("typo.toml:3:1") && Contains("unknown scene key 'domain.cel_size_m'"));
+    CHECK_FALSE(fs::exists(dir / "out"));
+
+    std::ofstream(scene) << "[time]\nfps = -24\n";
+    r = run_pyre("simulate '" + scene.string() + "' -o '" + (dir / "out").string() + "'");
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.stderr_text, Contains("'time.fps' = -24 is out of range") && Contains("(0, 1000]"));
+
+    r = run_pyre("simulate '" + (dir / "missing.toml").string() + "' -o '" + (dir / "out").string() + "'");
+    CHECK(r.exit_code == 3);
+    CHECK_THAT(r.stderr_text, Contains("missing.toml") && Contains("cannot open scene file"));
+
+    std::ofstream(scene) << "name = \"unterminated\n";
+    r = run_pyre("simulate '" + scene.string() + "' -o '" + (dir / "out").string() + "'");
+    CHECK(r.exit_code == 3);
+    CHECK_THAT(r.stderr_text, Contains("typo.toml:1:") && Contains("not a valid scene file"));
+
+    const std::string tiny = tiny_scene_file().string();
+    r = run_pyre("simulate '" + tiny + "' -o '" + (dir / "out").string() + "' --frames 2-9");
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.stderr_text, Contains("--frames 2-9") && Contains("has 4 frames"));
+
+    std::ofstream(dir / "a_file") << "x";
+    r = run_pyre("simulate '" + tiny + "' -o '" + (dir / "a_file").string() + "'");
+    CHECK(r.exit_code == 4);
+    CHECK_THAT(r.stderr_text, Contains("a_file") && Contains("not a directory"));
+    CHECK_FALSE(fs::exists(dir / "out"));
+}
+
+TEST_CASE("a NaN stops with the frame, grid and voxel named", "[simulate][errors]") {
+    pyre::initialize_vdb();
+    auto T = openvdb::FloatGrid::create(300.0f);
+    T->setName("temperature");
+    T->tree().setValue(openvdb::Coord(1, 2, 3), 1500.0f);
+    CHECK_NOTHROW(pyre::cli::require_finite({T}, 7));
+    T->tree().setValue(openvdb::Coord(4, 5, 6), std::nanf(""));
+    CHECK_THROWS_WITH(pyre::cli::require_finite({T}, 7),
+                      Contains("frame 7") && Contains("'temperature'") && Contains("(4, 5, 6)"));
+    auto vel = openvdb::Vec3SGrid::create();
+    vel->setName("vel");
+    vel->tree().setValue(openvdb::Coord(0, 9, 0), openvdb::Vec3s(0.0f, INFINITY, 0.0f));
+    try {
+        pyre::cli::require_finite({vel}, 3);
+        FAIL("no error");
+    } catch (const pyre::Error& e) {
+        CHECK(e.kind() == pyre::ErrorKind::Numerical);
+        CHECK_THAT(e.what(), Contains("frame 3") && Contains("'vel'") && Contains("(0, 9, 0)"));
+    }
+}
