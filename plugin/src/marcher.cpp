@@ -24,7 +24,7 @@ struct StepLattice {
         count = static_cast<long>(std::ceil((te - ts) / dx - u)) + 1;
         if (count < 1) count = 1;
         // Guard against rounding: the last step must start before te.
-        while (count > 1 && begin(count - 1) >= te) --count;
+        while (count > 1 && begin(count - 1) >= te - 1e-9 * dx) --count;
     }
     double begin(long k) const { return k == 0 ? ts : ts + (static_cast<double>(k) - 1.0 + u) * dx; }
     double end(long k) const { return std::min(ts + (static_cast<double>(k) + u) * dx, te); }
@@ -39,12 +39,10 @@ struct StepLattice {
     }
 };
 
-// Exact per-step weight (1 − e^{−x})/σa with x = σa·ℓ; a series near x = 0 avoids the
-// cancellation in 1 − e^{−x}.
-inline float exact_weight(float sigma_a, float ell, float tau) {
-    const float x = sigma_a * ell;
-    if (std::fabs(x) < 0.05f) return ell * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f))));
-    return (1.0f - tau) / sigma_a;
+// Per step of length ℓ with x = σa·ℓ: m = e^{−x} − 1 from expm1 (accurate for small x,
+// where 1 − e^{−x} would cancel); the exact weight is (1 − e^{−x})/σa = −m/σa → ℓ as σa → 0.
+inline float exact_weight(float sigma_a, float ell, float m) {
+    return sigma_a != 0.0f ? -m / sigma_a : ell;
 }
 
 template <int NC>
@@ -95,33 +93,36 @@ MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLi
     const bool exact = s.quadrature == Quadrature::Exact;
 
     float v[max_channels];
-    // One step: sample at the midpoint, return (τ, w) through refs.
-    const auto sample_step = [&](long k, float& tau, float& w) {
+    // One step: sample at the midpoint, return (m = τ − 1, w) through refs.
+    const auto sample_step = [&](long k, float& m, float& w) {
         const double a = steps.begin(k), b = steps.end(k);
         const float ell = static_cast<float>(b - a);
         const float tm = static_cast<float>(0.5 * (a + b) - hit.t_enter);
         detail::trilinear_index<NC>(data, frame, nc, q0x + tm * dqx, q0y + tm * dqy,
                                     q0z + tm * dqz, v);
         const float sigma_a = v[0];
-        tau = std::exp(-sigma_a * ell);
-        w = exact ? exact_weight(sigma_a, ell, tau) : ell;
+        m = std::expm1(-sigma_a * ell);
+        w = exact ? exact_weight(sigma_a, ell, m) : ell;
     };
 
     std::uint64_t samples = 0;
-    float T = 1.0f;
+    // Accumulators in double: thousands of steps stay accurate to ~1e-12.
+    double T = 1.0;
+    double L[max_channels];
+    for (int c = 0; c < ne; ++c) L[c] = 0.0;
     if (s.order == MarchOrder::FrontToBack) {
-        const float T_min = static_cast<float>(s.min_transmittance);
+        const double T_min = s.min_transmittance;
         bool terminated = false;
         long next = 0;
         for (const RayExtent& e : extents) {
             const long k0 = std::max(next, steps.first_overlapping(e.t0));
             const long k1 = steps.last_overlapping(e.t1);
             for (long k = k0; k <= k1; ++k) {
-                float tau, w;
-                sample_step(k, tau, w);
-                const float tw = T * w;
-                for (int c = 0; c < ne; ++c) L_out[c] += tw * v[1 + c];
-                T *= tau;
+                float m, w;
+                sample_step(k, m, w);
+                const double tw = T * double(w);
+                for (int c = 0; c < ne; ++c) L[c] += tw * double(v[1 + c]);
+                T += T * double(m);
                 ++samples;
                 if (T < T_min) {
                     terminated = true;
@@ -132,27 +133,27 @@ MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLi
             if (terminated) break;
         }
         if (has_wall && !terminated)
-            for (int c = 0; c < ne; ++c) L_out[c] += T * L_wall[c];
+            for (int c = 0; c < ne; ++c) L[c] += T * double(L_wall[c]);
     } else {
         // Nilsson & Kinner Eq. 5 as written: from the far end back to the eye.
         if (has_wall)
-            for (int c = 0; c < ne; ++c) L_out[c] = L_wall[c];
+            for (int c = 0; c < ne; ++c) L[c] = double(L_wall[c]);
         long next = steps.count - 1;
         for (auto it = extents.rbegin(); it != extents.rend(); ++it) {
             const long k1 = std::min(next, steps.last_overlapping(it->t1));
             const long k0 = steps.first_overlapping(it->t0);
             for (long k = k1; k >= k0; --k) {
-                float tau, w;
-                sample_step(k, tau, w);
-                for (int c = 0; c < ne; ++c) L_out[c] = L_out[c] * tau + w * v[1 + c];
-                T *= tau;
+                float m, w;
+                sample_step(k, m, w);
+                for (int c = 0; c < ne; ++c) L[c] += L[c] * double(m) + double(w) * double(v[1 + c]);
+                T += T * double(m);
                 ++samples;
             }
             next = k0 - 1;
         }
     }
-    for (int c = 0; c < ne; ++c) L_out[c] *= T_ambient;
-    result.transmittance = T * T_ambient;
+    for (int c = 0; c < ne; ++c) L_out[c] = static_cast<float>(L[c] * double(T_ambient));
+    result.transmittance = static_cast<float>(T * double(T_ambient));
     result.samples = samples;
     return result;
 }
