@@ -1,0 +1,190 @@
+// pyre vs POV-Ray 3.7 on one RGB volume, in the same run, at equal accuracy: each
+// renderer at the cheapest settings whose mean relative error against a converged
+// reference (pyre's marcher at 1/16 voxel, float output) is <= --target-error.
+// Wall times include process start, loading the volume and writing the image:
+// POV-Ray as `povray` on the exported scene, pyre as a fresh process of this binary
+// in --render-only mode (load VDB, build the medium, march, write EXR).
+// Prints medians over --repeats runs and the ratio POV-Ray / pyre.
+#include "povray/dense_volume.hpp"
+#include "povray/image_compare.hpp"
+#include "povray/pov_scene.hpp"
+#include "povray/povray_runner.hpp"
+#include "povray/synthetic_volume.hpp"
+#include "povray/validation.hpp"
+#include "pyre/error.hpp"
+#include "pyre/grid_medium.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace pyre;
+using namespace pyre::povray;
+
+namespace {
+
+struct Args {
+    int size = 128, width = 512, height = 512, repeats = 3;
+    double target_error_percent = 0.05;
+    std::string work = "bench-povray";
+    // --render-only IN OUT STEP: the pyre process being timed.
+    std::string render_in, render_out;
+    double render_step = 0.0;
+};
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+double now_s() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+Camera bench_camera(const GridMedium& medium, int width, int height) {
+    return default_camera(medium.bounds(), width, height);
+}
+
+// The timed pyre process; prints its phases (the parent keeps them in pyre_phases.log).
+int render_only(const Args& a) {
+    const double t0 = now_s();
+    const GridMedium medium = GridMedium::load(a.render_in, MediumOptions{});
+    const double t1 = now_s();
+    double render_s = 0.0;
+    const Image image = render_for_comparison(medium, bench_camera(medium, a.width, a.height), a.render_step, &render_s);
+    const double t2 = now_s();
+    write_linear_exr(a.render_out, image);
+    std::printf("load+medium %.3f s, render %.3f s, write %.3f s\n", t1 - t0, render_s, now_s() - t2);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Args a;
+    const std::string self = fs::absolute(argv[0]).string();
+    for (int i = 1; i < argc; ++i) {
+        const std::string k = argv[i];
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "bench_povray: %s needs a value\n", k.c_str());
+                std::exit(2);
+            }
+            return argv[++i];
+        };
+        if (k == "--size") a.size = std::stoi(next());
+        else if (k == "--width") a.width = std::stoi(next());
+        else if (k == "--height") a.height = std::stoi(next());
+        else if (k == "--repeats") a.repeats = std::max(1, std::stoi(next()));
+        else if (k == "--target-error") a.target_error_percent = std::stod(next());
+        else if (k == "--work") a.work = next();
+        else if (k == "--render-only") {
+            a.render_in = next();
+            a.render_out = next();
+            a.render_step = std::stod(next());
+        } else {
+            std::fprintf(stderr,
+                         "usage: bench_povray [--size N] [--width W] [--height H] [--repeats R] "
+                         "[--target-error PCT] [--work DIR]\n");
+            return 2;
+        }
+    }
+    try {
+        if (!a.render_in.empty()) return render_only(a);
+
+        fs::create_directories(a.work);
+        const std::string vdb = (fs::path(a.work) / "volume.vdb").string();
+        SyntheticSpec spec;
+        spec.kind = SyntheticKind::SmoothFire;
+        spec.size = a.size;
+        {
+            const VdbFile file = make_synthetic_volume(spec);
+            write_vdb_atomic(vdb, openvdb::GridCPtrVec(file.grids.begin(), file.grids.end()), *file.metadata);
+        }
+        const GridMedium medium = GridMedium::load(vdb, MediumOptions{});
+        const Camera camera = bench_camera(medium, a.width, a.height);
+        const double target = a.target_error_percent / 100.0;
+        std::printf("bench povray: %d^3 RGB smooth fire (4 fields), %d x %d, %d threads, target mean error <= %g %%\n",
+                    a.size, a.width, a.height, omp_get_max_threads(), a.target_error_percent);
+
+        double ref_s = 0.0;
+        const Image reference = render_for_comparison(medium, camera, 1.0 / 16.0, &ref_s);
+        std::printf("  reference: pyre at 1/16 voxel, %.1f s\n", ref_s);
+
+        // pyre: the largest step meeting the target (accuracy measured in-process).
+        double pyre_step = 0.0;
+        ErrorMetrics pyre_m;
+        for (double step : {2.0, 1.0, 0.5, 0.25, 0.125}) {
+            const ErrorMetrics m = compare_images(render_for_comparison(medium, camera, step), reference);
+            std::printf("  pyre step %-6g voxel: mean %.4f %%, max %.4f %%\n", step, 100 * m.mean_relative,
+                        100 * m.max_relative);
+            if (m.mean_relative <= target) {
+                pyre_step = step;
+                pyre_m = m;
+                break;
+            }
+        }
+        if (pyre_step == 0.0) throw Error(ErrorKind::Numerical, "pyre did not reach the target at 1/8 voxel");
+
+        // POV-Ray: 256 intervals (its limit), samples per interval raised until it meets the target.
+        const fs::path pov_dir = fs::path(a.work) / "povray";
+        fs::create_directories(pov_dir);
+        const DenseVolume dense = dense_volume_from(medium);
+        PovScene scene;
+        ErrorMetrics pov_m;
+        std::vector<double> pov_times;
+        double export_s = 0.0;
+        for (int samples : {1, 2, 3, 4, 6, 8}) {
+            PovSettings settings;
+            settings.samples = samples;
+            const double t0 = now_s();
+            scene = write_povray_scene(dense, camera, pov_dir.string(), settings, vdb);
+            export_s = now_s() - t0;
+            pov_times = {run_povray(scene).wall_s};
+            pov_m = compare_images(read_linear_rgb(scene.image_path()), reference);
+            std::printf("  POV-Ray 256 intervals x %d samples (step <= %.3g voxel): mean %.4f %%, max %.4f %%, %.2f s\n",
+                        samples, scene.max_step_voxels, 100 * pov_m.mean_relative, 100 * pov_m.max_relative,
+                        pov_times[0]);
+            if (pov_m.mean_relative <= target) break;
+        }
+        for (int r = 1; r < a.repeats; ++r) pov_times.push_back(run_povray(scene).wall_s);
+
+        // pyre end to end: a fresh process per run.
+        std::vector<double> pyre_times;
+        const std::string out = (fs::path(a.work) / "pyre.exr").string();
+        char step_text[32];
+        std::snprintf(step_text, sizeof step_text, "%.17g", pyre_step);
+        const std::string cmd = "'" + self + "' --width " + std::to_string(a.width) + " --height " +
+                                std::to_string(a.height) + " --render-only '" + vdb + "' '" + out + "' " + step_text +
+                                " >> '" + (fs::path(a.work) / "pyre_phases.log").string() + "'";
+        for (int r = 0; r < a.repeats; ++r) {
+            const double t0 = now_s();
+            if (std::system(cmd.c_str()) != 0) throw Error(ErrorKind::External, "pyre render process failed: " + cmd);
+            pyre_times.push_back(now_s() - t0);
+        }
+        const ErrorMetrics pyre_process_m = compare_images(read_linear_rgb(out), reference);
+
+        const double pov_s = median(pov_times), pyre_s = median(pyre_times);
+        std::printf("\n  %-44s %12s %12s %10s\n", "renderer (settings at equal error)", "mean err %", "max err %",
+                    "wall s");
+        std::printf("  %-44s %12.4f %12.4f %10.2f\n",
+                    ("POV-Ray 3.7, method 2, 256 x " + std::to_string(scene.samples) + " samples").c_str(),
+                    100 * pov_m.mean_relative, 100 * pov_m.max_relative, pov_s);
+        std::printf("  %-44s %12.4f %12.4f %10.2f\n", ("pyre marcher, step " + std::string(step_text) + " voxel").c_str(),
+                    100 * pyre_process_m.mean_relative, 100 * pyre_process_m.max_relative, pyre_s);
+        std::printf("  (POV-Ray's df3 export took %.2f s more; medians of %d runs; pyre's phases in %s)\n",
+                    export_s, a.repeats, (fs::path(a.work) / "pyre_phases.log").string().c_str());
+        std::printf("  ratio POV-Ray / pyre: %.1fx (target >= 10x)\n", pov_s / pyre_s);
+        return 0;
+    } catch (const Error& e) {
+        std::fprintf(stderr, "bench_povray: error: %s\n", e.what());
+        return static_cast<int>(e.kind());
+    }
+}

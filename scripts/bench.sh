@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Benchmarks, each against its peer measured in the same run (see README.md):
+#   scripts/bench.sh povray [ARGS]   pyre vs POV-Ray 3.7 on a 128³ RGB volume at 512×512,
+#                                    equal error (<= 0.05 % mean vs a converged reference)
+# Environment: BUILD_DIR (default build). Builds the benchmark first.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${BUILD_DIR:-$root/build}
+
+case "${1:-}" in
+  povray)
+    shift
+    cmake --build "$build" --target bench_povray >/dev/null
+    exec "$build/bench/bench_povray" --work "$build/bench-povray" "$@" ;;
+  *)
+    echo "usage: scripts/bench.sh povray [ARGS]" >&2; exit 2 ;;
+esac
