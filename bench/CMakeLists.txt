@@ -1,1 +1,3 @@
 # Benchmarks: built with the project, run by scripts/bench.sh (see README.md).
+add_executable(bench_povray bench_povray.cpp)
+target_link_libraries(bench_povray PRIVATE pyre_povray pyre_core pyre_warnings)
