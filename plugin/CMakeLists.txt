@@ -39,3 +39,14 @@ target_include_directories(pyre_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(pyre_core
   PUBLIC OpenVDB::openvdb PkgConfig::OpenColorIO OpenMP::OpenMP_CXX
   PRIVATE pyre_warnings)
+
+# The render-stage plugin: a shared library whose only exported symbol is
+# pyre_plugin_api() (include/pyre/pyre.h); everything else, the static C++ core
+# included, is hidden.
+add_library(pyre_plugin SHARED src/plugin_abi.cpp)
+target_link_libraries(pyre_plugin PRIVATE pyre_core pyre_warnings)
+set_target_properties(pyre_plugin PROPERTIES OUTPUT_NAME pyre C_VISIBILITY_PRESET hidden
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(pyre_plugin PRIVATE -Wl,--exclude-libs,ALL
+                    -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/pyre_plugin.map)
+set_target_properties(pyre_plugin PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/pyre_plugin.map)

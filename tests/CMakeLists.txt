@@ -23,3 +23,12 @@ pyre_add_test(test_scene_file SOURCES test_scene_file.cpp LIBS pyre_test_main py
 pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp LIBS pyre_test_main)
 pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)
 pyre_add_test(test_render SOURCES test_render_marcher.cpp test_render_geometry.cpp LIBS pyre_test_main)
+
+# A renderer host that knows pyre only through pyre.h and dlopen().
+add_executable(host_dlopen host_dlopen.c)
+target_include_directories(host_dlopen PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
+target_link_libraries(host_dlopen PRIVATE ${CMAKE_DL_LIBS} m OpenMP::OpenMP_C)
+pyre_add_test(test_render_abi SOURCES test_render_abi.cpp LIBS pyre_test_main ${CMAKE_DL_LIBS})
+add_dependencies(test_render_abi host_dlopen pyre_plugin)
+target_compile_definitions(test_render_abi PRIVATE PYRE_HOST_BINARY="$<TARGET_FILE:host_dlopen>"
+                           PYRE_PLUGIN_PATH="$<TARGET_FILE:pyre_plugin>")
