@@ -1,13 +1,269 @@
+// `pyre bake IN -o OUT [options]`: the standalone emission baker. Reads temperature
+// (K) and density from any VDB, adds `emission` (vec3s, colour-managed black-body
+// emission) and optional spectral band grids, keeps every input grid and its
+// metadata, writes atomically. Frames in parallel when there are enough of them,
+// voxels in parallel within a frame otherwise.
 #include "commands.hpp"
+#include "frames.hpp"
+#include "progress.hpp"
+#include "pyre/colour_pipeline.hpp"
+#include "pyre/emission_baker.hpp"
 #include "pyre/error.hpp"
+#include "pyre/grid_io.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+
+namespace fs = std::filesystem;
 
 namespace pyre::cli {
+namespace {
 
-CommandRun add_bake_command(CLI::App& app, const GlobalOptions& /*global*/) {
-    app.add_subcommand("bake", "(not available in this build)");
-    return [] () -> int {
-        throw Error(ErrorKind::InvalidArgument, "'pyre bake' is not available in this build");
+struct BakeOptions {
+    std::string input, output, frames;
+    std::string temperature_grid = "temperature";
+    std::string density_grid;  // empty: "density" when present
+    double temperature_scale = 1.0;
+    double sigma_a_per_density = -1.0;  // < 0: the file's pyre:sigma_a_per_density, else 1
+    std::string colour_space;
+    std::string adapt = "auto";
+    double exposure_EV = 0.0;
+    double normalise_K = 0.0;
+    int bands = 0;
+    std::string invalid = "error";
+};
+
+constexpr const char* sigma_meta_key = "pyre:sigma_a_per_density";
+
+// One frame's inputs, read and checked.
+struct FrameInput {
+    VdbFile file;
+    openvdb::FloatGrid::Ptr temperature;
+    openvdb::FloatGrid::Ptr density;  // may be null
+    double sigma_a_per_density = 1.0;
+};
+
+FrameInput read_frame(const std::string& path, const BakeOptions& o) {
+    FrameInput in;
+    in.file = read_vdb(path);
+    if (!in.file.find(o.temperature_grid))
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("{}: no temperature grid '{}' (--temperature-grid); the file has {}",
+                                path, o.temperature_grid, in.file.describe_grids()));
+    in.temperature = require_float_grid(in.file, o.temperature_grid);
+    const std::string density_name = o.density_grid.empty() ? "density" : o.density_grid;
+    if (!o.density_grid.empty() || in.file.find(density_name))
+        in.density = require_float_grid(in.file, density_name);
+    in.sigma_a_per_density = 1.0;
+    if (o.sigma_a_per_density >= 0.0) {
+        in.sigma_a_per_density = o.sigma_a_per_density;
+    } else if (auto meta = in.file.metadata->getMetadata<openvdb::DoubleMetadata>(sigma_meta_key)) {
+        in.sigma_a_per_density = meta->value();
+    } else if (auto metaf = in.file.metadata->getMetadata<openvdb::FloatMetadata>(sigma_meta_key)) {
+        in.sigma_a_per_density = double(metaf->value());
+    }
+    return in;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+    std::error_code ec;
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+bool is_baked_grid(const std::string& name, const SpectralBands& /*unused*/) {
+    return name == "emission" ||
+           (name.rfind("emission_", 0) == 0 && name.size() > 11 && name.compare(name.size() - 2, 2, "nm") == 0);
+}
+
+// Runs `body(i)` for every frame: frames in parallel when there are at least as many
+// as threads (each frame then single-threaded inside), else one after another with
+// voxel parallelism inside. The first error is rethrown after all workers stop.
+template <typename Body>
+void for_each_frame(size_t count, Body body) {
+    const int threads = omp_get_max_threads();
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    const auto run = [&](size_t i) {
+        try {
+            body(i);
+        } catch (...) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            if (!error) error = std::current_exception();
+        }
     };
+    if (count >= static_cast<size_t>(threads) && threads > 1) {
+#pragma omp parallel for schedule(dynamic, 1)
+        for (long i = 0; i < static_cast<long>(count); ++i) {
+            bool failed;
+            {
+                std::lock_guard<std::mutex> lock(error_mutex);
+                failed = static_cast<bool>(error);
+            }
+            if (!failed) run(static_cast<size_t>(i));
+        }
+    } else {
+        for (size_t i = 0; i < count && !error; ++i) run(i);
+    }
+    if (error) std::rethrow_exception(error);
+}
+
+int run_bake(const BakeOptions& o, const GlobalOptions& global) {
+    const bool verbose = !global.quiet;
+    const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
+    if (verbose && !pipeline.fallback_notice().empty())
+        std::fprintf(stderr, "pyre bake: note: %s\n", pipeline.fallback_notice().c_str());
+
+    BakeSettings settings;
+    settings.temperature_grid = o.temperature_grid;
+    settings.density_grid = o.density_grid.empty() ? "density" : o.density_grid;
+    settings.density_required = !o.density_grid.empty();
+    settings.temperature_scale = o.temperature_scale;
+    settings.sigma_a_per_density_per_m = o.sigma_a_per_density >= 0.0 ? o.sigma_a_per_density : 1.0;
+    settings.colour_space = o.colour_space.empty()
+                                ? pipeline.scene_linear_space()
+                                : pipeline.require_colour_space(o.colour_space, "--colorspace");
+    settings.adaptation = Adaptation::parse(o.adapt, "--adapt");
+    settings.exposure_EV = o.exposure_EV;
+    settings.normalise_temperature_K = o.normalise_K;
+    settings.bands = o.bands;
+    settings.invalid_temperatures =
+        o.invalid == "zero" ? InvalidTemperaturePolicy::Zero : InvalidTemperaturePolicy::Error;
+
+    const std::vector<FramePaths> plan = plan_frames(o.input, o.output, o.frames);
+    for (const auto& f : plan) {
+        if (same_file(f.input, f.output))
+            throw Error(ErrorKind::OutputFile,
+                        fmt::format("{}: output equals the input; pyre bake never overwrites its input",
+                                    f.output));
+        require_output_directory(f.output);
+        std::error_code ec;
+        if (!fs::exists(f.input, ec))
+            throw Error(ErrorKind::InputFile, fmt::format("{}: no such file", f.input));
+    }
+
+    // The adapting white: fixed, none, or one emission-weighted temperature for the
+    // whole sequence (a survey pass first, so colours do not flicker between frames).
+    std::optional<double> adapting_K;
+    if (settings.adaptation.mode == Adaptation::Mode::Blackbody)
+        adapting_K = settings.adaptation.temperature_K;
+    if (settings.adaptation.mode == Adaptation::Mode::Auto) {
+        TemperatureSurvey total;
+        std::mutex total_mutex;
+        Progress progress("survey", static_cast<long>(plan.size()), global.quiet || plan.size() < 2);
+        for_each_frame(plan.size(), [&](size_t i) {
+            const FrameInput in = read_frame(plan[i].input, o);
+            const TemperatureSurvey s = survey_temperature(*in.temperature, in.density.get(),
+                                                           o.temperature_scale, in.sigma_a_per_density);
+            if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
+                throw Error(ErrorKind::Numerical,
+                            fmt::format("{}: grid '{}' has invalid temperatures ({}); use "
+                                        "--invalid-temperatures zero to bake them as no emission",
+                                        plan[i].input, o.temperature_grid, s.describe_invalid()));
+            std::lock_guard<std::mutex> lock(total_mutex);
+            total += s;
+            progress.advance();
+        });
+        progress.finish();
+        adapting_K = auto_adapting_temperature_K(total);
+        if (verbose) {
+            if (adapting_K)
+                std::fprintf(stderr, "pyre bake: auto adaptation: emission-weighted temperature %.1f K\n",
+                             *adapting_K);
+            else
+                std::fprintf(stderr, "pyre bake: auto adaptation: nothing emits (all below %.0f K); "
+                                     "no adaptation\n", TemperatureTable::cutoff_K);
+        }
+    }
+
+    const EmissionBaker baker(pipeline, settings, adapting_K);
+    Progress progress("bake", static_cast<long>(plan.size()), global.quiet);
+    std::mutex report_mutex;
+    std::uint64_t voxels = 0, invalid = 0;
+    bool warned_density = false;
+    for_each_frame(plan.size(), [&](size_t i) {
+        FrameInput in = read_frame(plan[i].input, o);
+        if (!in.density && verbose) {
+            std::lock_guard<std::mutex> lock(report_mutex);
+            if (!warned_density)
+                std::fprintf(stderr, "pyre bake: note: %s has no 'density' grid: sigma_a = %g 1/m "
+                                     "wherever temperature is active\n",
+                             plan[i].input.c_str(), in.sigma_a_per_density);
+            warned_density = true;
+        }
+        BakedEmission baked =
+            baker.bake(*in.temperature, in.density.get(), in.sigma_a_per_density, plan[i].input);
+        openvdb::GridCPtrVec grids;
+        for (const auto& g : in.file.grids)
+            if (!is_baked_grid(g->getName(), baker.bands())) grids.push_back(g);
+        grids.push_back(baked.emission);
+        for (const auto& g : baked.bands) grids.push_back(g);
+        openvdb::MetaMap meta = *in.file.metadata;
+        baker.annotate(meta);
+        meta.removeMeta(sigma_meta_key);
+        meta.insertMeta(sigma_meta_key, openvdb::DoubleMetadata(in.sigma_a_per_density));
+        write_vdb_atomic(plan[i].output, grids, meta);
+        std::lock_guard<std::mutex> lock(report_mutex);
+        voxels += baked.survey.active_voxels;
+        invalid += baked.survey.invalid_count();
+        if (baked.survey.invalid_count() > 0 && verbose)
+            std::fprintf(stderr, "pyre bake: %s: %s baked as no emission\n", plan[i].input.c_str(),
+                         baked.survey.describe_invalid().c_str());
+        progress.advance();
+    });
+    progress.finish();
+    if (verbose)
+        std::fprintf(stderr, "pyre bake: %zu frame(s), %llu active voxels, emission in '%s', "
+                             "adaptation %s, scale %g\n",
+                     plan.size(), static_cast<unsigned long long>(voxels), baker.colour_space().c_str(),
+                     adapting_K ? fmt::format("{:.1f} K -> D65", *adapting_K).c_str() : "none",
+                     baker.emission_scale());
+    return 0;
+}
+
+}  // namespace
+
+CommandRun add_bake_command(CLI::App& app, const GlobalOptions& global) {
+    auto o = std::make_shared<BakeOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "bake", "Bake black-body emission from temperature (K) and density into colour-managed "
+                "`emission` (vec3s) and optional spectral band grids");
+    cmd->add_option("input", o->input, "Input .vdb, or a frame pattern (fire.####.vdb, fire.%04d.vdb)")
+        ->required();
+    cmd->add_option("-o,--output", o->output, "Output .vdb or frame pattern (never the input)")->required();
+    cmd->add_option("--frames", o->frames, "Frame range A-B for frame patterns");
+    cmd->add_option("--temperature-grid", o->temperature_grid, "Temperature grid (float)")
+        ->capture_default_str();
+    cmd->add_option("--temperature-scale", o->temperature_scale,
+                    "Kelvin per grid unit (1000 for Blender's 0-1 = 0-1000 K)")
+        ->capture_default_str();
+    cmd->add_option("--density-grid", o->density_grid,
+                    "Density grid (float); default 'density' when present, else sigma_a is uniform");
+    cmd->add_option("--sigma-a-per-density", o->sigma_a_per_density,
+                    "Absorption per unit density, 1/m (default: the file's pyre:sigma_a_per_density, else 1)");
+    cmd->add_option("--colorspace", o->colour_space,
+                    "OCIO colour space of `emission` (default: the config's scene_linear)");
+    cmd->add_option("--adapt", o->adapt,
+                    "Chromatic adaptation: auto (one emission-weighted temperature per sequence), "
+                    "none, or a black-body temperature in K adapted to D65")
+        ->capture_default_str();
+    cmd->add_option("--exposure", o->exposure_EV, "Brightness scale in EV (x 2^EV)")->capture_default_str();
+    cmd->add_option("--normalise,--normalize", o->normalise_K,
+                    "Scale so that sigma_a = 1/m at this temperature (K) has Y = 1 (default: physical "
+                    "units, W m^-3 sr^-1)");
+    cmd->add_option("--bands", o->bands, "Also write N spectral band grids over 380-780 nm (0-400)")
+        ->capture_default_str();
+    cmd->add_option("--invalid-temperatures", o->invalid,
+                    "NaN/Inf/negative temperatures: error (fail, with counts) or zero (no emission, reported)")
+        ->check(CLI::IsMember({"error", "zero"}))
+        ->capture_default_str();
+    return [o, &global]() { return run_bake(*o, global); };
 }
 
 }  // namespace pyre::cli

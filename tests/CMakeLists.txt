@@ -21,6 +21,7 @@ pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp
               LIBS pyre_test_main pyre_cli_support)
 pyre_add_test(test_scene_file SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
 pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp LIBS pyre_test_main)
+pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp LIBS pyre_test_main)
 pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)
 pyre_add_test(test_render SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp
               LIBS pyre_test_main)
