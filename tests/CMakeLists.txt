@@ -24,6 +24,7 @@ pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp LIBS 
 pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp LIBS pyre_test_main)
 pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)
 pyre_add_test(test_render SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp
+              test_render_spectral.cpp
               LIBS pyre_test_main)
 
 # A renderer host that knows pyre only through pyre.h and dlopen().

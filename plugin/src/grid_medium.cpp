@@ -288,8 +288,12 @@ GridMedium GridMedium::from_vdb(const VdbFile& file, const MediumOptions& option
                                  ? *options.spectral_emission_scale
                                  : numeric_meta(file_meta, "pyre:emission_scale").value_or(1.0);
         const TemperatureTable table = TemperatureTable::blackbody_bands(medium.bands_);
+        // Kelvin per grid unit (Blender's 0–1 = 0–1000 K grids carry 1000).
+        const float kelvin_per_unit =
+            static_cast<float>(numeric_meta(file_meta, "pyre:temperature_scale").value_or(1.0));
         std::vector<float> T(static_cast<std::size_t>(voxels));
-        fill_from_grid(*temperature, plan, L, [&](std::size_t v, float t) { T[v] = t; });
+        fill_from_grid(*temperature, plan, L,
+                       [&](std::size_t v, float t) { T[v] = t * kelvin_per_unit; });
         const long n = static_cast<long>(voxels);
         const int bands = medium.bands_.count;
         const float fscale = static_cast<float>(scale);
