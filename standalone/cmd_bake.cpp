@@ -3,8 +3,11 @@
 // emission) and optional spectral band grids, keeps every input grid and its
 // metadata, writes atomically. Frames in parallel when there are enough of them,
 // voxels in parallel within a frame otherwise.
+#include "blackbody_strip.hpp"
 #include "commands.hpp"
 #include "frames.hpp"
+#include "image_io.hpp"
+#include "procedural_fire.hpp"
 #include "progress.hpp"
 #include "pyre/colour_pipeline.hpp"
 #include "pyre/emission_baker.hpp"
@@ -37,6 +40,7 @@ struct BakeOptions {
     double normalise_K = 0.0;
     int bands = 0;
     std::string invalid = "error";
+    std::string preview_strip;  // PNG of black-body colours, empty: none
 };
 
 constexpr const char* sigma_meta_key = "pyre:sigma_a_per_density";
@@ -51,7 +55,14 @@ struct FrameInput {
 
 FrameInput read_frame(const std::string& path, const BakeOptions& o) {
     FrameInput in;
-    in.file = read_vdb(path);
+    if (path == procedural_fire_input) {
+        ProceduralFire fire = make_procedural_fire();
+        in.file.path = path;
+        in.file.grids = {fire.temperature, fire.density};
+        in.file.metadata = std::make_shared<openvdb::MetaMap>(fire.metadata);
+    } else {
+        in.file = read_vdb(path);
+    }
     if (!in.file.find(o.temperature_grid))
         throw Error(ErrorKind::InputFile,
                     fmt::format("{}: no temperature grid '{}' (--temperature-grid); the file has {}",
@@ -72,12 +83,14 @@ FrameInput read_frame(const std::string& path, const BakeOptions& o) {
 }
 
 bool same_file(const std::string& a, const std::string& b) {
+    if (a == procedural_fire_input) return false;
     std::error_code ec;
     if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
-bool is_baked_grid(const std::string& name, const SpectralBands& /*unused*/) {
+// Grids a previous bake added: replaced, not duplicated.
+bool is_baked_grid(const std::string& name) {
     return name == "emission" ||
            (name.rfind("emission_", 0) == 0 && name.size() > 11 && name.compare(name.size() - 2, 2, "nm") == 0);
 }
@@ -137,6 +150,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         o.invalid == "zero" ? InvalidTemperaturePolicy::Zero : InvalidTemperaturePolicy::Error;
 
     const std::vector<FramePaths> plan = plan_frames(o.input, o.output, o.frames);
+    if (!o.preview_strip.empty()) require_output_directory(o.preview_strip);
     for (const auto& f : plan) {
         if (same_file(f.input, f.output))
             throw Error(ErrorKind::OutputFile,
@@ -144,7 +158,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
                                     f.output));
         require_output_directory(f.output);
         std::error_code ec;
-        if (!fs::exists(f.input, ec))
+        if (f.input != procedural_fire_input && !fs::exists(f.input, ec))
             throw Error(ErrorKind::InputFile, fmt::format("{}: no such file", f.input));
     }
 
@@ -201,7 +215,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
             baker.bake(*in.temperature, in.density.get(), in.sigma_a_per_density, plan[i].input);
         openvdb::GridCPtrVec grids;
         for (const auto& g : in.file.grids)
-            if (!is_baked_grid(g->getName(), baker.bands())) grids.push_back(g);
+            if (!is_baked_grid(g->getName())) grids.push_back(g);
         grids.push_back(baked.emission);
         for (const auto& g : baked.bands) grids.push_back(g);
         openvdb::MetaMap meta = *in.file.metadata;
@@ -218,6 +232,13 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         progress.advance();
     });
     progress.finish();
+    if (!o.preview_strip.empty())
+        write_display_png(o.preview_strip, blackbody_strip(pipeline, adapting_K), pipeline, "", "", 0.0,
+                          {{"pyre:content", "black bodies 800-3000 K, 2 K per column; top: no "
+                                            "adaptation, bottom: adapted " +
+                                                (adapting_K ? fmt::format("from {:.1f} K to D65", *adapting_K)
+                                                            : std::string("(none)"))},
+                           {"pyre:ocio_config", pipeline.description()}});
     if (verbose)
         std::fprintf(stderr, "pyre bake: %zu frame(s), %llu active voxels, emission in '%s', "
                              "adaptation %s, scale %g\n",
@@ -234,7 +255,9 @@ CommandRun add_bake_command(CLI::App& app, const GlobalOptions& global) {
     CLI::App* cmd = app.add_subcommand(
         "bake", "Bake black-body emission from temperature (K) and density into colour-managed "
                 "`emission` (vec3s) and optional spectral band grids");
-    cmd->add_option("input", o->input, "Input .vdb, or a frame pattern (fire.####.vdb, fire.%04d.vdb)")
+    cmd->add_option("input", o->input,
+                    "Input .vdb, a frame pattern (fire.####.vdb, fire.%04d.vdb), or builtin:fire "
+                    "(a procedural fire volume)")
         ->required();
     cmd->add_option("-o,--output", o->output, "Output .vdb or frame pattern (never the input)")->required();
     cmd->add_option("--frames", o->frames, "Frame range A-B for frame patterns");
@@ -263,6 +286,9 @@ CommandRun add_bake_command(CLI::App& app, const GlobalOptions& global) {
                     "NaN/Inf/negative temperatures: error (fail, with counts) or zero (no emission, reported)")
         ->check(CLI::IsMember({"error", "zero"}))
         ->capture_default_str();
+    cmd->add_option("--preview-strip", o->preview_strip,
+                    "Also write a PNG of black-body colours 800-3000 K through the config's default "
+                    "display/view: top row unadapted, bottom row with this bake's adaptation");
     return [o, &global]() { return run_bake(*o, global); };
 }
 

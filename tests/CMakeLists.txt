@@ -20,6 +20,7 @@ target_link_libraries(pyre_test_main PRIVATE Catch2::Catch2)
 pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp
               LIBS pyre_test_main pyre_cli_support)
 pyre_add_test(test_scene_file SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
+pyre_add_test(test_simulate_cli SOURCES test_simulate_cli.cpp LIBS pyre_test_main pyre_simulate_io)
 pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp LIBS pyre_test_main)
 pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp LIBS pyre_test_main)
 pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)

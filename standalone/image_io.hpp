@@ -1,0 +1,49 @@
+#pragma once
+// Image output for every pyre command: float RGB EXRs that say which colour space
+// their pixels are in, and display PNGs through an OCIO display/view. Writes are
+// atomic (temporary file beside the target, renamed when complete).
+#include "pyre/colour_pipeline.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pyre {
+
+// A float RGB image, row-major, top row first, pixels in the OCIO colour space
+// `colour_space` (scene-linear for renders: unclamped, negatives allowed).
+struct RGBImage {
+    int width = 0;
+    int height = 0;
+    std::vector<float> rgb;  // width × height × 3
+    std::string colour_space;
+
+    RGBImage() = default;
+    RGBImage(int w, int h, std::string space)
+        : width(w), height(h), rgb(static_cast<size_t>(w) * static_cast<size_t>(h) * 3, 0.0f),
+          colour_space(std::move(space)) {}
+    float* pixel(int x, int y) { return rgb.data() + (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3; }
+    const float* pixel(int x, int y) const { return rgb.data() + (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3; }
+};
+
+// String attributes written into image headers (EXR attributes, PNG text chunks).
+using ImageMetadata = std::vector<std::pair<std::string, std::string>>;
+
+// Writes `image` as a 32-bit float RGB OpenEXR (ZIP compression) with the colour space
+// in the `oiio:ColorSpace` and `pyre:colour_space` attributes plus `metadata`.
+// Throws pyre::Error(OutputFile) naming `path` on failure; no partial file remains.
+void write_exr(const std::string& path, const RGBImage& image, const ImageMetadata& metadata = {});
+
+// Writes `image` as an 8-bit PNG through `pipeline`'s display/view (empty: the config's
+// defaults) after a scene-linear gain of 2^exposure_EV. Display values are clamped to
+// [0, 1] only here, after the view transform (the gamut policy: baked and rendered
+// linear data are never clamped). Throws pyre::Error naming the path or the view.
+void write_display_png(const std::string& path, const RGBImage& image, const ColourPipeline& pipeline,
+                       const std::string& display = "", const std::string& view = "",
+                       double exposure_EV = 0.0, const ImageMetadata& metadata = {});
+
+// Reads an image file (EXR, PNG, …) as float RGB; `colour_space` is taken from the
+// file's oiio:ColorSpace attribute when present. Throws pyre::Error(InputFile).
+RGBImage read_rgb_image(const std::string& path);
+
+}  // namespace pyre
