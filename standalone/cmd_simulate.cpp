@@ -1,13 +1,173 @@
+// `pyre simulate [SCENE] -o DIR [--frames N|A-B] [--resume]`: runs the Nguyen02 fire
+// solver on a scene file (default: the embedded scene) and writes DIR/fire.%04d.vdb,
+// one file per frame, with the emission baked in (see simulate_output.hpp).
+#include "checkpoint.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 #include "pyre/error.hpp"
+#include "pyre/grid_io.hpp"
+#include "sim/fire_solver.hpp"
+#include "sim/scene_file.hpp"
+#include "simulate_output.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace fs = std::filesystem;
 
 namespace pyre::cli {
+namespace {
 
-CommandRun add_simulate_command(CLI::App& app, const GlobalOptions& /*global*/) {
-    app.add_subcommand("simulate", "(not available in this build)");
-    return [] () -> int {
-        throw Error(ErrorKind::InvalidArgument, "'pyre simulate' is not available in this build");
+struct SimulateOptions {
+    std::string scene_path;  // empty: the embedded default scene
+    std::string out_dir;
+    std::string frames;      // "N" (first N frames) or "A-B"; empty: all
+    bool resume = false;
+    int checkpoint_every = -1;  // -1: the scene's output.checkpoint_every_frames
+};
+
+struct FrameSpan {
+    int first;
+    int last;
+};
+
+// "N" means frames 1..N, "A-B" frames A..B; frames count from 1 (frame f is the
+// state at t = f / fps) and the scene has frame_count() of them.
+FrameSpan parse_frames(const std::string& text, int frame_count) {
+    if (text.empty()) return {1, frame_count};
+    const auto bad = [&](const std::string& why) {
+        return Error(ErrorKind::InvalidArgument, fmt::format("--frames {}: {}", text, why));
     };
+    FrameSpan span{};
+    int consumed = 0;
+    if (std::sscanf(text.c_str(), "%d-%d%n", &span.first, &span.last, &consumed) == 2 &&
+        consumed == static_cast<int>(text.size())) {
+    } else if (std::sscanf(text.c_str(), "%d%n", &span.last, &consumed) == 1 &&
+               consumed == static_cast<int>(text.size())) {
+        span.first = 1;
+    } else {
+        throw bad("expected N (the first N frames) or A-B");
+    }
+    if (span.first < 1 || span.last < span.first) throw bad("frames count from 1 and A must not exceed B");
+    if (span.last > frame_count)
+        throw bad(fmt::format("the scene has {} frames (time.duration_s x time.fps)", frame_count));
+    return span;
+}
+
+void prepare_output_dir(const std::string& dir) {
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+        throw Error(ErrorKind::OutputFile, fmt::format("-o {}: exists and is not a directory", dir));
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(ErrorKind::OutputFile, fmt::format("-o {}: cannot create directory: {}", dir, ec.message()));
+}
+
+int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
+    const sim::Scene scene =
+        opt.scene_path.empty() ? sim::default_scene() : sim::load_scene_file(opt.scene_path);
+    const std::string scene_name = opt.scene_path.empty() ? sim::kEmbeddedSceneName : opt.scene_path;
+    const FrameSpan span = parse_frames(opt.frames, scene.frame_count());
+    const int every = opt.checkpoint_every >= 0 ? opt.checkpoint_every : scene.checkpoint_every_frames;
+    const int threads = omp_get_max_threads();
+    prepare_output_dir(opt.out_dir);
+
+    const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
+    initialize_vdb();
+    sim::FireSolver solver(scene);
+    double adapting_white_K = sequence_adapting_white_K(scene);
+    const std::string scene_toml = sim::scene_to_toml(scene);
+
+    if (opt.resume && has_checkpoint(opt.out_dir)) {
+        const CheckpointInfo info = read_checkpoint_info(opt.out_dir);
+        if (info.scene_toml != scene_toml)
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--resume: the checkpoint in {} was made from a different scene than {}; "
+                                    "run without --resume to start again",
+                                    checkpoint_dir(opt.out_dir), scene_name));
+        if (info.frames_done > span.last)
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--resume: the checkpoint is at frame {}, past the last frame asked for ({})",
+                                    info.frames_done, span.last));
+        if (info.threads != threads && !global.quiet)
+            std::fprintf(stderr,
+                         "pyre simulate: note: the checkpoint was written with %d threads, this run uses %d: the "
+                         "result may differ in the last bits from an uninterrupted run (use --threads %d)\n",
+                         info.threads, threads, info.threads);
+        load_checkpoint_state(opt.out_dir, solver);
+        if (solver.frames_done() != info.frames_done)
+            throw Error(ErrorKind::InputFile, fmt::format("{}: header says frame {} but the state is at frame {}",
+                                                          checkpoint_path(opt.out_dir), info.frames_done,
+                                                          solver.frames_done()));
+        adapting_white_K = info.adapting_white_K;
+        if (!global.quiet)
+            std::fprintf(stderr, "pyre simulate: resuming %s after frame %d\n", scene_name.c_str(), info.frames_done);
+    } else if (opt.resume && !global.quiet) {
+        std::fprintf(stderr, "pyre simulate: no checkpoint in %s: starting from the beginning\n",
+                     checkpoint_dir(opt.out_dir).c_str());
+    }
+
+    const FrameWriter writer(scene, pipeline, adapting_white_K);
+    const int start = solver.frames_done();
+    Progress progress(fmt::format("simulate {}", scene.name), span.last - start, global.quiet);
+    const bool log_lines = !global.quiet && !progress.enabled();
+    int written = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        while (solver.frames_done() < span.last) {
+            const sim::StepStats stats = solver.advance_frame();
+            const int frame = solver.frames_done();
+            if (frame >= span.first) {
+                writer.write(frame_path(opt.out_dir, frame), frame, solver.time_s(), solver.output_grids());
+                ++written;
+            }
+            if (every > 0 && frame % every == 0 && frame < scene.frame_count())
+                write_checkpoint(opt.out_dir, {scene_toml, adapting_white_K, frame, threads}, solver);
+            if (log_lines)
+                std::fprintf(stderr,
+                             "frame %d/%d: %d sub-steps, MGPCG <= %d iterations (residual %.2g), max speed %.3g m/s%s\n",
+                             frame, span.last, stats.substeps, stats.pressure_iterations_max,
+                             stats.pressure_residual_max, stats.max_speed_m_per_s,
+                             frame >= span.first ? "" : " (not written)");
+            progress.advance();
+        }
+    } catch (const Error& e) {
+        progress.finish();
+        if (e.kind() != ErrorKind::Numerical) throw;
+        const std::string kept =
+            written > 0 ? fmt::format("frames {}-{} are written and valid", span.first, span.first + written - 1)
+                        : std::string("no frame was written");
+        throw Error(ErrorKind::Numerical, fmt::format("{}: simulation stopped: {}; {} in {}", scene_name, e.what(),
+                                                      kept, opt.out_dir));
+    }
+    progress.finish();
+    if (!global.quiet) {
+        const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::fprintf(stderr, "pyre simulate: %d frames written to %s in %.1f s (adapting white %.0f K)\n", written,
+                     opt.out_dir.c_str(), wall_s, adapting_white_K);
+    }
+    return 0;
+}
+
+}  // namespace
+
+CommandRun add_simulate_command(CLI::App& app, const GlobalOptions& global) {
+    auto opt = std::make_shared<SimulateOptions>();
+    auto* cmd = app.add_subcommand(
+        "simulate", "Simulate fire (Nguyen, Fedkiw & Jensen 2002) and write DIR/fire.%04d.vdb with baked emission");
+    cmd->add_option("scene", opt->scene_path, "Scene file (TOML, see docs/scenes.md); default: the embedded scene");
+    cmd->add_option("-o,--output", opt->out_dir, "Output directory (created if missing)")->required();
+    cmd->add_option("--frames", opt->frames, "N: the first N frames; A-B: frames A to B (default: all)");
+    cmd->add_flag("--resume", opt->resume,
+                  "Continue from the checkpoint in DIR/.checkpoint (same result as an uninterrupted run)");
+    cmd->add_option("--checkpoint-every", opt->checkpoint_every,
+                    "Checkpoint every N frames (0: never; default: the scene's output.checkpoint_every_frames)")
+        ->check(CLI::NonNegativeNumber);
+    return [opt, &global]() -> int { return run_simulate(*opt, global); };
 }
 
 }  // namespace pyre::cli

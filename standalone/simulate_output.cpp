@@ -6,7 +6,6 @@
 #include "sim/scene_file.hpp"
 
 #include <fmt/format.h>
-#include <openvdb/tools/Interpolation.h>
 
 #include <algorithm>
 #include <cmath>
@@ -38,57 +37,13 @@ void require_finite_grid(const GridT& grid, int frame) {
     }
 }
 
-// The `density` written to files: σa(x) / sigma_a_per_density, with
-// σa = σa_soot · soot + σa_hot · clamp((T − T_air)/(T_max − T_air), 0, 1), so that a
-// renderer absorbs exactly where the baked emission σa·Le comes from (emission
-// needs σa > 0 wherever the gas is hot, not only where there is soot). On the
-// temperature grid's transform; soot is resampled when its transform differs.
-openvdb::FloatGrid::Ptr absorbing_density(const openvdb::FloatGrid* soot, const openvdb::FloatGrid& temperature,
-                                          const sim::Scene& scene) {
-    const double sigma_ref = sigma_a_per_density_per_m(scene);
-    const float soot_scale = static_cast<float>(scene.sigma_a_soot_per_m / sigma_ref);
-    const float hot_scale = static_cast<float>(scene.sigma_a_hot_gas_per_m / sigma_ref);
-    const float T_air = static_cast<float>(scene.T_air_K);
-    const float inv_range = static_cast<float>(1.0 / (scene.T_max_K - scene.T_air_K));
-    const bool same_space = soot && soot->transform() == temperature.transform();
-
-    auto out = openvdb::FloatGrid::create(0.0f);
-    out->setTransform(temperature.transform().copy());
-    out->tree().topologyUnion(temperature.tree());
-    if (same_space) out->tree().topologyUnion(soot->tree());
-    out->tree().voxelizeActiveTiles();
-
-    std::vector<openvdb::FloatTree::LeafNodeType*> leaves;
-    out->tree().getNodes(leaves);
-    const long n = static_cast<long>(leaves.size());
-#pragma omp parallel
-    {
-        auto T_acc = temperature.getConstAccessor();
-        std::unique_ptr<openvdb::FloatGrid::ConstAccessor> soot_acc;
-        if (soot) soot_acc = std::make_unique<openvdb::FloatGrid::ConstAccessor>(soot->getConstAccessor());
-#pragma omp for schedule(static)
-        for (long l = 0; l < n; ++l) {
-            for (auto it = leaves[l]->beginValueOn(); it; ++it) {
-                const openvdb::Coord ijk = it.getCoord();
-                float soot_value = 0.0f;
-                if (soot_acc) {
-                    if (same_space) soot_value = soot_acc->getValue(ijk);
-                    else {
-                        const openvdb::Vec3d p = soot->transform().worldToIndex(temperature.transform().indexToWorld(ijk));
-                        soot_value = openvdb::tools::BoxSampler::sample(*soot_acc, p);
-                    }
-                }
-                const float hot = std::clamp((T_acc.getValue(ijk) - T_air) * inv_range, 0.0f, 1.0f);
-                const float d = soot_scale * std::max(soot_value, 0.0f) + hot_scale * hot;
-                it.setValue(d);
-                if (d == 0.0f) it.setValueOff();
-            }
-        }
-    }
-    out->pruneGrid(0.0f);
-    out->setName("density");
-    out->setGridClass(openvdb::GRID_FOG_VOLUME);
-    return out;
+// σa per unit density the solver's `density` grid carries (its
+// pyre:sigma_a_per_density metadata; the solver folds soot and the hot-gas term into
+// it, so that emission σa·Le is non-zero wherever the gas is hot), 1/m when absent.
+double grid_sigma_a_per_density_per_m(const openvdb::GridBase& density) {
+    if (auto m = density.getMetadata<openvdb::FloatMetadata>("pyre:sigma_a_per_density")) return m->value();
+    if (auto m = density.getMetadata<openvdb::DoubleMetadata>("pyre:sigma_a_per_density")) return m->value();
+    return 1.0;
 }
 
 // Inserts or replaces `key` (whatever type an earlier value had).
@@ -100,7 +55,6 @@ void set_meta(openvdb::MetaMap& meta, const std::string& key, const T& value) {
 
 BakeSettings bake_settings(const sim::Scene& scene) {
     BakeSettings s;
-    s.sigma_a_per_density_per_m = sigma_a_per_density_per_m(scene);
     s.bands = scene.emission_bands;
     s.adaptation.mode = Adaptation::Mode::Blackbody;
     s.adaptation.temperature_K = sequence_adapting_white_K(scene);
@@ -112,10 +66,6 @@ BakeSettings bake_settings(const sim::Scene& scene) {
 
 double sequence_adapting_white_K(const sim::Scene& scene) {
     return scene.adapt_white_K > 0.0 ? scene.adapt_white_K : scene.T_max_K;
-}
-
-double sigma_a_per_density_per_m(const sim::Scene& scene) {
-    return scene.sigma_a_soot_per_m > 0.0 ? scene.sigma_a_soot_per_m : 1.0;
 }
 
 std::string frame_path(const std::string& dir, int frame) { return fmt::format("{}/fire.{:04d}.vdb", dir, frame); }
@@ -140,13 +90,13 @@ openvdb::GridPtrVec FrameWriter::frame_grids(int frame, const openvdb::GridPtrVe
     auto temperature = openvdb::GridBase::grid<openvdb::FloatGrid>(find_grid(solver_grids, "temperature"));
     if (!temperature)
         throw Error(ErrorKind::Numerical, fmt::format("frame {}: the solver produced no float 'temperature' grid", frame));
-    auto soot = openvdb::GridBase::grid<openvdb::FloatGrid>(find_grid(solver_grids, "density"));
+    auto density = openvdb::GridBase::grid<openvdb::FloatGrid>(find_grid(solver_grids, "density"));
+    if (!density)
+        throw Error(ErrorKind::Numerical, fmt::format("frame {}: the solver produced no float 'density' grid", frame));
 
     openvdb::GridPtrVec out;
-    auto density = absorbing_density(soot.get(), *temperature, scene_);
-    out.push_back(density);
     for (const auto& g : solver_grids) {
-        if (!g || g->getName() == "density") continue;
+        if (!g) continue;
         out.push_back(g);
         if (g->getName() == "vel") {
             // The common alias, instanced: the same tree is stored once in the file.
@@ -156,7 +106,7 @@ openvdb::GridPtrVec FrameWriter::frame_grids(int frame, const openvdb::GridPtrVe
         }
     }
     const std::string where = fmt::format("frame {}", frame);
-    BakedEmission baked = baker_->bake(*temperature, density.get(), sigma_a_per_density_per_m(scene_), where);
+    BakedEmission baked = baker_->bake(*temperature, density.get(), grid_sigma_a_per_density_per_m(*density), where);
     out.push_back(baked.emission);
     for (auto& band : baked.bands) out.push_back(band);
     return out;
@@ -172,7 +122,6 @@ openvdb::MetaMap FrameWriter::frame_metadata(int frame, double time_s) const {
     set_meta<openvdb::StringMetadata>(meta, "pyre:units", "lengths in metres, y up; temperature in kelvin; vel in m/s; "
                                             "fuel: signed distance in metres, negative inside the blue core "
                                             "(-phi of Nguyen02); sigma_a = density * pyre:sigma_a_per_density (1/m)");
-    set_meta<openvdb::DoubleMetadata>(meta, "pyre:sigma_a_per_density", sigma_a_per_density_per_m(scene_));
     set_meta<openvdb::DoubleMetadata>(meta, "pyre:adapting_white_K", adapting_white_K_);
     set_meta<openvdb::StringMetadata>(meta, "pyre:scene_name", scene_.name);
     set_meta<openvdb::StringMetadata>(meta, "pyre:scene", scene_toml_);
@@ -183,7 +132,10 @@ void FrameWriter::write(const std::string& path, int frame, double time_s,
                         const openvdb::GridPtrVec& solver_grids) const {
     const openvdb::GridPtrVec grids = frame_grids(frame, solver_grids);
     openvdb::GridCPtrVec cgrids(grids.begin(), grids.end());
-    write_vdb_atomic(path, cgrids, frame_metadata(frame, time_s));
+    openvdb::MetaMap meta = frame_metadata(frame, time_s);
+    set_meta<openvdb::DoubleMetadata>(meta, "pyre:sigma_a_per_density",
+                                      grid_sigma_a_per_density_per_m(*find_grid(grids, "density")));
+    write_vdb_atomic(path, cgrids, meta);
 }
 
 }  // namespace pyre::cli

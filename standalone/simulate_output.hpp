@@ -1,7 +1,7 @@
 #pragma once
 // What `pyre simulate` writes for each frame: the solver's grids checked for NaN/Inf,
-// the absorbing density (soot plus the hot-gas term), the emission baked by the
-// colour pipeline with one adapting white for the whole sequence, the `velocity`
+// the emission baked from its temperature and density (σa, soot plus the hot-gas
+// term) by the colour pipeline with one adapting white for the whole sequence, the `velocity`
 // alias of `vel`, and the file metadata of docs/grids.md, written atomically.
 #include "pyre/colour_pipeline.hpp"
 #include "pyre/emission_baker.hpp"
@@ -19,10 +19,6 @@ namespace pyre::cli {
 // scene's `output.adapt_white_K`, or when 0 a black body at T_max_K (the hottest
 // gas maps to the display white, cooler gas to orange and red).
 double sequence_adapting_white_K(const sim::Scene& scene);
-
-// σa per unit of the `density` grid written to files (pyre:sigma_a_per_density):
-// the scene's soot coefficient, or 1/m when that is 0.
-double sigma_a_per_density_per_m(const sim::Scene& scene);
 
 // DIR/fire.%04d.vdb
 std::string frame_path(const std::string& dir, int frame);

@@ -64,7 +64,8 @@ struct Run {
 // Runs `pyre --threads 2 -q ARGS`, capturing stderr.
 Run run_pyre(const std::string& args) {
     const fs::path err = fs::temp_directory_path() / "pyre_test_simulate_stderr.txt";
-    const std::string cmd = std::string("'") + PYRE_BINARY + "' --threads 2 -q " + args + " 2> '" + err.string() + "'";
+    // Passive OpenMP waiting: the tests share a few cores; results do not depend on it.
+    const std::string cmd = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' --threads 2 -q " + args + " 2> '" + err.string() + "'";
     const int status = std::system(cmd.c_str());
     std::ifstream in(err);
     std::stringstream text;
@@ -147,7 +148,9 @@ TEST_CASE("simulate writes one VDB per frame with the documented grids and metad
     CHECK(meta.metaValue<int32_t>("pyre:frame") == 2);
     CHECK(meta.metaValue<double>("pyre:time_s") == Approx(2.0 / scene.fps).epsilon(1e-12));
     CHECK(meta.metaValue<double>("pyre:adapting_white_K") == scene.T_max_K);
-    CHECK(meta.metaValue<double>("pyre:sigma_a_per_density") == scene.sigma_a_soot_per_m);
+    const auto density = pyre::require_float_grid(file, "density");
+    const double sigma_a_per_density = meta.metaValue<double>("pyre:sigma_a_per_density");
+    CHECK(sigma_a_per_density > 0.0);
     const std::string scene_toml = meta.metaValue<std::string>("pyre:scene");
     CHECK(pyre::sim::scene_to_toml(pyre::sim::parse_scene(scene_toml, "meta")) == pyre::sim::scene_to_toml(scene));
 
@@ -165,13 +168,25 @@ TEST_CASE("simulate writes one VDB per frame with the documented grids and metad
     // allowance for the limited advection); the burner has ignited: some gas is hot.
     constexpr double kOvershoot = 0.01;
     double T_max_seen = 0.0;
+    long out_of_range = 0;
     for (auto it = T->cbeginValueOn(); it; ++it) {
-        REQUIRE(std::isfinite(*it));
-        CHECK(*it >= scene.T_air_K * (1.0 - kOvershoot));
-        CHECK(*it <= scene.T_max_K * (1.0 + kOvershoot));
-        T_max_seen = std::max(T_max_seen, double(*it));
+        const double T_K = double(*it);
+        REQUIRE(std::isfinite(T_K));
+        if (T_K < scene.T_air_K * (1.0 - kOvershoot) || T_K > scene.T_max_K * (1.0 + kOvershoot)) ++out_of_range;
+        T_max_seen = std::max(T_max_seen, T_K);
     }
+    CHECK(out_of_range == 0);
     CHECK(T_max_seen > scene.T_ignition_K);
+    // The hot products absorb and so emit (sigma_a > 0) wherever they are hot, soot or not.
+    auto density_acc = density->getConstAccessor();
+    int hot_voxels = 0, hot_without_sigma_a = 0;
+    for (auto it = T->cbeginValueOn(); it; ++it) {
+        if (double(*it) < scene.T_ignition_K) continue;
+        ++hot_voxels;
+        if (!(double(density_acc.getValue(it.getCoord())) * sigma_a_per_density > 0.0)) ++hot_without_sigma_a;
+    }
+    CHECK(hot_voxels > 0);
+    CHECK(hot_without_sigma_a == 0);
     // Emission is baked wherever the gas is hot: non-negative, and positive somewhere.
     const auto emission = pyre::require_vec3_grid(file, "emission");
     float emission_max = 0.0f;
