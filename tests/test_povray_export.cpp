@@ -117,13 +117,14 @@ TEST_CASE("POV-Ray media equal the analytic integral: constant box, oblique came
 // trilinear interpolation of cell-centred voxels reproduces it exactly between the
 // outermost voxel centres and clamps it in the half-voxel shell beyond, so
 // L = ∫ e(x(t)) dt is exact. A half-voxel shift, a mirrored axis or a wrong field of
-// view changes the image by several percent.
+// view changes the image by several percent. The red ramp dips below zero, as
+// out-of-gamut emission does: its negative part is exported as a medium of its own.
 TEST_CASE("POV-Ray media equal the analytic integral: linear gradients locate voxel centres",
           "[povray][analytic]") {
     DenseVolume v = oblique_box();
     const Vec3 c_lo = v.voxel_centre(0, 0, 0), c_hi = v.voxel_centre(v.nx - 1, v.ny - 1, v.nz - 1);
-    const auto ramp = [&](int axis, double x) {  // 0.2 at the first voxel centre, 1.2 at the last
-        return 0.2 + (std::clamp(x, c_lo[axis], c_hi[axis]) - c_lo[axis]) / (c_hi[axis] - c_lo[axis]);
+    const auto ramp = [&](int axis, double x) {  // 0.2 (red: −0.3) at the first voxel centre, +1 at the last
+        return (axis == 0 ? -0.3 : 0.2) + (std::clamp(x, c_lo[axis], c_hi[axis]) - c_lo[axis]) / (c_hi[axis] - c_lo[axis]);
     };
     for (int k = 0; k < v.nz; ++k)
         for (int j = 0; j < v.ny; ++j)
@@ -135,6 +136,7 @@ TEST_CASE("POV-Ray media equal the analytic integral: linear gradients locate vo
             }
     const Camera cam = oblique_camera(96, 64);
     const Image pov = render_povray(v, cam, "pov_gradient");
+    CHECK(test_util::exists(test_util::fs::temp_directory_path() / "pyre_test_pov_gradient" / "emission_r_negative.df3"));
 
     Image exact{96, 64, 3, std::vector<float>(96 * 64 * 3, 0.0f), ""};
     for (int j = 0; j < 64; ++j)

@@ -7,6 +7,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -103,15 +104,32 @@ PovScene write_povray_scene(const DenseVolume& volume, const Camera& camera,
                   "+WT" + std::to_string(threads),
                   "File_Gamma=1.0"};
 
+    // Out-of-gamut emission (unclamped scene-linear RGB) can be negative: such a channel
+    // becomes two media, its positive part and its negative part with negated emission.
     struct Field {
-        const char* file;
-        const std::vector<float>* values;
-        int channel;  // 0..2 emission R, G, B; 3 absorption
+        std::string file;
+        std::vector<float> values;  // >= 0
+        int channel;                // 0..2 emission R, G, B; 3 absorption
+        double sign;
     };
-    const Field fields[] = {{"emission_r.df3", &volume.Le_r, 0},
-                            {"emission_g.df3", &volume.Le_g, 1},
-                            {"emission_b.df3", &volume.Le_b, 2},
-                            {"sigma_a.df3", &volume.sigma_a, 3}};
+    std::vector<Field> fields;
+    const std::vector<float>* emission[3] = {&volume.Le_r, &volume.Le_g, &volume.Le_b};
+    const char* channel_name[3] = {"r", "g", "b"};
+    for (int c = 0; c < 3; ++c) {
+        const std::vector<float>& Le = *emission[c];
+        fields.push_back({std::string("emission_") + channel_name[c] + ".df3", Le, c, 1.0});
+        if (std::any_of(Le.begin(), Le.end(), [](float v) { return v < 0.0f; })) {
+            Field negative{std::string("emission_") + channel_name[c] + "_negative.df3", Le, c, -1.0};
+            for (float& v : negative.values) v = v < 0.0f ? -v : 0.0f;
+            for (float& v : fields.back().values) v = std::max(v, 0.0f);
+            fields.push_back(std::move(negative));
+        }
+    }
+    for (float v : volume.sigma_a)
+        if (!(v >= 0.0f))
+            throw Error(ErrorKind::InputFile, source + ": sigma_a (density x sigma_a_per_density) is negative or "
+                                                       "NaN somewhere; absorption must be >= 0");
+    fields.push_back({"sigma_a.df3", volume.sigma_a, 3, 1.0});
 
     // density transform: padded sample p (voxel p − 1) lands at the voxel's centre
     // (p − ½)/n of the unit box; interpolate 1 puts sample p at p/(n + 2).
@@ -124,7 +142,7 @@ PovScene write_povray_scene(const DenseVolume& volume, const Camera& camera,
     std::ostringstream media;
     int media_count = 0;
     for (const Field& f : fields) {
-        const double max_value = write_df3_padded((fs::path(directory) / f.file).string(), *f.values,
+        const double max_value = write_df3_padded((fs::path(directory) / f.file).string(), f.values,
                                                   volume.nx, volume.ny, volume.nz);
         if (!(max_value > 0.0)) {
             fs::remove(fs::path(directory) / f.file, ec);
@@ -134,7 +152,7 @@ PovScene write_povray_scene(const DenseVolume& volume, const Camera& camera,
         media << "    media {\n      " << media_sampling << "\n      ";
         if (f.channel < 3) {
             Vec3 e;
-            e[f.channel] = max_value;
+            e[f.channel] = f.sign * max_value;
             media << "emission " << vec(e) << "\n";
         } else {
             media << "absorption " << vec(Vec3(max_value, max_value, max_value)) << "\n";

@@ -31,7 +31,8 @@ struct PovScene {
 };
 
 // Writes emission_{r,g,b}.df3 and sigma_a.df3 (fields that are zero everywhere are left
-// out), scene.pov reproducing `camera` exactly (eye, look-at, up, horizontal fov over
+// out; negative emission goes to emission_<c>_negative.df3, rendered with negated
+// emission), scene.pov reproducing `camera` exactly (eye, look-at, up, horizontal fov over
 // the full width, pixel centres, row 0 on top) with the povray command line in a
 // comment, and run.sh, into `directory` (which must exist). `source` names the input
 // in the scene's header comment.
