@@ -39,18 +39,12 @@ struct StepLattice {
     }
 };
 
-// Per step of length ℓ with x = σa·ℓ: m = e^{−x} − 1 from expm1 (accurate for small x,
-// where 1 − e^{−x} would cancel); the exact weight is (1 − e^{−x})/σa = −m/σa → ℓ as σa → 0.
-inline float exact_weight(float sigma_a, float ell, float m) {
-    return sigma_a != 0.0f ? -m / sigma_a : ell;
-}
-
 template <int NC>
 MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLighting* walls,
                   const Ray& ray, double t0, double t1, float* L_out, double jitter) {
     const DenseLattice& lat = medium.lattice();
     const int nc = NC > 0 ? NC : lat.channel_count;
-    const int ne = nc - 1;
+    const int ne = NC > 0 ? NC - 1 : nc - 1;
     MarchResult result;
     for (int c = 0; c < ne; ++c) L_out[c] = 0.0f;
     const BoxHit hit = intersect(ray, medium.bounds(), t0, t1);
@@ -92,23 +86,44 @@ MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLi
     const float dqz = static_cast<float>(ray.direction.z * inv_h);
     const bool exact = s.quadrature == Quadrature::Exact;
 
-    float v[max_channels];
-    // One step: sample at the midpoint, return (m = τ − 1, w) through refs.
+    // Fixed-size arrays when the channel count is known let them live in registers.
+    constexpr int v_size = NC > 0 ? NC : max_channels;
+    float v[v_size];
+    // Full interior steps (1 <= k < count − 1) have length Δx and midpoints at
+    // (k − ½ + u)·Δx from the chord start; the first and last steps are computed in full.
+    const float dx_f = static_cast<float>(s.step_m);
+    const float mid_offset = static_cast<float>(jitter - 0.5);
+    const long last = steps.count - 1;
+    // One step: sample at the midpoint, return m = e^{−σa ℓ} − 1 and the weight w.
     const auto sample_step = [&](long k, float& m, float& w) {
-        const double a = steps.begin(k), b = steps.end(k);
-        const float ell = static_cast<float>(b - a);
-        const float tm = static_cast<float>(0.5 * (a + b) - hit.t_enter);
+        float ell, tm;
+        if (k > 0 && k < last) {
+            ell = dx_f;
+            tm = (static_cast<float>(k) + mid_offset) * dx_f;
+        } else {
+            const double a = steps.begin(k), b = steps.end(k);
+            ell = static_cast<float>(b - a);
+            tm = static_cast<float>(0.5 * (a + b) - hit.t_enter);
+        }
         detail::trilinear_index<NC>(data, frame, nc, q0x + tm * dqx, q0y + tm * dqy,
                                     q0z + tm * dqz, v);
         const float sigma_a = v[0];
-        m = std::expm1(-sigma_a * ell);
-        w = exact ? exact_weight(sigma_a, ell, m) : ell;
+        const float x = sigma_a * ell;
+        if (std::fabs(x) < 0.05f) {
+            // Series: m = −x(1 − x/2 + x²/6 − x³/24 + x⁴/120), (1 − e^{−x})/x likewise;
+            // no cancellation and no division (truncation error < 1e-7 relative).
+            m = -x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+            w = exact ? ell * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f)))) : ell;
+        } else {
+            m = std::exp(-x) - 1.0f;
+            w = exact ? -m / sigma_a : ell;
+        }
     };
 
     std::uint64_t samples = 0;
     // Accumulators in double: thousands of steps stay accurate to ~1e-12.
     double T = 1.0;
-    double L[max_channels];
+    double L[NC > 0 ? NC - 1 : max_channels];
     for (int c = 0; c < ne; ++c) L[c] = 0.0;
     if (s.order == MarchOrder::FrontToBack) {
         const double T_min = s.min_transmittance;

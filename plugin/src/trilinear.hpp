@@ -5,6 +5,9 @@
 #include "pyre/grid_medium.hpp"
 
 #include <cmath>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace pyre::detail {
 
@@ -50,12 +53,27 @@ inline void trilinear_index(const float* data, const LatticeFrame& f, int nc_run
     const float* p101 = p001 + dx;
     const float* p011 = p001 + dy;
     const float* p111 = p011 + dx;
-    const float ux = 1.0f - wx, uy = 1.0f - wy, uz = 1.0f - wz;
-    const float w000 = ux * uy * uz, w100 = wx * uy * uz, w010 = ux * wy * uz, w110 = wx * wy * uz;
-    const float w001 = ux * uy * wz, w101 = wx * uy * wz, w011 = ux * wy * wz, w111 = wx * wy * wz;
-    for (int c = 0; c < nc; ++c)
-        out[c] = w000 * p000[c] + w100 * p100[c] + w010 * p010[c] + w110 * p110[c] +
-                 w001 * p001[c] + w101 * p101[c] + w011 * p011[c] + w111 * p111[c];
+#if defined(__SSE2__)
+    if constexpr (NC == 4) {
+        // The same seven lerps on all four channels at once.
+        const __m128 vx = _mm_set1_ps(wx), vy = _mm_set1_ps(wy), vz = _mm_set1_ps(wz);
+        const auto lerp = [](__m128 a, __m128 b, __m128 w) {
+            return _mm_add_ps(a, _mm_mul_ps(w, _mm_sub_ps(b, a)));
+        };
+        const __m128 c00 = lerp(_mm_loadu_ps(p000), _mm_loadu_ps(p100), vx);
+        const __m128 c10 = lerp(_mm_loadu_ps(p010), _mm_loadu_ps(p110), vx);
+        const __m128 c01 = lerp(_mm_loadu_ps(p001), _mm_loadu_ps(p101), vx);
+        const __m128 c11 = lerp(_mm_loadu_ps(p011), _mm_loadu_ps(p111), vx);
+        _mm_storeu_ps(out, lerp(lerp(c00, c10, vy), lerp(c01, c11, vy), vz));
+        return;
+    }
+#endif
+    const auto lerp = [](float a, float b, float w) { return a + w * (b - a); };
+    for (int c = 0; c < nc; ++c) {
+        const float c00 = lerp(p000[c], p100[c], wx), c10 = lerp(p010[c], p110[c], wx);
+        const float c01 = lerp(p001[c], p101[c], wx), c11 = lerp(p011[c], p111[c], wx);
+        out[c] = lerp(lerp(c00, c10, wy), lerp(c01, c11, wy), wz);
+    }
 }
 
 }  // namespace pyre::detail
