@@ -2,6 +2,8 @@
 # Benchmarks, each against its peer measured in the same run (see README.md):
 #   scripts/bench.sh povray [ARGS]   pyre vs POV-Ray 3.7 on a 128³ RGB volume at 512×512,
 #                                    equal error (<= 0.05 % mean vs a converged reference)
+#   scripts/bench.sh simulate [ARGS] pyre's fire solver vs Blender's Mantaflow, same cells, cell
+#                                    size and fps, no output; + with output, up-res, MGPCG sweep
 # Environment: BUILD_DIR (default build). Builds the benchmark first.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -12,6 +14,11 @@ case "${1:-}" in
     shift
     cmake --build "$build" --target bench_povray >/dev/null
     exec "$build/bench/bench_povray" --work "$build/bench-povray" "$@" ;;
+  simulate)
+    shift
+    cmake --build "$build" --target bench_simulate pyre >/dev/null
+    exec /usr/bin/python3 "$root/bench/bench_simulate.py" --bench-binary "$build/bench/bench_simulate" \
+      --pyre-binary "$build/standalone/pyre" "$@" ;;
   *)
-    echo "usage: scripts/bench.sh povray [ARGS]" >&2; exit 2 ;;
+    echo "usage: scripts/bench.sh povray|simulate [ARGS]" >&2; exit 2 ;;
 esac
