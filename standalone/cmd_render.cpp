@@ -1,13 +1,356 @@
+// `pyre render IN -o OUT.(exr|png) [options]`: the report's ray marcher over a VDB
+// (rgb: baked `emission` + `density`; spectral: band grids or `temperature`), with the
+// POV-Ray camera conventions, optional fire-lit walls, EXR (raw integral, float, with
+// metadata) or PNG (through the OCIO display/view) output, and frame patterns.
 #include "commands.hpp"
+#include "frames.hpp"
+#include "image_io.hpp"
+#include "progress.hpp"
+#include "pyre/colour_pipeline.hpp"
 #include "pyre/error.hpp"
+#include "pyre/grid_io.hpp"
+#include "pyre/render.hpp"
+#include "pyre/spectrum.hpp"
+#include "pyre/version.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+namespace fs = std::filesystem;
 
 namespace pyre::cli {
+namespace {
 
-CommandRun add_render_command(CLI::App& app, const GlobalOptions& /*global*/) {
-    app.add_subcommand("render", "(not available in this build)");
-    return [] () -> int {
-        throw Error(ErrorKind::InvalidArgument, "'pyre render' is not available in this build");
+struct RenderOptions {
+    std::string input, output, frames;
+    int width = 512, height = 512;
+    std::string eye, look_at, up = "0,1,0";
+    double fov_deg = 40.0;
+    double step_m = 0.0;  // 0: half a voxel
+    double sigma_a_per_density = -1.0;
+    std::string quadrature = "exact";
+    std::string order = "front-to-back";
+    std::string mode = "rgb";
+    std::string wavelengths = "16";
+    std::string walls = "none";
+    std::string wall_faces = "floor,sides";
+    double wall_albedo = 0.5;
+    double wall_opening = 0.25;
+    double exposure_EV = 0.0;
+    bool exposure_given = false;
+    std::string display, view, colour_space;
+    bool jitter = false;
+    std::uint64_t seed = 0;
+    double min_transmittance = 1e-4;
+    double ambient_sigma_a = 0.0;
+    bool no_skip = false;
+    std::string emission_grid = "emission", density_grid = "density",
+                temperature_grid = "temperature";
+};
+
+// Max pixels per side and in all: beyond these an image is a typo, not a render.
+constexpr int max_side_px = 32768;
+constexpr double max_pixels = 2.5e8;
+
+Vec3 parse_vec3(const std::string& text, const char* option) {
+    std::stringstream ss(text);
+    Vec3 v;
+    char c1 = 0, c2 = 0;
+    if (!(ss >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || !ss.eof() ||
+        !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("{} '{}': expected three finite numbers X,Y,Z", option, text));
+    return v;
+}
+
+// --wavelengths N | A-B | A-B:N  (A-B alone: 16 bands over [A, B] nm).
+SpectralBands parse_wavelengths(const std::string& text) {
+    SpectralBands bands;
+    bands.count = 16;
+    const auto bad = [&] {
+        return Error(ErrorKind::InvalidArgument,
+                     fmt::format("--wavelengths '{}': expected N, A-B or A-B:N (nm, 360 <= A < B "
+                                 "<= 830, 1 <= N <= 400)", text));
     };
+    try {
+        const auto dash = text.find('-');
+        if (dash == std::string::npos) {
+            std::size_t used = 0;
+            bands.count = std::stoi(text, &used);
+            if (used != text.size()) throw bad();
+        } else {
+            const auto colon = text.find(':');
+            std::size_t used = 0;
+            bands.lambda_min_nm = std::stod(text.substr(0, dash), &used);
+            if (used != dash) throw bad();
+            const std::string hi = text.substr(dash + 1, colon == std::string::npos ? std::string::npos : colon - dash - 1);
+            bands.lambda_max_nm = std::stod(hi, &used);
+            if (used != hi.size()) throw bad();
+            if (colon != std::string::npos) {
+                bands.count = std::stoi(text.substr(colon + 1), &used);
+                if (used != text.size() - colon - 1) throw bad();
+            }
+        }
+    } catch (const std::invalid_argument&) {
+        throw bad();
+    } catch (const std::out_of_range&) {
+        throw bad();
+    }
+    if (bands.count < 1 || bands.count > 400 || !(bands.lambda_min_nm >= 360.0) ||
+        !(bands.lambda_max_nm <= 830.0) || !(bands.lambda_min_nm < bands.lambda_max_nm))
+        throw bad();
+    return bands;
+}
+
+std::array<bool, 6> parse_wall_faces(const std::string& text) {
+    std::array<bool, 6> on{};
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        if (item == "floor") on[static_cast<int>(BoxFace::YLow)] = true;
+        else if (item == "ceiling") on[static_cast<int>(BoxFace::YHigh)] = true;
+        else if (item == "sides") {
+            for (BoxFace f : {BoxFace::XLow, BoxFace::XHigh, BoxFace::ZLow, BoxFace::ZHigh})
+                on[static_cast<int>(f)] = true;
+        } else if (item == "all") {
+            on.fill(true);
+        } else {
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--wall-faces '{}': expected a comma list of floor, ceiling, "
+                                    "sides, all", text));
+        }
+    }
+    return on;
+}
+
+enum class OutputKind { Exr, Png };
+
+OutputKind output_kind(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".exr") return OutputKind::Exr;
+    if (ext == ".png") return OutputKind::Png;
+    throw Error(ErrorKind::InvalidArgument,
+                fmt::format("-o '{}': the output must end in .exr or .png", path));
+}
+
+// Everything checked before any frame is rendered, so bad options leave no output.
+struct Plan {
+    RenderSettings settings;
+    MediumOptions medium;
+    std::unique_ptr<ColourPipeline> pipeline;
+    std::vector<FramePaths> frames;
+};
+
+Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
+    Plan p;
+    p.frames = plan_frames(o.input, o.output, o.frames);
+    for (const auto& f : p.frames) {
+        output_kind(f.output);
+        if (fs::exists(f.input) && fs::exists(f.output) && fs::equivalent(f.input, f.output))
+            throw Error(ErrorKind::OutputFile, f.output + ": the output would overwrite the input");
+        require_output_directory(f.output);
+    }
+    if (o.width < 1 || o.height < 1 || o.width > max_side_px || o.height > max_side_px ||
+        double(o.width) * o.height > max_pixels)
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("--width/--height {}x{}: each side must lie in 1..{} and the image "
+                                "hold at most {:.0f} pixels", o.width, o.height, max_side_px, max_pixels));
+    if (!(o.step_m >= 0.0) || (o.step_m == 0.0 && false))
+        throw Error(ErrorKind::InvalidArgument, fmt::format("--step {}: the step must be > 0 metres", o.step_m));
+    if (o.quadrature == "exact") p.settings.march.quadrature = Quadrature::Exact;
+    else if (o.quadrature == "eq5") p.settings.march.quadrature = Quadrature::Eq5;
+    else throw Error(ErrorKind::InvalidArgument, "--quadrature '" + o.quadrature + "': expected exact or eq5");
+    if (o.order == "front-to-back") p.settings.march.order = MarchOrder::FrontToBack;
+    else if (o.order == "back-to-front") p.settings.march.order = MarchOrder::BackToFront;
+    else throw Error(ErrorKind::InvalidArgument, "--order '" + o.order + "': expected front-to-back or back-to-front");
+    p.settings.march.step_m = o.step_m;
+    p.settings.march.min_transmittance = o.min_transmittance;
+    p.settings.march.ambient_sigma_a_per_m = o.ambient_sigma_a;
+    p.settings.march.skip_empty = !o.no_skip;
+    p.settings.jitter = o.jitter;
+    p.settings.seed = o.seed;
+    p.settings.walls.method = parse_wall_method(o.walls);
+    p.settings.walls.enabled = parse_wall_faces(o.wall_faces);
+    p.settings.walls.albedo.fill(static_cast<float>(o.wall_albedo));
+    p.settings.walls.tree_opening = o.wall_opening;
+    if (o.mode == "rgb") p.medium.mode = MediumMode::Rgb;
+    else if (o.mode == "spectral") p.medium.mode = MediumMode::Spectral;
+    else throw Error(ErrorKind::InvalidArgument, "--mode '" + o.mode + "': expected rgb or spectral");
+    if (p.medium.mode == MediumMode::Spectral) p.medium.bands = parse_wavelengths(o.wavelengths);
+    if (o.sigma_a_per_density >= 0.0) p.medium.sigma_a_per_density_per_m = o.sigma_a_per_density;
+    p.medium.emission_grid = o.emission_grid;
+    p.medium.density_grid = o.density_grid;
+    p.medium.temperature_grid = o.temperature_grid;
+    if (!o.eye.empty()) parse_vec3(o.eye, "--eye");
+    if (!o.look_at.empty()) parse_vec3(o.look_at, "--look-at");
+    parse_vec3(o.up, "--up");
+    if (!(o.fov_deg > 0.0 && o.fov_deg < 180.0))
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("--fov {}: the horizontal field of view must lie in (0, 180) degrees", o.fov_deg));
+
+    p.pipeline = std::make_unique<ColourPipeline>(ColourPipeline::load(g.ocio_config));
+    const bool any_png = std::any_of(p.frames.begin(), p.frames.end(), [](const FramePaths& f) {
+        return output_kind(f.output) == OutputKind::Png;
+    });
+    if (any_png) {
+        const std::string display = o.display.empty() ? p.pipeline->default_display() : o.display;
+        const auto displays = p.pipeline->displays();
+        if (std::find(displays.begin(), displays.end(), display) == displays.end())
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--display '{}': not a display of {}; it has: {}", display,
+                                    p.pipeline->description(), fmt::join(displays, ", ")));
+        const auto views = p.pipeline->views(display);
+        if (!o.view.empty() && std::find(views.begin(), views.end(), o.view) == views.end())
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--view '{}': not a view of display '{}' in {}; views: {}", o.view,
+                                    display, p.pipeline->description(), fmt::join(views, ", ")));
+    }
+    if (!o.colour_space.empty()) p.pipeline->require_colour_space(o.colour_space, "--colorspace");
+    return p;
+}
+
+std::string str_meta(const openvdb::MetaMap& m, const std::string& key) {
+    if (auto s = m.getMetadata<openvdb::StringMetadata>(key)) return s->value();
+    return {};
+}
+double num_meta(const openvdb::MetaMap& m, const std::string& key, double fallback) {
+    if (auto d = m.getMetadata<openvdb::DoubleMetadata>(key)) return d->value();
+    if (auto f = m.getMetadata<openvdb::FloatMetadata>(key)) return double(f->value());
+    return fallback;
+}
+
+std::string vec_str(const Vec3& v) { return fmt::format("{:.9g},{:.9g},{:.9g}", v.x, v.y, v.z); }
+
+int run_render(const RenderOptions& o, const GlobalOptions& g) {
+    Plan plan = make_plan(o, g);
+    std::optional<Camera> camera;
+    for (const FramePaths& frame : plan.frames) {
+        const VdbFile file = read_vdb(frame.input);
+        const GridMedium medium = GridMedium::from_vdb(file, plan.medium);
+        if (!camera) {
+            // One camera for the whole sequence: given, or framing the first frame.
+            if (o.eye.empty()) {
+                camera = default_camera(medium.bounds(), o.width, o.height, o.fov_deg);
+            } else {
+                const Vec3 eye = parse_vec3(o.eye, "--eye");
+                const Vec3 look = o.look_at.empty() ? medium.bounds().centre() : parse_vec3(o.look_at, "--look-at");
+                camera.emplace(eye, look, parse_vec3(o.up, "--up"), o.fov_deg, o.width, o.height);
+            }
+        }
+        // Output colour space: the emission's (file metadata), else the config's scene_linear.
+        std::string space = medium.colour_space();
+        if (space.empty()) space = str_meta(*file.metadata, "pyre:emission_colour_space");
+        if (medium.mode() == MediumMode::Spectral && !o.colour_space.empty()) space = o.colour_space;
+        if (space.empty()) space = plan.pipeline->scene_linear_space();
+        RenderSettings settings = plan.settings;
+        if (medium.mode() == MediumMode::Spectral) {
+            // The baker's adaptation, so both modes land in the same colours.
+            const double white_K = num_meta(*file.metadata, "pyre:adapting_white_K", 0.0);
+            const std::optional<XYZ> white = white_K > 0.0 ? std::optional<XYZ>(blackbody_xyz(white_K)) : std::nullopt;
+            settings.spectral_to_rgb = spectral_to_rgb_matrix(medium.bands(), plan.pipeline->rgb_from_xyz(space, white));
+            settings.spectral_colour_space = space;
+        }
+        Progress progress(fmt::format("render {}", fs::path(frame.output).filename().string()), 1, g.quiet);
+        RenderStats stats;
+        long last_total = 1;
+        const Image image = render(medium, *camera, settings, &stats, [&](long, long total) {
+            last_total = total;
+            progress.advance(1);
+        });
+        (void)last_total;
+        progress.finish();
+
+        RGBImage out(image.width, image.height, space);
+        const float gain = o.exposure_given && output_kind(frame.output) == OutputKind::Exr
+                               ? static_cast<float>(std::exp2(o.exposure_EV)) : 1.0f;
+        for (std::size_t k = 0; k < out.rgb.size(); ++k) out.rgb[k] = image.pixels[k] * gain;
+        const ImageMetadata meta{
+            {"pyre:version", version_string()},
+            {"pyre:source", frame.input},
+            {"pyre:camera_eye", vec_str(camera->eye())},
+            {"pyre:camera_look_at", vec_str(camera->look_at())},
+            {"pyre:camera_up", vec_str(camera->up_hint())},
+            {"pyre:camera_hfov_deg", fmt::format("{:.9g}", camera->hfov_deg())},
+            {"pyre:step_m", fmt::format("{:.9g}", stats.step_m)},
+            {"pyre:quadrature", o.quadrature},
+            {"pyre:mode", o.mode},
+            {"pyre:bands", medium.mode() == MediumMode::Spectral
+                               ? fmt::format("{} over {}-{} nm", medium.bands().count,
+                                             medium.bands().lambda_min_nm, medium.bands().lambda_max_nm)
+                               : std::string("rgb")},
+            {"pyre:walls", o.walls},
+            {"pyre:sigma_a_per_density", fmt::format("{:.9g}", medium.sigma_a_per_density())},
+            {"pyre:exposure_EV", fmt::format("{:.9g}", gain != 1.0f ? o.exposure_EV : 0.0)},
+            {"pyre:samples", fmt::format("{}", stats.samples)},
+            {"pyre:ocio_config", plan.pipeline->description()},
+        };
+        if (output_kind(frame.output) == OutputKind::Exr)
+            write_exr(frame.output, out, meta);
+        else
+            write_display_png(frame.output, out, *plan.pipeline, o.display, o.view, o.exposure_EV, meta);
+        if (!g.quiet)
+            std::fprintf(stderr, "pyre render: %s (%dx%d, %s, step %.4g m, %.3g M samples, %.2f s)\n",
+                         frame.output.c_str(), image.width, image.height, o.mode.c_str(), stats.step_m,
+                         double(stats.samples) / 1e6, stats.seconds);
+    }
+    return 0;
+}
+
+}  // namespace
+
+CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
+    auto o = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "render", "Render a VDB with the ray marcher of Nilsson & Kinner 2013 (EXR or PNG)");
+    cmd->add_option("input", o->input, "Input .vdb or frame pattern (fire.####.vdb)")->required();
+    cmd->add_option("-o,--output", o->output, "Output .exr (raw float) or .png (display view)")->required();
+    cmd->add_option("--frames", o->frames, "Frame range A-B for frame patterns");
+    cmd->add_option("--width", o->width, "Image width in pixels")->capture_default_str();
+    cmd->add_option("--height", o->height, "Image height in pixels")->capture_default_str();
+    cmd->add_option("--eye", o->eye, "Camera position X,Y,Z (m); default frames the volume from +z");
+    cmd->add_option("--look-at", o->look_at, "Point looked at X,Y,Z (default: the volume's centre)");
+    cmd->add_option("--up", o->up, "Up vector X,Y,Z (need not be orthogonal)")->capture_default_str();
+    cmd->add_option("--fov", o->fov_deg, "Horizontal field of view over the full width (degrees)")->capture_default_str();
+    cmd->add_option("--step", o->step_m, "Ray-march step in metres (default: half a voxel)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--sigma-a-per-density", o->sigma_a_per_density,
+                    "sigma_a = density x this (1/m); default: file metadata, else 1 (absorption only)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--quadrature", o->quadrature, "exact (per step) or eq5 (the report's literal Eq. 5)")
+        ->capture_default_str();
+    cmd->add_option("--order", o->order, "front-to-back or back-to-front (Eq. 5 as written)")->capture_default_str();
+    cmd->add_option("--mode", o->mode, "rgb (baked emission) or spectral (bands or temperature)")->capture_default_str();
+    cmd->add_option("--wavelengths", o->wavelengths, "Spectral bands: N, A-B (nm) or A-B:N")->capture_default_str();
+    cmd->add_option("--walls", o->walls, "Fire-lit walls: none, exact, mean-point or tree")->capture_default_str();
+    cmd->add_option("--wall-faces", o->wall_faces, "Walls lit: floor, ceiling, sides, all (comma list)")
+        ->capture_default_str();
+    cmd->add_option("--wall-albedo", o->wall_albedo, "Lambertian albedo of the walls (0-1)")->capture_default_str();
+    cmd->add_option("--wall-opening", o->wall_opening, "tree walls: opening size/distance (smaller = exact-er)")
+        ->capture_default_str();
+    cmd->add_option("--exposure", o->exposure_EV, "Exposure in EV (PNG view; EXR only when given)")
+        ->each([o](const std::string&) { o->exposure_given = true; });
+    cmd->add_option("--display", o->display, "OCIO display for PNG (default: the config's)");
+    cmd->add_option("--view", o->view, "OCIO view for PNG (default: the display's)");
+    cmd->add_option("--colorspace", o->colour_space, "Spectral mode: output colour space (default: scene_linear)");
+    cmd->add_flag("--jitter", o->jitter, "Seeded per-pixel jitter of the step lattice (removes banding)");
+    cmd->add_option("--seed", o->seed, "Jitter seed")->capture_default_str();
+    cmd->add_option("--min-transmittance", o->min_transmittance, "Stop marching below this (0: never)")
+        ->capture_default_str()->check(CLI::Range(0.0, 0.999));
+    cmd->add_option("--ambient-sigma-a", o->ambient_sigma_a,
+                    "Homogeneous absorber between the eye and the volume (1/m)")->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--no-skip-empty", o->no_skip, "March empty space too (same image, more samples)");
+    cmd->add_option("--emission-grid", o->emission_grid, "rgb emission grid (vec3s)")->capture_default_str();
+    cmd->add_option("--density-grid", o->density_grid, "Density grid (float)")->capture_default_str();
+    cmd->add_option("--temperature-grid", o->temperature_grid, "Temperature grid, K (spectral)")->capture_default_str();
+    return [o, &global]() -> int { return run_render(*o, global); };
 }
 
 }  // namespace pyre::cli

@@ -1,0 +1,145 @@
+// `pyre render` end to end: the EXR holds the C++ API's raw integral; bad input gives
+// a clear error, the documented exit code and no output file.
+#include "image_io.hpp"
+#include "pyre/grid_io.hpp"
+#include "pyre/render.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+using namespace pyre;
+
+namespace {
+fs::path scratch(const std::string& name) {
+    const fs::path dir = fs::temp_directory_path() / ("pyre_test_render_cli_" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+struct Result {
+    int code;
+    std::string err;
+};
+
+Result run(const std::string& args, const fs::path& dir) {
+    const fs::path err = dir / "stderr.txt";
+    const std::string cmd = std::string("'") + PYRE_BINARY + "' --quiet " + args + " 2>'" + err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+// A small emitter + absorber; `with_emission` false leaves only density.
+std::string write_volume(const fs::path& dir, const std::string& name, bool with_emission, bool empty = false) {
+    initialize_vdb();
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    const auto xform = openvdb::math::Transform::createLinearTransform(0.05);
+    emission->setTransform(xform);
+    density->setTransform(xform->copy());
+    if (!empty)
+        for (int x = 0; x < 12; ++x)
+            for (int y = 0; y < 16; ++y)
+                for (int z = 0; z < 12; ++z) {
+                    const float g = float((x + 1) * (12 - x) * (y + 1) * (16 - y)) / 2000.0f;
+                    emission->tree().setValue(openvdb::Coord(x, y, z), openvdb::Vec3s(g, 0.5f * g, 0.2f * g));
+                    density->tree().setValue(openvdb::Coord(x, y, z), 0.3f * g);
+                }
+    const std::string path = (dir / name).string();
+    openvdb::GridCPtrVec grids{density};
+    if (with_emission) grids.push_back(emission);
+    write_vdb_atomic(path, grids, openvdb::MetaMap());
+    return path;
+}
+}  // namespace
+
+TEST_CASE("pyre render writes the raw integral to EXR and a PNG view", "[render][cli]") {
+    const fs::path dir = scratch("ok");
+    const std::string vdb = write_volume(dir, "v.vdb", true);
+    const std::string exr = (dir / "out.exr").string();
+    const Result r = run("render '" + vdb + "' -o '" + exr +
+                             "' --width 40 --height 30 --eye 1.5,0.6,2.0 --look-at 0.27,0.37,0.27 --fov 35",
+                         dir);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const RGBImage img = read_rgb_image(exr);
+    REQUIRE(img.width == 40);
+    REQUIRE(img.height == 30);
+    const GridMedium m = GridMedium::load(vdb, MediumOptions{});
+    const Image ref = render(m, Camera(Vec3(1.5, 0.6, 2.0), Vec3(0.27, 0.37, 0.27), Vec3(0, 1, 0), 35, 40, 30),
+                             RenderSettings{});
+    double worst = 0.0, peak = 0.0;
+    for (std::size_t k = 0; k < ref.pixels.size(); ++k) {
+        worst = std::max(worst, double(std::abs(img.rgb[k] - ref.pixels[k])));
+        peak = std::max(peak, double(ref.pixels[k]));
+    }
+    CHECK(peak > 0.0);
+    CHECK(worst <= 1e-6 * peak);  // float EXR: the same numbers
+
+    // PNG through the display view, frame patterns, default camera.
+    const Result png = run("render '" + vdb + "' -o '" + (dir / "out.png").string() + "' --width 32 --height 32 --exposure 1", dir);
+    INFO(png.err);
+    CHECK(png.code == 0);
+    CHECK(fs::file_size(dir / "out.png") > 100);
+    write_volume(dir, "seq.0001.vdb", true);
+    write_volume(dir, "seq.0002.vdb", true);
+    const Result seq = run("render '" + (dir / "seq.####.vdb").string() + "' -o '" + (dir / "img.####.exr").string() +
+                               "' --frames 1-2 --width 16 --height 16 --mode rgb --walls mean-point",
+                           dir);
+    INFO(seq.err);
+    CHECK(seq.code == 0);
+    CHECK(fs::exists(dir / "img.0001.exr"));
+    CHECK(fs::exists(dir / "img.0002.exr"));
+}
+
+TEST_CASE("pyre render rejects bad input with a clear error and no output", "[render][cli][errors]") {
+    const fs::path dir = scratch("bad");
+    const std::string good = write_volume(dir, "good.vdb", true);
+    const std::string no_emission = write_volume(dir, "density_only.vdb", false);
+    const std::string empty = write_volume(dir, "empty.vdb", true, true);
+    const std::string out = (dir / "out.exr").string();
+    struct Case {
+        std::string args;
+        int code;
+        std::string message;
+    };
+    const std::vector<Case> cases{
+        {"'" + no_emission + "' -o '" + out + "'", 3, "no grid named 'emission'"},
+        {"'" + (dir / "missing.vdb").string() + "' -o '" + out + "'", 3, "no such file"},
+        {"'" + good + "' -o '" + out + "' --step 0", 2, "--step"},
+        {"'" + good + "' -o '" + out + "' --step -0.1", 2, "--step"},
+        {"'" + good + "' -o '" + out + "' --width 100000 --height 100000", 2, "--width"},
+        {"'" + good + "' -o '" + out + "' --width 0", 2, "--width"},
+        {"'" + empty + "' -o '" + out + "' --eye 0.1,0.1,0.1", 3, "no active voxels"},
+        {"'" + good + "' -o '" + (dir / "out.png").string() + "' --view NoSuchView", 2, "--view 'NoSuchView'"},
+        {"'" + good + "' -o '" + (dir / "out.jpg").string() + "'", 2, ".exr or .png"},
+        {"'" + good + "' -o '" + out + "' --quadrature simpson", 2, "--quadrature"},
+        {"'" + good + "' -o '" + out + "' --mode spectral", 3, "temperature"},
+        {"'" + good + "' -o '" + out + "' --eye 1,2", 2, "--eye"},
+        {"'" + good + "' -o '" + out + "' --walls sometimes", 2, "--walls"},
+        {"'" + good + "' -o '" + (dir / "nodir" / "x.exr").string() + "'", 4, "does not exist"},
+    };
+    for (const Case& c : cases) {
+        const Result r = run("render " + c.args, dir);
+        INFO("pyre render " << c.args << "\n" << r.err);
+        CHECK(r.code == c.code);
+        CHECK(r.err.find(c.message) != std::string::npos);
+        CHECK_FALSE(fs::exists(out));
+        CHECK_FALSE(fs::exists(dir / "out.png"));
+    }
+    // No temporary files left beside the outputs either.
+    for (const auto& e : fs::directory_iterator(dir))
+        CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
+}
