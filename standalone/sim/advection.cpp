@@ -12,7 +12,7 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
         const Vec3f offset = u_fuel.component(axis).offset();
         Field3& dst = out.component(axis);
         const std::uint8_t* fuel = faces.fuel[axis].data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
@@ -37,7 +37,7 @@ void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float 
     // Forward semi-Lagrangian step.
     std::vector<Field3> forward(count);
     for (std::size_t f = 0; f < count; ++f) forward[f] = Field3(d, h, fields[f]->offset());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
             for (int i = 0; i < d.nx; ++i) {
@@ -50,7 +50,7 @@ void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float 
     // Backward step, error correction, limiter (into a separate buffer: neighbours
     // still read the forward values).
     std::vector<std::vector<float>> result(count, std::vector<float>(d.count()));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
             for (int i = 0; i < d.nx; ++i) {

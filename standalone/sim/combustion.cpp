@@ -24,7 +24,7 @@ void update_combustion(const Field3& phi, Field3& Y, Field3& T_K, Field3& soot, 
     const Dims d = Y.dims();
     const float h = Y.h_m();
     const float soot_keep = m.low_oxygen_smoke ? 1.0f : std::exp(-m.soot_decay_per_s * dt_s);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
             for (int i = 0; i < d.nx; ++i) {

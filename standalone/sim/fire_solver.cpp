@@ -10,6 +10,8 @@
 #include "sim/pressure_solver.hpp"
 #include "sim/sources.hpp"
 
+#include <openvdb/tools/SignedFloodFill.h>
+
 #include <cmath>
 #include <cstring>
 #include <istream>
@@ -45,7 +47,7 @@ struct FireSolver::State {
     MacGrid u;              // velocity of the phase each face lies in
     Field3 phi;             // Nguyen's level set, metres, > 0 in the fuel
     Field3 Y, T_K, soot;    // scalar grid
-    std::vector<float> p_Pa;
+    std::vector<double> p_Pa;
     int frames_done = 0;
     double time_s = 0;
 
@@ -60,14 +62,14 @@ struct FireSolver::State {
 
     void apply_sources(Field3& level_set) const {
         const std::size_t size = level_set.data().size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
         for (std::size_t n = 0; n < size; ++n) level_set[n] = std::max(level_set[n], phi_source[n]);
     }
     void apply_fixed_velocity(MacGrid& vel) const {
         for (int a = 0; a < 3; ++a) {
             std::vector<float>& d = vel.component(a).data();
             const std::size_t size = d.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
             for (std::size_t n = 0; n < size; ++n)
                 if (boundary.fixed[a][n]) d[n] = fixed_velocity[a][n];
         }
@@ -105,13 +107,22 @@ FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     s.Y = Field3(s.scalar_cells, s.scalar_h_m, centred, 0.0f);
     s.T_K = Field3(s.scalar_cells, s.scalar_h_m, centred, float(scene.T_air_K));
     s.soot = Field3(s.scalar_cells, s.scalar_h_m, centred, 0.0f);
-    s.p_Pa.assign(s.cells.count(), 0.0f);
+    s.p_Pa.assign(s.cells.count(), 0.0);
 
     SourceGeometry geometry = build_sources(scene, s.cells, s.dx_m);
     s.phi_source = std::move(geometry.phi);
     s.boundary = std::move(geometry.boundary);
     s.fixed_velocity = std::move(geometry.fixed_velocity);
     s.max_source_speed = geometry.max_speed_m_per_s;
+    for (int k = 0; k < s.cells.nz; ++k)
+        for (int j = 0; j < s.cells.ny; ++j)
+            for (int i = 0; i < s.cells.nx; ++i) {
+                const double h = double(s.dx_m);
+                const Vec3d x{scene.origin_m[0] + (i + 0.5) * h, scene.origin_m[1] + (j + 0.5) * h,
+                              scene.origin_m[2] + (k + 0.5) * h};
+                for (const FuelSource& region : scene.initial_fuel)
+                    s.phi(i, j, k) = std::max(s.phi(i, j, k), source_distance_m(region, x, h));
+            }
     s.apply_sources(s.phi);
     reinitialise(s.phi, s.band_m);
 }
@@ -155,7 +166,7 @@ void FireSolver::State::substep(float dt_s, StepStats& stats) {
     if (r > 1) {
         T_coarse = Field3(cells, dx_m, {0.5f, 0.5f, 0.5f});
         const float inv = 1.0f / float(r * r * r);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(cells.count()))
         for (int k = 0; k < cells.nz; ++k)
             for (int j = 0; j < cells.ny; ++j)
                 for (int i = 0; i < cells.nx; ++i) {
@@ -275,7 +286,7 @@ openvdb::GridPtrVec FireSolver::output_grids() const {
 
     // density = sigma_a / (1 1/m): soot plus the hot-gas term (docs/simulator.md).
     std::vector<float> density(ns), flame(ns);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(ns))
     for (std::size_t n = 0; n < ns; ++n) {
         density[n] = s.combustion.sigma_a_per_m(s.soot[n], s.T_K[n]);
         flame[n] = s.combustion.flame(s.T_K[n]);
@@ -296,6 +307,7 @@ openvdb::GridPtrVec FireSolver::output_grids() const {
     const float band = s.band_m;
     auto g_fuel = sparse_grid("fuel", s.cells, fuel, band, [band](float v) { return std::fabs(v) < band; }, xf_vel);
     g_fuel->setGridClass(openvdb::GRID_LEVEL_SET);
+    openvdb::tools::signedFloodFill(g_fuel->tree());  // inactive inside: -band
 
     openvdb::Vec3SGrid::Ptr g_vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
     g_vel->setName("vel");
@@ -323,19 +335,21 @@ openvdb::GridPtrVec FireSolver::output_grids() const {
 
 namespace {
 
-void write_floats(std::ostream& out, const std::vector<float>& v) {
+template <typename T>
+void write_floats(std::ostream& out, const std::vector<T>& v) {
     const std::uint64_t n = v.size();
     out.write(reinterpret_cast<const char*>(&n), sizeof n);
-    out.write(reinterpret_cast<const char*>(v.data()), std::streamsize(n * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(v.data()), std::streamsize(n * sizeof(T)));
 }
 
-void read_floats(std::istream& in, std::vector<float>& v, const char* what) {
+template <typename T>
+void read_floats(std::istream& in, std::vector<T>& v, const char* what) {
     std::uint64_t n = 0;
     in.read(reinterpret_cast<char*>(&n), sizeof n);
     if (!in || n != v.size())
         throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what +
                                               "' is missing or has the wrong size for this scene");
-    in.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(float)));
+    in.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(T)));
     if (!in) throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what + "' is truncated");
 }
 

@@ -8,7 +8,7 @@ void add_buoyancy(MacGrid& u, const Field3& T_K, float alpha, float T_air_K, flo
     if (alpha == 0.0f) return;
     const Dims c = u.cells();
     Field3& v = u.component(1);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (int k = 0; k < c.nz; ++k)
         for (int j = 0; j <= c.ny; ++j)
             for (int i = 0; i < c.nx; ++i) {
@@ -29,7 +29,7 @@ void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, fl
         force[a] = Field3(c, h, centred);
     }
     Field3 omega_len(c, h, centred);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (int k = 0; k < c.nz; ++k)
         for (int j = 0; j < c.ny; ++j)
             for (int i = 0; i < c.nx; ++i) {
@@ -44,7 +44,7 @@ void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, fl
         const int span = hi[axis] - lo[axis];
         return span == 0 ? 0.0f : (f(hi[0], hi[1], hi[2]) - f(lo[0], lo[1], lo[2])) / (float(span) * h);
     };
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (int k = 0; k < c.nz; ++k)
         for (int j = 0; j < c.ny; ++j)
             for (int i = 0; i < c.nx; ++i) {
@@ -56,7 +56,7 @@ void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, fl
                 omega[2](i, j, k) = wz;
                 omega_len(i, j, k) = std::sqrt(wx * wx + wy * wy + wz * wz);
             }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (int k = 0; k < c.nz; ++k)
         for (int j = 0; j < c.ny; ++j)
             for (int i = 0; i < c.nx; ++i) {
@@ -74,7 +74,7 @@ void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, fl
     for (int a = 0; a < 3; ++a) {
         const Dims fd = face_dims(c, a);
         Field3& comp = u.component(a);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {

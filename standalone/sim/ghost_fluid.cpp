@@ -39,7 +39,7 @@ void classify_faces(const Field3& phi, const FrontProperties& front, float band_
         out.g_m_per_s[axis].assign(fd.count(), 0.0f);
         std::uint8_t* fuel = out.fuel[axis].data();
         float* g = out.g_m_per_s[axis].data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
@@ -81,7 +81,7 @@ void phase_velocity(const MacGrid& u, const FacePhases& faces, bool fuel, MacGri
         const std::size_t size = src.size();
         const std::uint8_t want = fuel ? 1 : 0;
         const float sign = fuel ? 1.0f : -1.0f;  // u_f = u_h + g, u_h = u_f - g
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
         for (std::size_t n = 0; n < size; ++n) dst[n] = phase[n] == want ? src[n] : src[n] + sign * g[n];
     }
 }
@@ -90,7 +90,7 @@ void convert_swept_faces(const FacePhases& before, const FacePhases& after, MacG
     for (int axis = 0; axis < 3; ++axis) {
         std::vector<float>& d = u.component(axis).data();
         const std::size_t size = d.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
         for (std::size_t n = 0; n < size; ++n) {
             if (before.fuel[axis][n] == after.fuel[axis][n]) continue;
             // fuel -> hot: u_h = u_f - g; hot -> fuel: u_f = u_h + g (g at the new front).
@@ -121,7 +121,7 @@ void phase_divergence(const MacGrid& u, const FacePhases& faces, const Field3& p
     const Dims cells = u.cells();
     const float inv_dx = 1.0f / u.dx_m();
     div_per_s.assign(cells.count(), 0.0f);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(cells.count()))
     for (int k = 0; k < cells.nz; ++k)
         for (int j = 0; j < cells.ny; ++j)
             for (int i = 0; i < cells.nx; ++i) {
@@ -141,7 +141,7 @@ void phase_divergence(const MacGrid& u, const FacePhases& faces, const Field3& p
 
 ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces, const FluidBoundary& boundary,
                          const FrontProperties& front, float dt_s, double tolerance, PressureSolver& solver,
-                         std::vector<float>& p_Pa) {
+                         std::vector<double>& p_Pa) {
     const Dims cells = u.cells();
     const float dx = u.dx_m();
     const float J = -front.pressure_jump_Pa();  // p_f - p_h = K rho_f S^2 >= 0
@@ -153,7 +153,7 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
         beta[axis].assign(fd.count(), 0.0f);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
@@ -187,7 +187,7 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
     std::vector<float> rhs;
     phase_divergence(u, faces, phi, boundary, rhs);
     const float inv_dt = 1.0f / dt_s, inv_dx2 = 1.0f / (dx * dx);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(cells.count()))
     for (int k = 0; k < cells.nz; ++k)
         for (int j = 0; j < cells.ny; ++j)
             for (int i = 0; i < cells.nx; ++i) {
@@ -212,14 +212,14 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
             }
 
     ProjectionResult result;
-    p_Pa.resize(cells.count(), 0.0f);
+    p_Pa.resize(cells.count(), 0.0);
     result.solve = solver.solve(rhs, p_Pa, tolerance);
 
     // u -= dt beta (p_b - p_a + j_ab) / dx on every projected face.
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
         Field3& comp = u.component(axis);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
@@ -229,15 +229,15 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
                     int a[3], b[3];
                     const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
                     const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
-                    const float pa = has_a ? p_Pa[phi.index(a[0], a[1], a[2])] : 0.0f;
-                    const float pb = has_b ? p_Pa[phi.index(b[0], b[1], b[2])] : 0.0f;
-                    float jab = 0.0f;
+                    const double pa = has_a ? p_Pa[phi.index(a[0], a[1], a[2])] : 0.0;
+                    const double pb = has_b ? p_Pa[phi.index(b[0], b[1], b[2])] : 0.0;
+                    double jab = 0.0;
                     if (has_a && has_b) {
                         const bool fa = phi(a[0], a[1], a[2]) > 0.0f, fb = phi(b[0], b[1], b[2]) > 0.0f;
-                        if (fa && !fb) jab = J;
-                        if (!fa && fb) jab = -J;
+                        if (fa && !fb) jab = double(J);
+                        if (!fa && fb) jab = -double(J);
                     }
-                    comp[f] -= dt_s * bf * (pb - pa + jab) / dx;
+                    comp[f] = float(double(comp[f]) - double(dt_s) * double(bf) * (pb - pa + jab) / double(dx));
                 }
     }
     return result;

@@ -68,7 +68,7 @@ struct ProjectionResult {
 // and the result (Pa).
 ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces, const FluidBoundary& boundary,
                          const FrontProperties& front, float dt_s, double tolerance, PressureSolver& solver,
-                         std::vector<float>& p_Pa);
+                         std::vector<double>& p_Pa);
 
 // Derivative of a cell-centred field along `axis` at cell (i, j, k) (central, one
 // sided at the box edges), per metre.

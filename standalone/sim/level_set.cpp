@@ -1,6 +1,6 @@
 #include "sim/level_set.hpp"
 
-#include "sim/ghost_fluid.hpp"
+#include "sim/ghost_fluid.hpp"  // centred_derivative
 
 #include <cmath>
 #include <limits>
@@ -11,7 +11,7 @@ void advect_level_set(const Field3& phi, const MacGrid& u_fuel, float S_m_per_s,
     const Dims d = phi.dims();
     const float h = phi.h_m();
     if (!(phi_out.dims() == d)) phi_out = Field3(d, h, phi.offset());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
             for (int i = 0; i < d.nx; ++i) {
@@ -57,17 +57,17 @@ void reinitialise(Field3& phi, float band_m) {
     std::vector<std::uint8_t> frozen(n.count(), 0);
     int lo[3] = {n.nx, n.ny, n.nz}, hi[3] = {-1, -1, -1};
 
-    // Cells next to the front: distance to the plane through the zero crossings.
-#pragma omp parallel for schedule(static)
+    // Cells next to the front (a neighbour of the other sign): d = |phi| / |grad phi|
+    // with central differences, the distance to the linearised front (Chopp 2001).
+#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j)
             for (int i = 0; i < n.nx; ++i) {
                 const std::size_t c = phi.index(i, j, k);
                 const float p = phi[c];
-                float inv_d2 = 0.0f;
-                const int ijk[3] = {i, j, k};
-                for (int axis = 0; axis < 3; ++axis) {
-                    float best = big;
+                bool crossing = false;
+                float axis_distance = big;  // fallback: nearest crossing along an axis
+                for (int axis = 0; axis < 3; ++axis)
                     for (int side = -1; side <= 1; side += 2) {
                         int q[3] = {i, j, k};
                         q[axis] += side;
@@ -75,15 +75,16 @@ void reinitialise(Field3& phi, float band_m) {
                         if (q[axis] < 0 || q[axis] >= ext) continue;
                         const float pn = phi(q[0], q[1], q[2]);
                         if ((p > 0.0f) == (pn > 0.0f)) continue;
-                        best = std::min(best, h * std::fabs(p) / std::max(std::fabs(p - pn), 1e-30f));
+                        crossing = true;
+                        axis_distance = std::min(axis_distance, h * std::fabs(p) / std::max(std::fabs(p - pn), 1e-30f));
                     }
-                    (void)ijk;
-                    if (best < big) inv_d2 += 1.0f / std::max(best * best, 1e-30f);
-                }
-                if (inv_d2 > 0.0f) {
-                    dist[c] = 1.0f / std::sqrt(inv_d2);
-                    frozen[c] = 1;
-                }
+                if (!crossing) continue;
+                const float gx = centred_derivative(phi, i, j, k, 0), gy = centred_derivative(phi, i, j, k, 1),
+                            gz = centred_derivative(phi, i, j, k, 2);
+                const float g = std::sqrt(gx * gx + gy * gy + gz * gz);
+                float d = g > 1e-6f ? std::fabs(p) / g : axis_distance;
+                dist[c] = std::min(d, axis_distance);
+                frozen[c] = 1;
             }
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j)
@@ -124,7 +125,7 @@ void reinitialise(Field3& phi, float band_m) {
                     dist[c] = std::min(dist[c], d);
                 }
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j)
             for (int i = 0; i < n.nx; ++i) {

@@ -18,7 +18,7 @@ float MacGrid::max_abs() const {
         const std::vector<float>& d = f.data();
         float m = 0.0f;
         // max is order independent: the result is bitwise repeatable.
-#pragma omp parallel for schedule(static) reduction(max : m)
+#pragma omp parallel for schedule(static) if (parallel_worth(d.size())) reduction(max : m)
         for (std::size_t n = 0; n < d.size(); ++n) m = std::max(m, std::fabs(d[n]));
         result = std::max(result, m);
     }

@@ -15,6 +15,11 @@
 
 namespace pyre::sim {
 
+// Loops over fewer points than this run on one thread: a fork/join costs more
+// (and far more on a loaded machine) than the work.
+inline constexpr std::size_t kParallelMinPoints = 16384;
+inline bool parallel_worth(std::size_t points) { return points >= kParallelMinPoints; }
+
 struct Dims {
     int nx = 0, ny = 0, nz = 0;
     std::size_t count() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }

@@ -18,19 +18,20 @@ std::size_t face_index(Dims n, int axis, int i, int j, int k) {
 }
 
 // sum over faces of beta * x_neighbour (neighbours outside the box are p = 0).
-inline float neighbour_sum(const std::array<std::vector<float>, 3>& beta, Dims n, const float* x, int i, int j,
-                           int k, std::size_t c) {
+template <typename T>
+inline T neighbour_sum(const std::array<std::vector<float>, 3>& beta, Dims n, const T* x, int i, int j, int k,
+                       std::size_t c) {
     const std::size_t sx = 1, sy = std::size_t(n.nx), sz = std::size_t(n.nx) * std::size_t(n.ny);
     const std::size_t fx = std::size_t(i) + std::size_t(n.nx + 1) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
     const std::size_t fy = std::size_t(i) + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny + 1) * std::size_t(k));
     const std::size_t fz = c;  // z-faces share the cell layout for k < nz
-    float s = 0.0f;
-    if (i > 0) s += beta[0][fx] * x[c - sx];
-    if (i < n.nx - 1) s += beta[0][fx + 1] * x[c + sx];
-    if (j > 0) s += beta[1][fy] * x[c - sy];
-    if (j < n.ny - 1) s += beta[1][fy + std::size_t(n.nx)] * x[c + sy];
-    if (k > 0) s += beta[2][fz] * x[c - sz];
-    if (k < n.nz - 1) s += beta[2][fz + sz] * x[c + sz];
+    T s = 0;
+    if (i > 0) s += T(beta[0][fx]) * x[c - sx];
+    if (i < n.nx - 1) s += T(beta[0][fx + 1]) * x[c + sx];
+    if (j > 0) s += T(beta[1][fy]) * x[c - sy];
+    if (j < n.ny - 1) s += T(beta[1][fy + std::size_t(n.nx)]) * x[c + sy];
+    if (k > 0) s += T(beta[2][fz]) * x[c - sz];
+    if (k < n.nz - 1) s += T(beta[2][fz + sz]) * x[c + sz];
     return s;
 }
 
@@ -47,8 +48,9 @@ inline float weight(int i, int I, int n_coarse) {
 
 }  // namespace
 
-double dot(const std::vector<float>& a, const std::vector<float>& b) {
-    const int threads = omp_get_max_threads();
+template <typename T>
+double dot(const std::vector<T>& a, const std::vector<T>& b) {
+    const int threads = parallel_worth(a.size()) ? omp_get_max_threads() : 1;
     std::vector<double> partial(std::size_t(threads) * 8, 0.0);
     const std::size_t size = a.size();
 #pragma omp parallel num_threads(threads)
@@ -65,6 +67,8 @@ double dot(const std::vector<float>& a, const std::vector<float>& b) {
     for (int t = 0; t < threads; ++t) sum += partial[std::size_t(t) * 8];
     return sum;
 }
+template double dot(const std::vector<float>&, const std::vector<float>&);
+template double dot(const std::vector<double>&, const std::vector<double>&);
 
 void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::vector<float>, 3>& beta) {
     levels_.clear();
@@ -84,7 +88,7 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
             const Dims cd = face_dims(coarse.n, axis);
             const int fine_extent = axis == 0 ? f.nx : axis == 1 ? f.ny : f.nz;
             coarse.beta[axis].assign(cd.count(), 0.0f);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(cd.count()))
             for (int K = 0; K < cd.nz; ++K)
                 for (int J = 0; J < cd.ny; ++J)
                     for (int I = 0; I < cd.nx; ++I) {
@@ -116,7 +120,7 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
     for (Level& L : levels_) {
         const Dims n = L.n;
         L.diag.assign(n.count(), 0.0f);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
         for (int k = 0; k < n.nz; ++k)
             for (int j = 0; j < n.ny; ++j)
                 for (int i = 0; i < n.nx; ++i) {
@@ -131,35 +135,37 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
     }
 }
 
-void PressureSolver::apply_level(const Level& L, const std::vector<float>& x, std::vector<float>& y) const {
+template <typename T>
+void PressureSolver::apply_level(const Level& L, const std::vector<T>& x, std::vector<T>& y) const {
     const Dims n = L.n;
-    const float inv_h2 = 1.0f / (L.h_m * L.h_m);
+    const T inv_h2 = T(1) / (T(L.h_m) * T(L.h_m));
     y.resize(n.count());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j) {
             std::size_t c = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
             for (int i = 0; i < n.nx; ++i, ++c) {
                 const float d = L.diag[c];
-                y[c] = d > 0.0f ? (d * x[c] - neighbour_sum(L.beta, n, x.data(), i, j, k, c)) * inv_h2 : 0.0f;
+                y[c] = d > 0.0f ? (T(d) * x[c] - neighbour_sum(L.beta, n, x.data(), i, j, k, c)) * inv_h2 : T(0);
             }
         }
 }
 
 void PressureSolver::apply(const std::vector<float>& x, std::vector<float>& y) const { apply_level(levels_[0], x, y); }
+void PressureSolver::apply(const std::vector<double>& x, std::vector<double>& y) const { apply_level(levels_[0], x, y); }
 
 void PressureSolver::residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
                               std::vector<float>& r) const {
     apply_level(L, x, r);
     const std::size_t size = r.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
     for (std::size_t c = 0; c < size; ++c) r[c] = L.diag[c] > 0.0f ? b[c] - r[c] : 0.0f;
 }
 
 void PressureSolver::smooth(Level& L, int colour) const {
     const Dims n = L.n;
     const float h2 = L.h_m * L.h_m;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j) {
             const int i0 = (j + k + colour) & 1;
@@ -174,7 +180,7 @@ void PressureSolver::smooth(Level& L, int colour) const {
 
 void PressureSolver::restrict_to(const Level& fine, Level& coarse) const {
     const Dims f = fine.n, c = coarse.n;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (int K = 0; K < c.nz; ++K)
         for (int J = 0; J < c.ny; ++J)
             for (int I = 0; I < c.nx; ++I) {
@@ -197,7 +203,7 @@ void PressureSolver::restrict_to(const Level& fine, Level& coarse) const {
 
 void PressureSolver::prolongate_add(const Level& coarse, Level& fine) const {
     const Dims f = fine.n, c = coarse.n;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_worth(f.count()))
     for (int k = 0; k < f.nz; ++k)
         for (int j = 0; j < f.ny; ++j)
             for (int i = 0; i < f.nx; ++i) {
@@ -242,55 +248,68 @@ void PressureSolver::v_cycle(int level) {
     for (int s = 0; s < kSmoothingSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
 }
 
-void PressureSolver::precondition(const std::vector<float>& r, std::vector<float>& z) {
+void PressureSolver::precondition(const std::vector<double>& r, std::vector<double>& z) {
     Level& L = levels_[0];
-    L.b = r;
+    const std::size_t size = r.size();
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+    for (std::size_t c = 0; c < size; ++c) L.b[c] = float(r[c]);
     v_cycle(0);
-    z = L.x;
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+    for (std::size_t c = 0; c < size; ++c) z[c] = double(L.x[c]);
 }
 
-PressureSolveStats PressureSolver::solve(const std::vector<float>& b, std::vector<float>& p, double tolerance,
+PressureSolveStats PressureSolver::solve(const std::vector<float>& b_in, std::vector<double>& p_out, double tolerance,
                                          int max_iterations) {
+    // CG runs in double (the V-cycle in float): a float iterate cannot reach a
+    // relative residual of 1e-6 on fine grids.
     PressureSolveStats stats;
     const Level& L0 = levels_[0];
-    const std::size_t size = b.size();
-    p.resize(size, 0.0f);
-    for (std::size_t c = 0; c < size; ++c)
-        if (L0.diag[c] <= 0.0f) p[c] = 0.0f;
+    const std::size_t size = b_in.size();
+    p_out.resize(size, 0.0);
+    std::vector<double> b(size), p(size), r(size), z(size), d(size), q(size);
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+    for (std::size_t c = 0; c < size; ++c) {
+        const bool in = L0.diag[c] > 0.0f;
+        b[c] = in ? double(b_in[c]) : 0.0;
+        p[c] = in ? p_out[c] : 0.0;
+    }
     const double b_norm = std::sqrt(dot(b, b));
     if (b_norm == 0.0) {
-        std::fill(p.begin(), p.end(), 0.0f);
+        std::fill(p_out.begin(), p_out.end(), 0.0);
         return stats;
     }
-    std::vector<float> r(size), z(size), d(size), q(size);
-    residual(L0, p, b, r);
+    apply_level(L0, p, r);
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+    for (std::size_t c = 0; c < size; ++c) r[c] = b[c] - r[c];
     double r_norm = std::sqrt(dot(r, r));
     stats.relative_residual = r_norm / b_norm;
-    if (stats.relative_residual <= tolerance) return stats;
-    precondition(r, z);
-    d = z;
-    double rz = dot(r, z);
-    for (int it = 1; it <= max_iterations; ++it) {
-        apply_level(L0, d, q);
-        const double dq = dot(d, q);
-        if (!(dq > 0.0)) break;
-        const float alpha = float(rz / dq);
-#pragma omp parallel for schedule(static)
-        for (std::size_t c = 0; c < size; ++c) {
-            p[c] += alpha * d[c];
-            r[c] -= alpha * q[c];
-        }
-        r_norm = std::sqrt(dot(r, r));
-        stats.iterations = it;
-        stats.relative_residual = r_norm / b_norm;
-        if (stats.relative_residual <= tolerance) break;
+    if (stats.relative_residual > tolerance) {
         precondition(r, z);
-        const double rz_new = dot(r, z);
-        const float beta = float(rz_new / rz);
-        rz = rz_new;
-#pragma omp parallel for schedule(static)
-        for (std::size_t c = 0; c < size; ++c) d[c] = z[c] + beta * d[c];
+        d = z;
+        double rz = dot(r, z);
+        for (int it = 1; it <= max_iterations; ++it) {
+            apply_level(L0, d, q);
+            const double dq = dot(d, q);
+            if (!(dq > 0.0)) break;
+            const double alpha = rz / dq;
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+            for (std::size_t c = 0; c < size; ++c) {
+                p[c] += alpha * d[c];
+                r[c] -= alpha * q[c];
+            }
+            r_norm = std::sqrt(dot(r, r));
+            stats.iterations = it;
+            stats.relative_residual = r_norm / b_norm;
+            if (stats.relative_residual <= tolerance) break;
+            precondition(r, z);
+            const double rz_new = dot(r, z);
+            const double beta = rz_new / rz;
+            rz = rz_new;
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+            for (std::size_t c = 0; c < size; ++c) d[c] = z[c] + beta * d[c];
+        }
     }
+    p_out.swap(p);
     return stats;
 }
 

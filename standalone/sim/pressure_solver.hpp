@@ -27,11 +27,12 @@ public:
     // Solves A p = b to ||r|| <= tolerance * ||b||, starting from p (warm start).
     // Cells with no coupled face are left at p = 0. Bitwise repeatable for a given
     // thread count (deterministic reductions).
-    PressureSolveStats solve(const std::vector<float>& b, std::vector<float>& p, double tolerance,
+    PressureSolveStats solve(const std::vector<float>& b, std::vector<double>& p, double tolerance,
                              int max_iterations = 200);
 
     // y = A x on the finest level.
     void apply(const std::vector<float>& x, std::vector<float>& y) const;
+    void apply(const std::vector<double>& x, std::vector<double>& y) const;
     int levels() const { return int(levels_.size()); }
 
 private:
@@ -42,19 +43,21 @@ private:
         std::vector<float> diag;  // sum of beta over the six faces; 0: not in the solve
         std::vector<float> x, b, r;
     };
-    void apply_level(const Level& L, const std::vector<float>& x, std::vector<float>& y) const;
+    template <typename T>
+    void apply_level(const Level& L, const std::vector<T>& x, std::vector<T>& y) const;
     void residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
                   std::vector<float>& r) const;
     void smooth(Level& L, int colour) const;
     void restrict_to(const Level& fine, Level& coarse) const;
     void prolongate_add(const Level& coarse, Level& fine) const;
     void v_cycle(int level);
-    void precondition(const std::vector<float>& r, std::vector<float>& z);
+    void precondition(const std::vector<double>& r, std::vector<double>& z);
 
     std::vector<Level> levels_;
 };
 
 // Deterministic dot product (fixed partition per thread, partials summed in order).
-double dot(const std::vector<float>& a, const std::vector<float>& b);
+template <typename T>
+double dot(const std::vector<T>& a, const std::vector<T>& b);
 
 }  // namespace pyre::sim

@@ -39,6 +39,9 @@ struct Scene {
     int scalar_upres = 1;                  // scalar grids are this many times finer
 
     std::vector<FuelSource> sources;
+    // Regions filled with still fuel at t = 0 and then left to burn (no injection;
+    // speed_m_per_s and direction are ignored). Empty by default.
+    std::vector<FuelSource> initial_fuel;
 
     // Nguyen02 Sec. 3-4.
     double flame_speed_m_per_s = 0.1;       // S
