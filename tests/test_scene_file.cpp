@@ -156,14 +156,26 @@ checkpoint_every_frames = 5
     CHECK(scene_to_toml(parse_scene(scene_to_toml(d), "d.toml")) == scene_to_toml(d));
 }
 
-TEST_CASE("keys left out take the struct defaults", "[scene]") {
+TEST_CASE("keys left out take the default scene's values", "[scene]") {
     const Scene s = parse_scene(minimal(), "t.toml");
-    const Scene defaults;
-    CHECK(s.flame_speed_m_per_s == defaults.flame_speed_m_per_s);
-    CHECK(s.T_max_K == defaults.T_max_K);
-    CHECK(s.fps == defaults.fps);
-    CHECK(s.scalar_upres == defaults.scalar_upres);
+    const Scene d = default_scene();
+    CHECK(s.flame_speed_m_per_s == d.flame_speed_m_per_s);
+    CHECK(s.buoyancy_alpha_m_per_s2_K == d.buoyancy_alpha_m_per_s2_K);
+    CHECK(s.T_max_K == d.T_max_K);
+    CHECK(s.fps == d.fps);
+    CHECK(s.scalar_upres == d.scalar_upres);
+    CHECK(s.emission_bands == d.emission_bands);
+    // The given source replaces the default burner; its own missing keys take the
+    // FuelSource defaults.
+    REQUIRE(s.sources.size() == 1);
+    CHECK(s.sources[0].shape == SourceShape::Sphere);
     CHECK(s.sources[0].direction == Vec3d{0.0, 1.0, 0.0});
+    // No [[source]] at all: the default burner.
+    const Scene t = parse_scene("[time]\nfps = 30\n", "t.toml");
+    REQUIRE(t.sources.size() == 1);
+    CHECK(t.sources[0].shape == d.sources[0].shape);
+    CHECK(t.sources[0].radius_m == d.sources[0].radius_m);
+    CHECK(t.fps == 30.0);
 }
 
 TEST_CASE("unknown keys are errors naming file, line and the allowed keys", "[scene][errors]") {
@@ -211,7 +223,11 @@ TEST_CASE("sources are checked against their shape and the domain", "[scene][err
     CHECK_THROWS_WITH(parse_scene(domain + "[[source]]\ncentre_m = [0.5, 0.5, 0.5]\ndirection = [0, 0, 0]\n",
                                   "t.toml"),
                       Contains("'source[0].direction' must not be the zero vector"));
-    CHECK_THROWS_WITH(parse_scene(domain, "t.toml"), Contains("t.toml") && Contains("no fuel source"));
+    CHECK_THROWS_WITH(parse_scene("source = []\n" + domain, "t.toml"),
+                      Contains("t.toml") && Contains("'source' is empty"));
+    // The default burner (at x = z = 0.5 m) lies outside a smaller domain: named.
+    CHECK_THROWS_WITH(parse_scene("[domain]\ncells = [4, 16, 4]\ncell_size_m = 0.0625\n", "t.toml"),
+                      Contains("source[0].centre_m") && Contains("outside the domain"));
 }
 
 TEST_CASE("missing files and TOML syntax errors are input-file errors", "[scene][errors]") {

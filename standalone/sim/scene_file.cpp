@@ -232,18 +232,19 @@ void check_scene(const Scene& s, const toml::table& root, const std::string& sou
              fmt::format("= {} at {} fps gives no frame: allowed >= 1/fps", s.duration_s, s.fps));
     if (s.sources.empty())
         throw Error(ErrorKind::InvalidArgument,
-                    fmt::format("{}: the scene has no fuel source: add at least one [[source]] table", source));
+                    fmt::format("{}: scene key 'source' is empty: the scene needs at least one [[source]] table",
+                                source));
     const toml::array* sources = root.get("source") ? root.get("source")->as_array() : nullptr;
-    for (size_t i = 0; sources && i < s.sources.size(); ++i) {
+    for (size_t i = 0; i < s.sources.size(); ++i) {
         const auto& c = s.sources[i].centre_m;
         for (int a = 0; a < 3; ++a) {
             const double lo = s.origin_m[a], hi = s.origin_m[a] + s.cells[a] * s.cell_size_m;
             if (c[a] < lo || c[a] > hi) {
-                const toml::node* n = sources->get(i);
+                const toml::node* n = sources ? sources->get(i) : nullptr;
                 if (const auto* t = n ? n->as_table() : nullptr)
                     if (const auto* cn = t->get("centre_m")) n = cn;
                 if (!n) n = &root;
-                fail(source, *n, fmt::format("source[{}].centre_m", i),
+                fail(source, *n, fmt::format("source[{}].centre_m{}", i, sources ? "" : " (of the default scene)"),
                      fmt::format("= [{}, {}, {}] lies outside the domain [{}, {}] x [{}, {}] x [{}, {}] metres",
                                  c[0], c[1], c[2], s.origin_m[0], s.origin_m[0] + s.cells[0] * s.cell_size_m,
                                  s.origin_m[1], s.origin_m[1] + s.cells[1] * s.cell_size_m, s.origin_m[2],
@@ -253,8 +254,8 @@ void check_scene(const Scene& s, const toml::table& root, const std::string& sou
     }
 }
 
-Scene read_scene(const toml::table& root, const std::string& source) {
-    Scene s;
+Scene read_scene(const toml::table& root, const std::string& source, const Scene& base) {
+    Scene s = base;
     TableReader top(root, "", source);
     top.string("name", s.name);
     if (auto* t = top.subtable("domain")) {
@@ -268,6 +269,7 @@ Scene read_scene(const toml::table& root, const std::string& source) {
     if (auto* n = top.find("source")) {
         auto* a = n->as_array();
         if (!a) fail(source, *n, "source", "must be an array of tables: write [[source]]");
+        s.sources.clear();  // given sources replace the default scene's burner
         for (size_t i = 0; i < a->size(); ++i) {
             auto* t = a->get(i)->as_table();
             if (!t) fail(source, *a->get(i), fmt::format("source[{}]", i), "must be a table: write [[source]]");
@@ -328,7 +330,9 @@ Scene read_scene(const toml::table& root, const std::string& source) {
 
 }  // namespace
 
-Scene parse_scene(std::string_view toml_text, const std::string& source_name) {
+namespace {
+
+Scene parse_over(std::string_view toml_text, const std::string& source_name, const Scene& base) {
     toml::table root;
     try {
         root = toml::parse(toml_text, source_name);
@@ -336,7 +340,13 @@ Scene parse_scene(std::string_view toml_text, const std::string& source_name) {
         throw Error(ErrorKind::InputFile,
                     fmt::format("{}: not a valid scene file (TOML): {}", where(source_name, e.source()), e.description()));
     }
-    return read_scene(root, source_name);
+    return read_scene(root, source_name, base);
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view toml_text, const std::string& source_name) {
+    return parse_over(toml_text, source_name, default_scene());
 }
 
 Scene load_scene_file(const std::string& path) {
@@ -350,7 +360,10 @@ Scene load_scene_file(const std::string& path) {
 
 std::string_view default_scene_text() { return pyre::embedded::default_scene_toml; }
 
-Scene default_scene() { return parse_scene(default_scene_text(), kEmbeddedSceneName); }
+Scene default_scene() {
+    static const Scene scene = parse_over(default_scene_text(), kEmbeddedSceneName, Scene{});
+    return scene;
+}
 
 std::string scene_to_toml(const Scene& s) {
     const auto v3 = [](const Vec3d& v) { return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]); };

@@ -3,7 +3,8 @@
 // (`cell_size_m`, `flame_speed_m_per_s`) or is dimensionless and documented in
 // docs/scenes.md. Unknown keys and out-of-range values are errors naming the file,
 // line, key and allowed range. Keys left out take the values of the embedded
-// default scene's struct defaults (scene.hpp).
+// default scene (scenes/default.toml), so a scene file states only what differs; a
+// `[[source]]` list replaces the default burner.
 #include "sim/scene.hpp"
 
 #include <string>
