@@ -4,6 +4,8 @@
 #                                    equal error (<= 0.05 % mean vs a converged reference)
 #   scripts/bench.sh simulate [ARGS] pyre's fire solver vs Blender's Mantaflow, same cells, cell
 #                                    size and fps, no output; + with output, up-res, MGPCG sweep
+#   scripts/bench.sh bake [ARGS]     bake throughput on a 256³ fog volume (1 and 2 threads,
+#                                    in memory) and end-to-end bake vs plain read + write
 # Environment: BUILD_DIR (default build). Builds the benchmark first.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -14,6 +16,10 @@ case "${1:-}" in
     shift
     cmake --build "$build" --target bench_povray >/dev/null
     exec "$build/bench/bench_povray" --work "$build/bench-povray" "$@" ;;
+  bake)
+    shift
+    cmake --build "$build" --target bench_bake >/dev/null
+    exec "$build/bench/bench_bake" --work "$build/bench-bake" "$@" ;;
   simulate)
     shift
     cmake --build "$build" --target bench_simulate pyre >/dev/null

@@ -54,7 +54,6 @@ TEST_CASE("bake: uniform volume holds sigma_a times the black-body XYZ", "[bake]
         // Outside the active block: zero.
         CHECK(out.emission->tree().getValue(Coord(20, 0, 0)) == openvdb::Vec3s(0.0f));
         CHECK(out.survey.active_voxels == 12u * 12u * 12u);
-        CHECK(out.survey.min_K == Approx(T));
     }
 }
 

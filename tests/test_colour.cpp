@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -136,8 +137,10 @@ TEST_CASE("temperature table: < 1e-4 relative to direct integration, 500-12000 K
         const double Tc = std::min(T, 12000.0);
         const XYZ direct = blackbody_xyz(Tc);
         const XYZ interp = table.xyz(Tc);
-        float f[3];
+        float f[3], g[3];
         table.lookup(static_cast<float>(Tc), f);
+        table.lookup_xyz(static_cast<float>(Tc), g);
+        for (int c = 0; c < 3; ++c) CHECK(f[c] == Approx(g[c]).epsilon(1e-6));
         const double direct_c[3] = {direct.X, direct.Y, direct.Z};
         const double interp_c[3] = {interp.X, interp.Y, interp.Z};
         for (int c = 0; c < 3; ++c) {
@@ -149,7 +152,8 @@ TEST_CASE("temperature table: < 1e-4 relative to direct integration, 500-12000 K
             worst_float = std::max(worst_float, rel(double(f[c]), direct_f[c]));
         }
     }
-    INFO("worst (double) " << worst_double << " at " << worst_T << " K; worst (float) " << worst_float);
+    WARN("temperature table, worst relative error 500-12000 K: " << worst_double << " (double, at "
+         << worst_T << " K), " << worst_float << " (float lookup)");
     CHECK(worst_double < table_rel_tol);
     CHECK(worst_float < table_rel_tol);
 }
@@ -160,6 +164,14 @@ TEST_CASE("temperature table: documented behaviour outside its range", "[colour]
     // Below the cutoff: zero emission.
     table.lookup(499.9f, f);
     CHECK((f[0] == 0.0f && f[1] == 0.0f && f[2] == 0.0f));
+    table.lookup_xyz(499.9f, f);
+    CHECK((f[0] == 0.0f && f[1] == 0.0f && f[2] == 0.0f));
+    table.lookup_xyz(std::numeric_limits<float>::quiet_NaN(), f);
+    CHECK(f[1] == 0.0f);
+    table.lookup_xyz(500.0f, f);
+    CHECK(rel(double(f[1]), blackbody_xyz(500.0).Y) < table_rel_tol);
+    table.lookup_xyz(1e6f, f);
+    CHECK(rel(double(f[1]), blackbody_xyz(TemperatureTable::max_K).Y) < 1e-6);
     table.lookup(0.0f, f);
     CHECK(f[1] == 0.0f);
     CHECK(table.xyz(300.0).Y == 0.0);

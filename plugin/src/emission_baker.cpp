@@ -300,6 +300,7 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
     const int nb = bands_.count;
     const TemperatureTable& table = xyz_table_;
     const TemperatureTable* btable = band_table_.get();
+    const bool density_aligned = source.aligned();
 
     TemperatureSurvey total = empty_survey();
 #pragma omp parallel
@@ -332,15 +333,18 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
                 band_out[static_cast<size_t>(b)] =
                     band_trees[static_cast<size_t>(b)]->probeLeaf(origin)->buffer().data();
             openvdb::Vec3s* e = leaf.buffer().data();
-            for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
-                const openvdb::Index v = it.pos();
-                ++local.active_voxels;
-                const float T = screen(t[v] * scale_T, local);
+            std::uint64_t leaf_invalid = 0;
+            // One voxel: screen T (NaN, ±Inf and negative fail both comparisons and
+            // bake as no emission, counted), table lookup, one folded matrix.
+            const auto voxel = [&](openvdb::Index v) {
+                float T = t[v] * scale_T;
+                const bool ok = T >= 0.0f && T <= std::numeric_limits<float>::max();
+                leaf_invalid += ok ? 0u : 1u;
+                T = ok ? T : 0.0f;
                 float rho = d.values ? d.values[v] : d.constant;
-                if (density && std::isnan(rho) && !source.aligned())
-                    rho = source.sample(leaf.offsetToGlobalCoord(v), *sampler);
+                if (!density_aligned) rho = source.sample(leaf.offsetToGlobalCoord(v), *sampler);
                 float xyz[3];
-                table.lookup(T, xyz);
+                table.lookup_xyz(T, xyz);
                 e[v] = openvdb::Vec3s(rho * (M[0] * xyz[0] + M[1] * xyz[1] + M[2] * xyz[2]),
                                       rho * (M[3] * xyz[0] + M[4] * xyz[1] + M[5] * xyz[2]),
                                       rho * (M[6] * xyz[0] + M[7] * xyz[1] + M[8] * xyz[2]));
@@ -350,13 +354,30 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
                     for (int b = 0; b < nb; ++b)
                         band_out[static_cast<size_t>(b)][v] = s * spectrum[static_cast<size_t>(b)];
                 }
+            };
+            const auto& mask = leaf.getValueMask();
+            if (mask.isOn()) {
+                for (openvdb::Index v = 0; v < leaf_voxels; ++v) voxel(v);
+                local.active_voxels += leaf_voxels;
+            } else {
+                for (auto it = mask.beginOn(); it; ++it) voxel(it.pos());
+                local.active_voxels += mask.countOn();
             }
+            local.nan_count += leaf_invalid;  // classified after the pass (rare)
         }
 #pragma omp critical(pyre_bake_reduce)
         total += local;
     }
-    finish_survey(total);
-    out.survey = total;
+    out.survey.active_voxels = total.active_voxels;
+    if (total.nan_count > 0) {
+        // Some voxels failed the screen: count NaN, Inf and negative separately.
+        const TemperatureSurvey s =
+            survey_temperature(temperature, nullptr, settings_.temperature_scale, 1.0);
+        out.survey.nan_count = s.nan_count;
+        out.survey.inf_count = s.inf_count;
+        out.survey.negative_count = s.negative_count;
+    }
+    total = out.survey;
     if (total.invalid_count() > 0 && settings_.invalid_temperatures == InvalidTemperaturePolicy::Error)
         throw Error(ErrorKind::Numerical,
                     (source_name.empty() ? std::string() : source_name + ": ") + "grid '" +

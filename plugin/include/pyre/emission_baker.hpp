@@ -82,7 +82,7 @@ std::optional<double> auto_adapting_temperature_K(const TemperatureSurvey& surve
 struct BakedEmission {
     openvdb::Vec3SGrid::Ptr emission;
     std::vector<openvdb::FloatGrid::Ptr> bands;
-    TemperatureSurvey survey;
+    TemperatureSurvey survey;  // active voxels and invalid counts only (no weights, no min/max)
 };
 
 // The per-voxel map, fixed once for a sequence: the temperature table, the folded

@@ -53,6 +53,21 @@ public:
         for (int c = 0; c < channels_; ++c) out[c] = a[c] + w * (b[c] - a[c]);
     }
 
+    // lookup() for a three-channel table (channels() == 3), without branches: the
+    // per-voxel path.
+    inline void lookup_xyz(float temperature_K, float* out) const {
+        const float keep = temperature_K >= cutoff_f_ ? 1.0f : 0.0f;  // NaN: 0
+        const float T = temperature_K >= cutoff_f_ ? temperature_K : cutoff_f_;
+        float s = (1.0f / T - u_min_) * inv_du_;
+        s = std::min(std::max(s, 0.0f), last_);
+        const int i = std::min(static_cast<int>(s), samples_ - 2);
+        const float w = s - static_cast<float>(i);
+        const float* a = values_.data() + static_cast<size_t>(i) * 3;
+        out[0] = keep * (a[0] + w * (a[3] - a[0]));
+        out[1] = keep * (a[1] + w * (a[4] - a[1]));
+        out[2] = keep * (a[2] + w * (a[5] - a[2]));
+    }
+
     // The first three channels as XYZ, interpolated in double precision.
     XYZ xyz(double temperature_K) const;
 
