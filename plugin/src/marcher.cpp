@@ -110,10 +110,12 @@ MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLi
         const float sigma_a = v[0];
         const float x = sigma_a * ell;
         if (std::fabs(x) < 0.05f) {
-            // Series: m = −x(1 − x/2 + x²/6 − x³/24 + x⁴/120), (1 − e^{−x})/x likewise;
-            // no cancellation and no division (truncation error < 1e-7 relative).
-            m = -x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
-            w = exact ? ell * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f)))) : ell;
+            // Series: (1 − e^{−x})/x = 1 − x/2 + x²/6 − x³/24 + O(x⁴/120) = p, so
+            // m = −x·p and w = ℓ·p, without cancellation or division (error < 6e-8).
+            const float x2 = x * x;
+            const float p = (1.0f - 0.5f * x) + x2 * (1.0f / 6.0f - x * (1.0f / 24.0f));
+            m = -x * p;
+            w = exact ? ell * p : ell;
         } else {
             m = std::exp(-x) - 1.0f;
             w = exact ? -m / sigma_a : ell;

@@ -35,9 +35,11 @@ template <int NC>
 inline void trilinear_index(const float* data, const LatticeFrame& f, int nc_runtime, float qx,
                             float qy, float qz, float* out) {
     const int nc = NC > 0 ? NC : nc_runtime;
-    qx = std::fmin(std::fmax(qx, 0.0f), f.qmax_x);
-    qy = std::fmin(std::fmax(qy, 0.0f), f.qmax_y);
-    qz = std::fmin(std::fmax(qz, 0.0f), f.qmax_z);
+    // Plain compares (minss/maxss), not std::fmin's NaN rules (a library call).
+    const auto clamp = [](float q, float hi) { return q < 0.0f ? 0.0f : (q > hi ? hi : q); };
+    qx = clamp(qx, f.qmax_x);
+    qy = clamp(qy, f.qmax_y);
+    qz = clamp(qz, f.qmax_z);
     int ix = static_cast<int>(qx), iy = static_cast<int>(qy), iz = static_cast<int>(qz);
     // Keep i0 + 1 inside: at the top edge i0 = n − 2 with weight 1 on i0 + 1.
     const int jx = ix < f.nx1 ? 1 : 0, jy = iy < f.ny1 ? 1 : 0, jz = iz < f.nz1 ? 1 : 0;
