@@ -2,8 +2,8 @@
 // renderer at the cheapest settings whose mean relative error against a converged
 // reference (pyre's marcher at 1/16 voxel, float output) is <= --target-error.
 // Wall times include process start, loading the volume and writing the image:
-// POV-Ray as `povray` on the exported scene, pyre as a fresh process of this binary
-// in --render-only mode (load VDB, build the medium, march, write EXR).
+// POV-Ray as `povray` on the exported scene, pyre as `pyre render IN.vdb -o OUT.exr
+// --step S` (its default camera, which the exported scene reproduces).
 // Prints medians over --repeats runs and the ratio POV-Ray / pyre.
 #include "povray/dense_volume.hpp"
 #include "povray/image_compare.hpp"
@@ -34,9 +34,7 @@ struct Args {
     int size = 128, width = 512, height = 512, repeats = 3;
     double target_error_percent = 0.05;
     std::string work = "bench-povray";
-    // --render-only IN OUT STEP: the pyre process being timed.
-    std::string render_in, render_out;
-    double render_step = 0.0;
+    std::string pyre = PYRE_BINARY;  // the `pyre` command timed
 };
 
 double median(std::vector<double> v) {
@@ -48,28 +46,17 @@ double now_s() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-Camera bench_camera(const GridMedium& medium, int width, int height) {
-    return default_camera(medium.bounds(), width, height);
-}
-
-// The timed pyre process; prints its phases (the parent keeps them in pyre_phases.log).
-int render_only(const Args& a) {
+// `cmd` as a process; returns its wall time. Throws when it fails.
+double time_process(const std::string& cmd) {
     const double t0 = now_s();
-    const GridMedium medium = GridMedium::load(a.render_in, MediumOptions{});
-    const double t1 = now_s();
-    double render_s = 0.0;
-    const Image image = render_for_comparison(medium, bench_camera(medium, a.width, a.height), a.render_step, &render_s);
-    const double t2 = now_s();
-    write_linear_exr(a.render_out, image);
-    std::printf("load+medium %.3f s, render %.3f s, write %.3f s\n", t1 - t0, render_s, now_s() - t2);
-    return 0;
+    if (std::system(cmd.c_str()) != 0) throw Error(ErrorKind::External, "benchmark process failed: " + cmd);
+    return now_s() - t0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
     Args a;
-    const std::string self = fs::absolute(argv[0]).string();
     for (int i = 1; i < argc; ++i) {
         const std::string k = argv[i];
         auto next = [&]() -> std::string {
@@ -85,20 +72,15 @@ int main(int argc, char** argv) {
         else if (k == "--repeats") a.repeats = std::max(1, std::stoi(next()));
         else if (k == "--target-error") a.target_error_percent = std::stod(next());
         else if (k == "--work") a.work = next();
-        else if (k == "--render-only") {
-            a.render_in = next();
-            a.render_out = next();
-            a.render_step = std::stod(next());
-        } else {
+        else if (k == "--pyre") a.pyre = next();
+        else {
             std::fprintf(stderr,
                          "usage: bench_povray [--size N] [--width W] [--height H] [--repeats R] "
-                         "[--target-error PCT] [--work DIR]\n");
+                         "[--target-error PCT] [--work DIR] [--pyre PATH]\n");
             return 2;
         }
     }
     try {
-        if (!a.render_in.empty()) return render_only(a);
-
         fs::create_directories(a.work);
         const std::string vdb = (fs::path(a.work) / "volume.vdb").string();
         SyntheticSpec spec;
@@ -109,7 +91,7 @@ int main(int argc, char** argv) {
             write_vdb_atomic(vdb, openvdb::GridCPtrVec(file.grids.begin(), file.grids.end()), *file.metadata);
         }
         const GridMedium medium = GridMedium::load(vdb, MediumOptions{});
-        const Camera camera = bench_camera(medium, a.width, a.height);
+        const Camera camera = default_camera(medium.bounds(), a.width, a.height);  // pyre render's default
         const double target = a.target_error_percent / 100.0;
         std::printf("bench povray: %d^3 RGB smooth fire (4 fields), %d x %d, %d threads, target mean error <= %g %%\n",
                     a.size, a.width, a.height, omp_get_max_threads(), a.target_error_percent);
@@ -118,16 +100,26 @@ int main(int argc, char** argv) {
         const Image reference = render_for_comparison(medium, camera, 1.0 / 16.0, &ref_s);
         std::printf("  reference: pyre at 1/16 voxel, %.1f s\n", ref_s);
 
-        // pyre: the largest step meeting the target (accuracy measured in-process).
+        // pyre: `pyre render` at the largest step meeting the target.
+        const std::string out = (fs::path(a.work) / "pyre.exr").string();
+        const auto pyre_cmd = [&](double step_voxels) {
+            char step_m[40];
+            std::snprintf(step_m, sizeof step_m, "%.17g", step_voxels * medium.voxel_size_m());
+            return "'" + a.pyre + "' -q render '" + vdb + "' -o '" + out + "' --width " + std::to_string(a.width) +
+                   " --height " + std::to_string(a.height) + " --step " + step_m;
+        };
         double pyre_step = 0.0;
         ErrorMetrics pyre_m;
+        std::vector<double> pyre_times;
         for (double step : {2.0, 1.0, 0.5, 0.25, 0.125}) {
-            const ErrorMetrics m = compare_images(render_for_comparison(medium, camera, step), reference);
-            std::printf("  pyre step %-6g voxel: mean %.4f %%, max %.4f %%\n", step, 100 * m.mean_relative,
-                        100 * m.max_relative);
+            const double t = time_process(pyre_cmd(step));
+            const ErrorMetrics m = compare_images(read_linear_rgb(out), reference);
+            std::printf("  pyre render --step %g voxel: mean %.4f %%, max %.4f %%, %.2f s\n", step,
+                        100 * m.mean_relative, 100 * m.max_relative, t);
             if (m.mean_relative <= target) {
                 pyre_step = step;
                 pyre_m = m;
+                pyre_times.push_back(t);
                 break;
             }
         }
@@ -156,20 +148,7 @@ int main(int argc, char** argv) {
         }
         for (int r = 1; r < a.repeats; ++r) pov_times.push_back(run_povray(scene).wall_s);
 
-        // pyre end to end: a fresh process per run.
-        std::vector<double> pyre_times;
-        const std::string out = (fs::path(a.work) / "pyre.exr").string();
-        char step_text[32];
-        std::snprintf(step_text, sizeof step_text, "%.17g", pyre_step);
-        const std::string cmd = "'" + self + "' --width " + std::to_string(a.width) + " --height " +
-                                std::to_string(a.height) + " --render-only '" + vdb + "' '" + out + "' " + step_text +
-                                " >> '" + (fs::path(a.work) / "pyre_phases.log").string() + "'";
-        for (int r = 0; r < a.repeats; ++r) {
-            const double t0 = now_s();
-            if (std::system(cmd.c_str()) != 0) throw Error(ErrorKind::External, "pyre render process failed: " + cmd);
-            pyre_times.push_back(now_s() - t0);
-        }
-        const ErrorMetrics pyre_process_m = compare_images(read_linear_rgb(out), reference);
+        for (int r = 1; r < a.repeats; ++r) pyre_times.push_back(time_process(pyre_cmd(pyre_step)));
 
         const double pov_s = median(pov_times), pyre_s = median(pyre_times);
         std::printf("\n  %-44s %12s %12s %10s\n", "renderer (settings at equal error)", "mean err %", "max err %",
@@ -177,10 +156,12 @@ int main(int argc, char** argv) {
         std::printf("  %-44s %12.4f %12.4f %10.2f\n",
                     ("POV-Ray 3.7, method 2, 256 x " + std::to_string(scene.samples) + " samples").c_str(),
                     100 * pov_m.mean_relative, 100 * pov_m.max_relative, pov_s);
-        std::printf("  %-44s %12.4f %12.4f %10.2f\n", ("pyre marcher, step " + std::string(step_text) + " voxel").c_str(),
-                    100 * pyre_process_m.mean_relative, 100 * pyre_process_m.max_relative, pyre_s);
-        std::printf("  (POV-Ray's df3 export took %.2f s more; medians of %d runs; pyre's phases in %s)\n",
-                    export_s, a.repeats, (fs::path(a.work) / "pyre_phases.log").string().c_str());
+        char pyre_label[64];
+        std::snprintf(pyre_label, sizeof pyre_label, "pyre render, step %g voxel", pyre_step);
+        std::printf("  %-44s %12.4f %12.4f %10.2f\n", pyre_label, 100 * pyre_m.mean_relative,
+                    100 * pyre_m.max_relative, pyre_s);
+        std::printf("  (wall times: medians of %d runs, process start to exit; POV-Ray's df3 export took %.2f s more)\n",
+                    a.repeats, export_s);
         std::printf("  ratio POV-Ray / pyre: %.1fx (target >= 10x)\n", pov_s / pyre_s);
         return 0;
     } catch (const Error& e) {

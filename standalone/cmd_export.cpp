@@ -47,7 +47,7 @@ CommandRun add_export_command(CLI::App& app, const GlobalOptions& global) {
     pov->add_option("--pov-intervals", opts->pov.intervals, "POV-Ray media intervals (default 256, at most 256)")
         ->check(CLI::Range(1, 256));
     pov->add_option("--pov-samples", opts->pov.samples,
-                    "POV-Ray samples per interval (default: keep its step <= 0.6 voxel)")
+                    "POV-Ray samples per interval (default: keep its step <= 0.3 voxel)")
         ->check(CLI::NonNegativeNumber);
 
     return [opts, &global]() -> int {

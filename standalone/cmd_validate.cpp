@@ -107,16 +107,16 @@ CommandRun add_validate_command(CLI::App& app, const GlobalOptions& global) {
     pov->add_option("--tolerance", po->validation.tolerance_percent,
                     "Largest mean relative error accepted, percent (default 0.5)")
         ->check(CLI::NonNegativeNumber);
-    pov->add_option("--step", po->validation.step_voxels,
+    pov->add_option("--step-voxels", po->validation.step_voxels,
                     "pyre's step judged against the tolerance, in voxels (default 0.5, pyre render's)")
         ->check(CLI::PositiveNumber);
-    pov->add_option("--sweep", po->validation.sweep_voxels,
+    pov->add_option("--sweep-voxels", po->validation.sweep_voxels,
                     "Steps in voxels for the error plot (default 2,1,0.5,0.25)")
         ->delimiter(',');
     pov->add_option("--sigma-a-per-density", po->sigma_a_per_density,
                     "Absorption per unit density, 1/m (default: the file's pyre:sigma_a_per_density, else 1)");
     pov->add_option("--pov-samples", po->validation.pov.samples,
-                    "POV-Ray samples per interval (default: keep its step <= 0.6 voxel)")
+                    "POV-Ray samples per interval (default: keep its step <= 0.3 voxel)")
         ->check(CLI::NonNegativeNumber);
 
     auto so = std::make_shared<SceneOptions>();

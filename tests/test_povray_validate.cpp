@@ -72,7 +72,7 @@ TEST_CASE("pyre validate povray: exit 7 above tolerance, clear errors without or
           "[povray][cli]") {
     const auto dir = test_util::scratch_dir("cli_validate");
     const std::string vdb = small_scene(dir);
-    const std::string base = pyre_bin + " -q validate povray " + vdb + " --width 32 --height 32 --sweep 1 -o ";
+    const std::string base = pyre_bin + " -q validate povray " + vdb + " --width 32 --height 32 --sweep-voxels 1 -o ";
     CHECK(test_util::run_shell(base + (dir / "ok").string() + " --tolerance 5") == 0);
     CHECK(test_util::exists(dir / "ok" / "error_vs_step.png"));
     CHECK(test_util::run_shell(base + (dir / "tight").string() + " --tolerance 0") == 7);

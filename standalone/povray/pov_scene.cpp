@@ -84,11 +84,11 @@ PovScene write_povray_scene(const DenseVolume& volume, const Camera& camera,
     PovScene scene;
     scene.directory = directory;
     // POV's method 2 splits each ray's chord into intervals × samples midpoint steps; the
-    // longest chord is the box diagonal. Keep the step <= 0.6 voxel (docs/povray.md).
+    // longest chord is the box diagonal.
     const double diagonal_voxels = length(Vec3(volume.nx, volume.ny, volume.nz));
     scene.samples = settings.samples > 0
                         ? settings.samples
-                        : std::max(1, int(std::ceil(diagonal_voxels / (0.6 * settings.intervals))));
+                        : std::max(1, int(std::ceil(diagonal_voxels / (kAutoMaxStepVoxels * settings.intervals))));
     scene.max_step_voxels = diagonal_voxels / (double(settings.intervals) * scene.samples);
     const int threads = settings.threads > 0 ? settings.threads : omp_get_max_threads();
     scene.argv = {"povray",

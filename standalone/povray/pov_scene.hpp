@@ -10,9 +10,13 @@
 
 namespace pyre::povray {
 
+// The longest POV-Ray step (voxels) automatic sampling allows: measured on a simulation
+// frame, 0.57 voxel left 0.06 % mean error against pyre at ¼ voxel, 0.28 voxel 0.036 %.
+inline constexpr double kAutoMaxStepVoxels = 0.3;
+
 struct PovSettings {
     int intervals = 256;  // per medium; 256 is POV-Ray's limit
-    int samples = 0;      // per interval; 0: enough to keep POV's step <= 0.6 voxel
+    int samples = 0;      // per interval; 0: enough to keep POV's step <= kAutoMaxStepVoxels
     int threads = 0;      // +WT; 0: OpenMP's thread count
 };
 

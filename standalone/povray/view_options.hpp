@@ -5,7 +5,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <array>
 #include <vector>
 
 namespace pyre::povray {
@@ -22,20 +21,19 @@ struct ViewOptions {
         app->add_option("--height", height, "Image height in pixels (default 512)")->check(CLI::PositiveNumber);
         app->add_option("--eye", eye, "Camera position X,Y,Z in metres (default: frames the volume from +z)")
             ->expected(3)->delimiter(',');
-        app->add_option("--look-at", look_at, "Point the camera looks at, X,Y,Z (default: the volume's centre)")
+        app->add_option("--look-at", look_at, "Point the camera looks at, X,Y,Z, with --eye (default: the volume's centre)")
             ->expected(3)->delimiter(',');
-        app->add_option("--up", up, "Up direction X,Y,Z (default 0,1,0)")->expected(3)->delimiter(',');
+        app->add_option("--up", up, "Up direction X,Y,Z, with --eye (default 0,1,0)")->expected(3)->delimiter(',');
         app->add_option("--fov", fov_deg, "Horizontal field of view over the full width, degrees (default 40)");
     }
 
-    // The camera for a medium with world box `bounds`.
+    // The camera for a medium with world box `bounds`, as `pyre render` makes it: without
+    // --eye, default_camera's framing (then --look-at and --up are not used); with --eye,
+    // looking at --look-at or else the box centre.
     Camera camera_for(const Box& bounds) const {
         const auto v = [](const std::vector<double>& a) { return Vec3(a[0], a[1], a[2]); };
-        if (eye.empty() && look_at.empty() && up == std::vector<double>{0.0, 1.0, 0.0})
-            return default_camera(bounds, width, height, fov_deg);
-        const Camera framing = default_camera(bounds, width, height, fov_deg);
-        return Camera(eye.empty() ? framing.eye() : v(eye), look_at.empty() ? bounds.centre() : v(look_at),
-                      v(up), fov_deg, width, height);
+        if (eye.empty()) return default_camera(bounds, width, height, fov_deg);
+        return Camera(v(eye), look_at.empty() ? bounds.centre() : v(look_at), v(up), fov_deg, width, height);
     }
 };
 
