@@ -1,6 +1,8 @@
 # Benchmarks: built with the project, run by scripts/bench.sh (see README.md).
 add_executable(bench_povray bench_povray.cpp)
 target_link_libraries(bench_povray PRIVATE pyre_povray pyre_core pyre_warnings)
+target_compile_definitions(bench_povray PRIVATE PYRE_BINARY="$<TARGET_FILE:pyre>")
+add_dependencies(bench_povray pyre)
 add_executable(bench_simulate bench_simulate.cpp)
 target_link_libraries(bench_simulate PRIVATE pyre_sim pyre_scene pyre_core pyre_warnings)
 add_executable(bench_bake bench_bake.cpp)
