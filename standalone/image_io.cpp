@@ -83,7 +83,10 @@ RGBImage read_rgb_image(const std::string& path) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw Error(ErrorKind::InputFile, path + ": cannot read image (" + OIIO::geterror() + ")");
     const OIIO::ImageSpec& spec = in->spec();
-    RGBImage image(spec.width, spec.height, spec.get_string_attribute("oiio:ColorSpace"));
+    // pyre's own attribute first: OIIO rewrites oiio:ColorSpace to its own names.
+    std::string space = spec.get_string_attribute("pyre:colour_space");
+    if (space.empty()) space = spec.get_string_attribute("oiio:ColorSpace");
+    RGBImage image(spec.width, spec.height, space);
     const int channels = std::min(spec.nchannels, 3);
     std::vector<float> all(static_cast<size_t>(spec.width) * static_cast<size_t>(spec.height) *
                            static_cast<size_t>(spec.nchannels));

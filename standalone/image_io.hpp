@@ -43,7 +43,7 @@ void write_display_png(const std::string& path, const RGBImage& image, const Col
                        double exposure_EV = 0.0, const ImageMetadata& metadata = {});
 
 // Reads an image file (EXR, PNG, …) as float RGB; `colour_space` is taken from the
-// file's oiio:ColorSpace attribute when present. Throws pyre::Error(InputFile).
+// file's pyre:colour_space attribute, else oiio:ColorSpace. Throws pyre::Error(InputFile).
 RGBImage read_rgb_image(const std::string& path);
 
 }  // namespace pyre
