@@ -95,7 +95,9 @@ TEST_CASE("a sphere of still fuel burns inwards at the flame speed", "[sim][leve
     const int steps = 10;
     Field3 next;
     for (int s = 0; s < steps; ++s) {
-        advect_level_set(phi, still, float(S), dt, next);
+        NormalField normals;
+        level_set_normals(phi, 6.0f * h, normals);
+        advect_level_set(phi, normals, still, float(S), dt, next);
         reinitialise(next, 6.0f * h);
         std::swap(phi, next);
     }

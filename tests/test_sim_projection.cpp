@@ -70,7 +70,9 @@ TEST_CASE("projection: each phase is divergence free, with the expansion only at
     front.rho_h_kg_per_m3 = 0.25f;
     const FluidBoundary boundary = column_boundary(cells);
     FacePhases faces;
-    classify_faces(phi, front, 8.0f * dx, faces);
+    NormalField normals;
+    level_set_normals(phi, 8.0f * dx, normals);
+    classify_faces(phi, normals, front, 8.0f * dx, faces);
     MacGrid u(cells, dx);
     wavy_velocity(u);
     for (int a = 0; a < 3; ++a)
@@ -83,9 +85,10 @@ TEST_CASE("projection: each phase is divergence free, with the expansion only at
     for (float d : div_before) max_before = std::max(max_before, double(std::fabs(d)));
 
     PressureSolver solver;
+    ProjectionWorkspace ws;
     std::vector<double> p(cells.count(), 0.0);
     const float dt = 0.01f;
-    const ProjectionResult r = project(u, phi, faces, boundary, front, dt, kTolerance, solver, p);
+    const ProjectionResult r = project(u, phi, faces, boundary, front, dt, kTolerance, solver, p, ws);
     INFO("MGPCG iterations " << r.solve.iterations << ", relative residual " << r.solve.relative_residual);
     CHECK(r.solve.relative_residual <= kTolerance);
 
@@ -136,7 +139,9 @@ TEST_CASE("projection: the pressure jump p_h - p_f = -(rho_f/rho_h - 1) rho_f S^
     const float KS = front.K() * front.S_m_per_s;
     const FluidBoundary boundary = column_boundary(cells);
     FacePhases faces;
-    classify_faces(phi, front, 6.0f * dx, faces);
+    NormalField normals;
+    level_set_normals(phi, 6.0f * dx, normals);
+    classify_faces(phi, normals, front, 6.0f * dx, faces);
     MacGrid u(cells, dx);
     Field3& v = u.component(1);
     for (int k = 0; k < cells.nz; ++k)
@@ -145,8 +150,9 @@ TEST_CASE("projection: the pressure jump p_h - p_f = -(rho_f/rho_h - 1) rho_f S^
                 v(i, j, k) = faces.fuel[1][v.index(i, j, k)] ? 0.0f : KS;
     const MacGrid before = u;
     PressureSolver solver;
+    ProjectionWorkspace ws;
     std::vector<double> p(cells.count(), 0.0);
-    project(u, phi, faces, boundary, front, 0.01f, kTolerance, solver, p);
+    project(u, phi, faces, boundary, front, 0.01f, kTolerance, solver, p, ws);
     const double jump_expected = double(front.pressure_jump_Pa());  // p_h - p_f
     for (int j = 0; j < cells.ny; ++j) {
         const double p_cell = p[phi.index(1, j, 2)];

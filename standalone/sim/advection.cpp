@@ -20,23 +20,24 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
                     const MacGrid& src = fuel[n] ? u_fuel : u_hot;
                     const float x = (float(i) + offset[0]) * h, y = (float(j) + offset[1]) * h,
                                 z = (float(k) + offset[2]) * h;
-                    // Midpoint (RK2) trace back.
-                    const Vec3f v0 = src.velocity_at(x, y, z);
-                    const float hx = x - 0.5f * dt_s * v0[0], hy = y - 0.5f * dt_s * v0[1], hz = z - 0.5f * dt_s * v0[2];
-                    const Vec3f v1 = src.velocity_at(hx, hy, hz);
-                    dst[n] = src.component(axis).sample(x - dt_s * v1[0], y - dt_s * v1[1], z - dt_s * v1[2]);
+                    // Forward-Euler trace back with the face's own component exact.
+                    Vec3f v0 = src.velocity_at(x, y, z);
+                    v0[std::size_t(axis)] = src.component(axis)[n];
+                    dst[n] = src.component(axis).sample(x - dt_s * v0[0], y - dt_s * v0[1], z - dt_s * v0[2]);
                 }
     }
 }
 
-void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float dt_s) {
+void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float dt_s, ScalarWorkspace& ws) {
     if (fields.empty()) return;
     const Dims d = fields[0]->dims();
     const float h = fields[0]->h_m();
     const std::size_t count = fields.size();
     // Forward semi-Lagrangian step.
-    std::vector<Field3> forward(count);
-    for (std::size_t f = 0; f < count; ++f) forward[f] = Field3(d, h, fields[f]->offset());
+    std::vector<Field3>& forward = ws.forward;
+    forward.resize(count);
+    for (std::size_t f = 0; f < count; ++f)
+        if (!(forward[f].dims() == d)) forward[f] = Field3(d, h, fields[f]->offset());
 #pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
@@ -49,7 +50,9 @@ void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float 
             }
     // Backward step, error correction, limiter (into a separate buffer: neighbours
     // still read the forward values).
-    std::vector<std::vector<float>> result(count, std::vector<float>(d.count()));
+    std::vector<std::vector<float>>& result = ws.result;
+    result.resize(count);
+    for (std::vector<float>& r : result) r.resize(d.count());
 #pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)

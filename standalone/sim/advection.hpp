@@ -9,7 +9,7 @@
 
 namespace pyre::sim {
 
-// out = u advected by itself over dt. A face of phase P traces back with, and
+// out = u advected by itself over dt (forward-Euler trace). A face of phase P traces back with, and
 // samples, the velocity of its own phase (u_fuel or u_hot: ghost values on the far
 // side of the front), so that the jump does not smear into either gas.
 void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces, float dt_s,
@@ -17,6 +17,10 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
 
 // Advects every field of `fields` (same dims, cell centred) with u over dt
 // (MacCormack with the limiter clamping to the 8 points of the backward sample).
-void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float dt_s);
+struct ScalarWorkspace {
+    std::vector<Field3> forward;
+    std::vector<std::vector<float>> result;
+};
+void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float dt_s, ScalarWorkspace& workspace);
 
 }  // namespace pyre::sim

@@ -60,6 +60,15 @@ struct FireSolver::State {
     PressureSolver solver;
     float max_source_speed = 0;
 
+    // Per-step buffers kept between steps (no allocation in the loop).
+    MacGrid u_fuel, u_hot, u_new;
+    Field3 phi_new, T_coarse;
+    FacePhases faces_old, faces_new;
+    NormalField normals;
+    ScalarWorkspace scalar_ws;
+    VorticityWorkspace vorticity_ws;
+    ProjectionWorkspace projection_ws;
+
     void apply_sources(Field3& level_set) const {
         const std::size_t size = level_set.data().size();
 #pragma omp parallel for schedule(static) if (parallel_worth(size))
@@ -137,34 +146,30 @@ void FireSolver::State::substep(float dt_s, StepStats& stats) {
     apply_sources(phi);
     apply_fixed_velocity(u);
 
-    FacePhases faces_old;
-    classify_faces(phi, front, band_m, faces_old);
-    MacGrid u_fuel, u_hot;
+    level_set_normals(phi, band_m, normals);
+    classify_faces(phi, normals, front, band_m, faces_old);
     phase_velocity(u, faces_old, true, u_fuel);
     phase_velocity(u, faces_old, false, u_hot);
 
     // Level set: w = u_f + S n, then back to a signed distance.
-    Field3 phi_new;
-    advect_level_set(phi, u_fuel, front.S_m_per_s, dt_s, phi_new);
+    advect_level_set(phi, normals, u_fuel, front.S_m_per_s, dt_s, phi_new);
     apply_sources(phi_new);
     reinitialise(phi_new, band_m);
 
     // Velocity and scalars.
-    MacGrid u_new;
     advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);
-    advect_scalars({&Y, &T_K, &soot}, u_hot, dt_s);
+    advect_scalars({&Y, &T_K, &soot}, u_hot, dt_s, scalar_ws);
     update_combustion(phi_new, Y, T_K, soot, combustion, dt_s);
 
-    FacePhases faces_new;
-    classify_faces(phi_new, front, band_m, faces_new);
+    level_set_normals(phi_new, band_m, normals);
+    classify_faces(phi_new, normals, front, band_m, faces_new);
     convert_swept_faces(faces_old, faces_new, u_new);
 
     // Forces: buoyancy from the temperature averaged down to the velocity cells.
     const int r = scene.scalar_upres;
-    Field3 T_coarse;
     const Field3* T_for_buoyancy = &T_K;
     if (r > 1) {
-        T_coarse = Field3(cells, dx_m, {0.5f, 0.5f, 0.5f});
+        if (!(T_coarse.dims() == cells)) T_coarse = Field3(cells, dx_m, {0.5f, 0.5f, 0.5f});
         const float inv = 1.0f / float(r * r * r);
 #pragma omp parallel for schedule(static) if (parallel_worth(cells.count()))
         for (int k = 0; k < cells.nz; ++k)
@@ -179,16 +184,17 @@ void FireSolver::State::substep(float dt_s, StepStats& stats) {
         T_for_buoyancy = &T_coarse;
     }
     add_buoyancy(u_new, *T_for_buoyancy, float(scene.buoyancy_alpha_m_per_s2_K), float(scene.T_air_K), dt_s);
-    add_vorticity_confinement(u_new, phi_new, float(scene.vorticity_eps_fuel), float(scene.vorticity_eps_hot), dt_s);
+    add_vorticity_confinement(u_new, phi_new, float(scene.vorticity_eps_fuel), float(scene.vorticity_eps_hot), dt_s,
+                              vorticity_ws);
     apply_fixed_velocity(u_new);
 
-    const ProjectionResult pr =
-        project(u_new, phi_new, faces_new, boundary, front, dt_s, scene.pressure_tolerance, solver, p_Pa);
+    const ProjectionResult pr = project(u_new, phi_new, faces_new, boundary, front, dt_s, scene.pressure_tolerance,
+                                        solver, p_Pa, projection_ws);
     stats.pressure_iterations_max = std::max(stats.pressure_iterations_max, pr.solve.iterations);
     stats.pressure_residual_max = std::max(stats.pressure_residual_max, pr.solve.relative_residual);
 
-    u = std::move(u_new);
-    phi = std::move(phi_new);
+    std::swap(u, u_new);
+    std::swap(phi, phi_new);
 }
 
 void FireSolver::State::check_finite() const {

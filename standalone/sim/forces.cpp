@@ -17,18 +17,24 @@ void add_buoyancy(MacGrid& u, const Field3& T_K, float alpha, float T_air_K, flo
             }
 }
 
-void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, float eps_hot, float dt_s) {
+void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, float eps_hot, float dt_s,
+                               VorticityWorkspace& ws) {
     if (eps_fuel == 0.0f && eps_hot == 0.0f) return;
     const Dims c = u.cells();
     const float h = u.dx_m();
     const Vec3f centred{0.5f, 0.5f, 0.5f};
-    std::array<Field3, 3> vel, omega, force;
-    for (int a = 0; a < 3; ++a) {
-        vel[a] = Field3(c, h, centred);
-        omega[a] = Field3(c, h, centred);
-        force[a] = Field3(c, h, centred);
+    std::array<Field3, 3>& vel = ws.vel;
+    std::array<Field3, 3>& omega = ws.omega;
+    std::array<Field3, 3>& force = ws.force;
+    if (!(ws.omega_len.dims() == c)) {
+        for (int a = 0; a < 3; ++a) {
+            vel[a] = Field3(c, h, centred);
+            omega[a] = Field3(c, h, centred);
+            force[a] = Field3(c, h, centred);
+        }
+        ws.omega_len = Field3(c, h, centred);
     }
-    Field3 omega_len(c, h, centred);
+    Field3& omega_len = ws.omega_len;
 #pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (int k = 0; k < c.nz; ++k)
         for (int j = 0; j < c.ny; ++j)
@@ -63,7 +69,10 @@ void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, fl
                 float N[3] = {deriv(omega_len, i, j, k, 0), deriv(omega_len, i, j, k, 1), deriv(omega_len, i, j, k, 2)};
                 const float len = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
                 const float eps = phi(i, j, k) > 0.0f ? eps_fuel : eps_hot;
-                if (len < 1e-12f || eps == 0.0f) continue;
+                if (len < 1e-12f || eps == 0.0f) {
+                    for (int a = 0; a < 3; ++a) force[a](i, j, k) = 0.0f;
+                    continue;
+                }
                 for (float& n : N) n /= len;
                 const float wx = omega[0](i, j, k), wy = omega[1](i, j, k), wz = omega[2](i, j, k);
                 const float s = eps * h;

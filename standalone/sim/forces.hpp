@@ -9,6 +9,11 @@ void add_buoyancy(MacGrid& u, const Field3& T_K, float alpha_m_per_s2_K, float T
 
 // Vorticity confinement (Fedkiw, Stam & Jensen 2001; Nguyen02 Eq. 10):
 // f = eps h (N x omega), N = grad|omega| / |grad|omega||, eps per phase by phi's sign.
-void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, float eps_hot, float dt_s);
+struct VorticityWorkspace {
+    std::array<Field3, 3> vel, omega, force;
+    Field3 omega_len;
+};
+void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, float eps_hot, float dt_s,
+                               VorticityWorkspace& workspace);
 
 }  // namespace pyre::sim

@@ -30,13 +30,34 @@ float centred_derivative(const Field3& f, int i, int j, int k, int axis) {
     return (f(hi[0], hi[1], hi[2]) - f(lo[0], lo[1], lo[2])) / (float(span) * f.h_m());
 }
 
-void classify_faces(const Field3& phi, const FrontProperties& front, float band_m, FacePhases& out) {
+void level_set_normals(const Field3& phi, float band_m, NormalField& n) {
+    const Dims d = phi.dims();
+    for (Field3& f : n)
+        if (!(f.dims() == d)) f = Field3(d, phi.h_m(), phi.offset());
+#pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
+    for (int k = 0; k < d.nz; ++k)
+        for (int j = 0; j < d.ny; ++j)
+            for (int i = 0; i < d.nx; ++i) {
+                const std::size_t c = phi.index(i, j, k);
+                float g[3] = {0.0f, 0.0f, 0.0f};
+                if (std::fabs(phi[c]) < band_m) {
+                    for (int a = 0; a < 3; ++a) g[a] = centred_derivative(phi, i, j, k, a);
+                    const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+                    const float inv = len > 1e-6f ? 1.0f / len : 0.0f;
+                    for (float& v : g) v *= inv;
+                }
+                for (int a = 0; a < 3; ++a) n[a][c] = g[a];
+            }
+}
+
+void classify_faces(const Field3& phi, const NormalField& normals, const FrontProperties& front, float band_m,
+                    FacePhases& out) {
     const Dims cells = phi.dims();
     const float KS = front.K() * front.S_m_per_s;
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
-        out.fuel[axis].assign(fd.count(), 0);
-        out.g_m_per_s[axis].assign(fd.count(), 0.0f);
+        out.fuel[axis].resize(fd.count());
+        out.g_m_per_s[axis].resize(fd.count());
         std::uint8_t* fuel = out.fuel[axis].data();
         float* g = out.g_m_per_s[axis].data();
 #pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
@@ -46,27 +67,17 @@ void classify_faces(const Field3& phi, const FrontProperties& front, float band_
                     int a[3], b[3];
                     const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
                     const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
-                    const float pa = has_a ? phi(a[0], a[1], a[2]) : phi(b[0], b[1], b[2]);
-                    const float pb = has_b ? phi(b[0], b[1], b[2]) : pa;
-                    const float phi_face = 0.5f * (pa + pb);
+                    const std::size_t ca = has_a ? phi.index(a[0], a[1], a[2]) : phi.index(b[0], b[1], b[2]);
+                    const std::size_t cb = has_b ? phi.index(b[0], b[1], b[2]) : ca;
+                    const float phi_face = 0.5f * (phi[ca] + phi[cb]);
                     const std::size_t n = std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
                     fuel[n] = phi_face > 0.0f ? 1 : 0;
+                    g[n] = 0.0f;
                     if (KS == 0.0f || std::fabs(phi_face) > band_m) continue;
-                    // Normal at the face: mean of the two cells' gradients, the face-axis
-                    // component by the compact difference across the face.
-                    const int* ca = has_a ? a : b;
-                    const int* cb = has_b ? b : a;
-                    float grad[3];
-                    for (int d = 0; d < 3; ++d) {
-                        if (d == axis && has_a && has_b) {
-                            grad[d] = (pb - pa) / phi.h_m();
-                        } else {
-                            grad[d] = 0.5f * (centred_derivative(phi, ca[0], ca[1], ca[2], d) +
-                                              centred_derivative(phi, cb[0], cb[1], cb[2], d));
-                        }
-                    }
-                    const float len = std::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
-                    if (len > 1e-6f) g[n] = KS * grad[axis] / len;
+                    float m[3];
+                    for (int d = 0; d < 3; ++d) m[d] = normals[d][ca] + normals[d][cb];
+                    const float len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+                    if (len > 1e-6f) g[n] = KS * m[axis] / len;
                 }
     }
 }
@@ -141,7 +152,7 @@ void phase_divergence(const MacGrid& u, const FacePhases& faces, const Field3& p
 
 ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces, const FluidBoundary& boundary,
                          const FrontProperties& front, float dt_s, double tolerance, PressureSolver& solver,
-                         std::vector<double>& p_Pa) {
+                         std::vector<double>& p_Pa, ProjectionWorkspace& ws) {
     const Dims cells = u.cells();
     const float dx = u.dx_m();
     const float J = -front.pressure_jump_Pa();  // p_f - p_h = K rho_f S^2 >= 0
@@ -149,7 +160,7 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
 
     // Face coefficients beta = 1/rho (Liu-Fedkiw-Kang: rho interpolated by the front's
     // position on a face that crosses it), 0 on prescribed faces.
-    std::array<std::vector<float>, 3> beta;
+    std::array<std::vector<float>, 3>& beta = ws.beta;
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
         beta[axis].assign(fd.count(), 0.0f);
@@ -184,7 +195,7 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
 
     // Right-hand side: -div(own phase u*)/dt + the known pressure jump (Nguyen02 Eq. 5)
     // of every face crossing the front, so that A stays the symmetric Laplacian.
-    std::vector<float> rhs;
+    std::vector<float>& rhs = ws.rhs;
     phase_divergence(u, faces, phi, boundary, rhs);
     const float inv_dt = 1.0f / dt_s, inv_dx2 = 1.0f / (dx * dx);
 #pragma omp parallel for schedule(static) if (parallel_worth(cells.count()))

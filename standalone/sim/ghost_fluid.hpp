@@ -41,8 +41,15 @@ struct FluidBoundary {
     std::vector<std::uint8_t> solid_cell;            // 1: cell not in the solve (a source's inside)
 };
 
-// Classifies faces and computes the ghost offsets from phi (cell centred, metres).
-void classify_faces(const Field3& phi, const FrontProperties& front, float band_m, FacePhases& out);
+// Unit normal n = grad phi / |grad phi| at the cells within band_m of the front
+// (central differences), 0 elsewhere.
+using NormalField = std::array<Field3, 3>;
+void level_set_normals(const Field3& phi, float band_m, NormalField& n);
+
+// Classifies faces and computes the ghost offsets from phi (cell centred, metres)
+// and its normals (the face normal is the normalised mean of its two cells').
+void classify_faces(const Field3& phi, const NormalField& normals, const FrontProperties& front, float band_m,
+                    FacePhases& out);
 
 // The velocity of one phase on every face: faces of that phase as stored, faces of
 // the other phase through the jump (their ghost values).
@@ -66,9 +73,13 @@ struct ProjectionResult {
 // the front's position, Liu-Fedkiw-Kang) and the pressure jump moved to the right
 // hand side, keeping the matrix symmetric positive definite. p is the warm start
 // and the result (Pa).
+struct ProjectionWorkspace {
+    std::array<std::vector<float>, 3> beta;
+    std::vector<float> rhs;
+};
 ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces, const FluidBoundary& boundary,
                          const FrontProperties& front, float dt_s, double tolerance, PressureSolver& solver,
-                         std::vector<double>& p_Pa);
+                         std::vector<double>& p_Pa, ProjectionWorkspace& workspace);
 
 // Derivative of a cell-centred field along `axis` at cell (i, j, k) (central, one
 // sided at the box edges), per metre.

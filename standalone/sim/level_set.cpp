@@ -7,7 +7,8 @@
 
 namespace pyre::sim {
 
-void advect_level_set(const Field3& phi, const MacGrid& u_fuel, float S_m_per_s, float dt_s, Field3& phi_out) {
+void advect_level_set(const Field3& phi, const std::array<Field3, 3>& n, const MacGrid& u_fuel, float S_m_per_s,
+                      float dt_s, Field3& phi_out) {
     const Dims d = phi.dims();
     const float h = phi.h_m();
     if (!(phi_out.dims() == d)) phi_out = Field3(d, h, phi.offset());
@@ -15,18 +16,12 @@ void advect_level_set(const Field3& phi, const MacGrid& u_fuel, float S_m_per_s,
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
             for (int i = 0; i < d.nx; ++i) {
+                const std::size_t c = phi.index(i, j, k);
                 const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
-                Vec3f w = u_fuel.cell_centred(i, j, k);
-                const float gx = centred_derivative(phi, i, j, k, 0), gy = centred_derivative(phi, i, j, k, 1),
-                            gz = centred_derivative(phi, i, j, k, 2);
-                const float len = std::sqrt(gx * gx + gy * gy + gz * gz);
-                if (len > 1e-6f) {
-                    const float s = S_m_per_s / len;
-                    w[0] += s * gx;
-                    w[1] += s * gy;
-                    w[2] += s * gz;
-                }
-                phi_out(i, j, k) = phi.sample(x - dt_s * w[0], y - dt_s * w[1], z - dt_s * w[2]);
+                const Vec3f u = u_fuel.cell_centred(i, j, k);
+                const float wx = u[0] + S_m_per_s * n[0][c], wy = u[1] + S_m_per_s * n[1][c],
+                            wz = u[2] + S_m_per_s * n[2][c];
+                phi_out[c] = phi.sample(x - dt_s * wx, y - dt_s * wy, z - dt_s * wz);
             }
 }
 

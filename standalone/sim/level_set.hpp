@@ -9,7 +9,9 @@ namespace pyre::sim {
 
 // phi_out(x) = phi(x - dt w(x)), w = u_fuel(x) + S n(x) (semi-Lagrangian, Nguyen02 Eq. 3).
 // u_fuel is the fuel velocity on every face (ghost values on the hot side).
-void advect_level_set(const Field3& phi, const MacGrid& u_fuel, float S_m_per_s, float dt_s, Field3& phi_out);
+// n: phi's unit normals (level_set_normals, 0 beyond the band).
+void advect_level_set(const Field3& phi, const std::array<Field3, 3>& n, const MacGrid& u_fuel, float S_m_per_s,
+                      float dt_s, Field3& phi_out);
 
 // Reinitialises phi to a signed distance within band_m of the front (first-order fast
 // sweeping, Zhao 2005, on the bounding box of the band); |phi| is clamped to band_m

@@ -71,19 +71,23 @@ template double dot(const std::vector<float>&, const std::vector<float>&);
 template double dot(const std::vector<double>&, const std::vector<double>&);
 
 void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::vector<float>, 3>& beta) {
-    levels_.clear();
-    Level fine;
-    fine.n = cells;
-    fine.h_m = h_m;
-    fine.beta = beta;
-    levels_.push_back(std::move(fine));
-    while (true) {
-        const Dims f = levels_.back().n;
-        if (std::min({f.nx, f.ny, f.nz}) <= kCoarsestMaxDim) break;
-        Level coarse;
-        coarse.n = Dims{(f.nx + 1) / 2, (f.ny + 1) / 2, (f.nz + 1) / 2};
-        coarse.h_m = levels_.back().h_m * 2.0f;
-        const Level& F = levels_.back();
+    // The hierarchy's sizes; existing levels' storage is reused (no allocation when
+    // the grid does not change between steps).
+    std::vector<Dims> sizes{cells};
+    while (std::min({sizes.back().nx, sizes.back().ny, sizes.back().nz}) > kCoarsestMaxDim) {
+        const Dims f = sizes.back();
+        sizes.push_back(Dims{(f.nx + 1) / 2, (f.ny + 1) / 2, (f.nz + 1) / 2});
+    }
+    levels_.resize(sizes.size());
+    for (std::size_t l = 0; l < sizes.size(); ++l) {
+        levels_[l].n = sizes[l];
+        levels_[l].h_m = h_m * float(1 << l);
+    }
+    for (int axis = 0; axis < 3; ++axis) levels_[0].beta[axis] = beta[axis];
+    for (std::size_t l = 1; l < levels_.size(); ++l) {
+        const Level& F = levels_[l - 1];
+        Level& coarse = levels_[l];
+        const Dims f = F.n;
         for (int axis = 0; axis < 3; ++axis) {
             const Dims cd = face_dims(coarse.n, axis);
             const int fine_extent = axis == 0 ? f.nx : axis == 1 ? f.ny : f.nz;
@@ -115,7 +119,6 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
                         coarse.beta[axis][face_index(coarse.n, axis, I, J, K)] = 0.25f * sum;
                     }
         }
-        levels_.push_back(std::move(coarse));
     }
     for (Level& L : levels_) {
         const Dims n = L.n;
@@ -178,55 +181,80 @@ void PressureSolver::smooth(Level& L, int colour) const {
         }
 }
 
-void PressureSolver::restrict_to(const Level& fine, Level& coarse) const {
-    const Dims f = fine.n, c = coarse.n;
-#pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
-    for (int K = 0; K < c.nz; ++K)
-        for (int J = 0; J < c.ny; ++J)
-            for (int I = 0; I < c.nx; ++I) {
+namespace {
+
+inline int extent_of(Dims d, int axis) { return axis == 0 ? d.nx : axis == 1 ? d.ny : d.nz; }
+inline std::size_t stride_of(Dims d, int axis) {
+    return axis == 0 ? 1 : axis == 1 ? std::size_t(d.nx) : std::size_t(d.nx) * std::size_t(d.ny);
+}
+
+// One axis of the transpose of trilinear prolongation: dst (coarse along `axis`)
+// gathers src's fine points 2I-1 .. 2I+2 with their prolongation weights.
+void restrict_axis(const std::vector<float>& src, Dims sd, std::vector<float>& dst, Dims dd, int axis) {
+    const int nf = extent_of(sd, axis), nc = extent_of(dd, axis);
+    const std::size_t s_stride = stride_of(sd, axis);
+    dst.resize(dd.count());
+#pragma omp parallel for schedule(static) if (parallel_worth(sd.count()))
+    for (int k = 0; k < dd.nz; ++k)
+        for (int j = 0; j < dd.ny; ++j)
+            for (int i = 0; i < dd.nx; ++i) {
+                int c[3] = {i, j, k};
+                const int I = c[axis];
+                c[axis] = 0;
+                const std::size_t base = std::size_t(c[0]) + std::size_t(sd.nx) * (std::size_t(c[1]) + std::size_t(sd.ny) * std::size_t(c[2]));
                 float sum = 0.0f;
-                for (int k = std::max(0, 2 * K - 1); k <= std::min(f.nz - 1, 2 * K + 2); ++k) {
-                    const float wk = weight(k, K, c.nz);
-                    if (wk == 0.0f) continue;
-                    for (int j = std::max(0, 2 * J - 1); j <= std::min(f.ny - 1, 2 * J + 2); ++j) {
-                        const float wjk = wk * weight(j, J, c.ny);
-                        if (wjk == 0.0f) continue;
-                        const std::size_t row = std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
-                        for (int i = std::max(0, 2 * I - 1); i <= std::min(f.nx - 1, 2 * I + 2); ++i)
-                            sum += wjk * weight(i, I, c.nx) * fine.r[row + std::size_t(i)];
-                    }
-                }
-                const std::size_t n = std::size_t(I) + std::size_t(c.nx) * (std::size_t(J) + std::size_t(c.ny) * std::size_t(K));
-                coarse.b[n] = coarse.diag[n] > 0.0f ? 0.125f * sum : 0.0f;
+                for (int f = std::max(0, 2 * I - 1); f <= std::min(nf - 1, 2 * I + 2); ++f)
+                    sum += weight(f, I, nc) * src[base + std::size_t(f) * s_stride];
+                dst[std::size_t(i) + std::size_t(dd.nx) * (std::size_t(j) + std::size_t(dd.ny) * std::size_t(k))] = sum;
             }
 }
 
-void PressureSolver::prolongate_add(const Level& coarse, Level& fine) const {
-    const Dims f = fine.n, c = coarse.n;
-#pragma omp parallel for schedule(static) if (parallel_worth(f.count()))
-    for (int k = 0; k < f.nz; ++k)
-        for (int j = 0; j < f.ny; ++j)
-            for (int i = 0; i < f.nx; ++i) {
-                const std::size_t n = std::size_t(i) + std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
-                if (fine.diag[n] <= 0.0f) continue;
-                const int pi = i >> 1, pj = j >> 1, pk = k >> 1;
-                const int oi = (i & 1) ? pi + 1 : pi - 1, oj = (j & 1) ? pj + 1 : pj - 1, ok = (k & 1) ? pk + 1 : pk - 1;
-                float sum = 0.0f;
-                for (int K : {pk, ok}) {
-                    if (K < 0 || K >= c.nz) continue;
-                    const float wk = weight(k, K, c.nz);
-                    for (int J : {pj, oj}) {
-                        if (J < 0 || J >= c.ny) continue;
-                        const float wjk = wk * weight(j, J, c.ny);
-                        for (int I : {pi, oi}) {
-                            if (I < 0 || I >= c.nx) continue;
-                            sum += wjk * weight(i, I, c.nx) *
-                                   coarse.x[std::size_t(I) + std::size_t(c.nx) * (std::size_t(J) + std::size_t(c.ny) * std::size_t(K))];
-                        }
-                    }
-                }
-                fine.x[n] += sum;
+// One axis of trilinear prolongation: dst (fine along `axis`) from src's parent and
+// neighbour points.
+void prolongate_axis(const std::vector<float>& src, Dims sd, std::vector<float>& dst, Dims dd, int axis) {
+    const int nc = extent_of(sd, axis);
+    const std::size_t s_stride = stride_of(sd, axis);
+    dst.resize(dd.count());
+#pragma omp parallel for schedule(static) if (parallel_worth(dd.count()))
+    for (int k = 0; k < dd.nz; ++k)
+        for (int j = 0; j < dd.ny; ++j)
+            for (int i = 0; i < dd.nx; ++i) {
+                int c[3] = {i, j, k};
+                const int f = c[axis];
+                c[axis] = 0;
+                const std::size_t base = std::size_t(c[0]) + std::size_t(sd.nx) * (std::size_t(c[1]) + std::size_t(sd.ny) * std::size_t(c[2]));
+                const int parent = f >> 1;
+                const int other = (f & 1) ? parent + 1 : parent - 1;
+                float value = weight(f, parent, nc) * src[base + std::size_t(parent) * s_stride];
+                if (other >= 0 && other < nc) value += 0.25f * src[base + std::size_t(other) * s_stride];
+                dst[std::size_t(i) + std::size_t(dd.nx) * (std::size_t(j) + std::size_t(dd.ny) * std::size_t(k))] = value;
             }
+}
+
+}  // namespace
+
+// R = P^T / 8, one axis at a time (P is separable).
+void PressureSolver::restrict_to(const Level& fine, Level& coarse) {
+    const Dims f = fine.n, c = coarse.n;
+    const Dims a{c.nx, f.ny, f.nz}, b{c.nx, c.ny, f.nz};
+    restrict_axis(fine.r, f, tmp_a_, a, 0);
+    restrict_axis(tmp_a_, a, tmp_b_, b, 1);
+    restrict_axis(tmp_b_, b, coarse.b, c, 2);
+    const std::size_t size = c.count();
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+    for (std::size_t n = 0; n < size; ++n) coarse.b[n] = coarse.diag[n] > 0.0f ? 0.125f * coarse.b[n] : 0.0f;
+}
+
+void PressureSolver::prolongate_add(const Level& coarse, Level& fine) {
+    const Dims f = fine.n, c = coarse.n;
+    const Dims a{c.nx, c.ny, f.nz}, b{c.nx, f.ny, f.nz};
+    prolongate_axis(coarse.x, c, tmp_a_, a, 2);
+    prolongate_axis(tmp_a_, a, tmp_b_, b, 1);
+    prolongate_axis(tmp_b_, b, tmp_c_, f, 0);
+    const std::size_t size = f.count();
+#pragma omp parallel for schedule(static) if (parallel_worth(size))
+    for (std::size_t n = 0; n < size; ++n)
+        if (fine.diag[n] > 0.0f) fine.x[n] += tmp_c_[n];
 }
 
 // A symmetric V-cycle: red-black sweeps down, black-red sweeps up, so that the
@@ -266,7 +294,8 @@ PressureSolveStats PressureSolver::solve(const std::vector<float>& b_in, std::ve
     const Level& L0 = levels_[0];
     const std::size_t size = b_in.size();
     p_out.resize(size, 0.0);
-    std::vector<double> b(size), p(size), r(size), z(size), d(size), q(size);
+    std::vector<double>&b = b_, &p = p_, &r = r_, &z = z_, &d = d_, &q = q_;
+    for (std::vector<double>* v : {&b, &p, &r, &z, &d, &q}) v->resize(size);
 #pragma omp parallel for schedule(static) if (parallel_worth(size))
     for (std::size_t c = 0; c < size; ++c) {
         const bool in = L0.diag[c] > 0.0f;
@@ -309,7 +338,7 @@ PressureSolveStats PressureSolver::solve(const std::vector<float>& b_in, std::ve
             for (std::size_t c = 0; c < size; ++c) d[c] = z[c] + beta * d[c];
         }
     }
-    p_out.swap(p);
+    std::copy(p.begin(), p.end(), p_out.begin());
     return stats;
 }
 

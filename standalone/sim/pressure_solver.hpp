@@ -48,12 +48,14 @@ private:
     void residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
                   std::vector<float>& r) const;
     void smooth(Level& L, int colour) const;
-    void restrict_to(const Level& fine, Level& coarse) const;
-    void prolongate_add(const Level& coarse, Level& fine) const;
+    void restrict_to(const Level& fine, Level& coarse);
+    void prolongate_add(const Level& coarse, Level& fine);
     void v_cycle(int level);
     void precondition(const std::vector<double>& r, std::vector<double>& z);
 
     std::vector<Level> levels_;
+    std::vector<double> b_, p_, r_, z_, d_, q_;  // CG vectors, kept between solves
+    std::vector<float> tmp_a_, tmp_b_, tmp_c_;     // separable transfer passes
 };
 
 // Deterministic dot product (fixed partition per thread, partials summed in order).
