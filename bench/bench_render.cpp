@@ -177,7 +177,9 @@ int main(int argc, char** argv) {
     MediumOptions so;
     so.mode = MediumMode::Spectral;
     so.bands.count = 16;
+    const double first_load_start = now_s();
     const GridMedium spectral = GridMedium::load(vdb, so);
+    const double spec_first_load = now_s() - first_load_start;  // builds the band table
     RenderSettings ss = rs;
     const ColourPipeline pipeline = ColourPipeline::embedded_default();
     const RGBFromXYZ rgb_from_xyz = pipeline.rgb_from_xyz(pipeline.scene_linear_space(), blackbody_xyz(1700.0));
@@ -218,7 +220,8 @@ int main(int argc, char** argv) {
                 one_thread / rgb_render, threads);
     std::printf("%-44s %10.3f %11.2fx rgb render time\n", "spectral-16 render only", spec_render,
                 spec_render / rgb_render);
-    std::printf("%-44s %10.3f %11.2fx rgb wall\n", "spectral-16 (load + render)", spec_wall, spec_wall / rgb_wall);
+    std::printf("%-44s %10.3f %11.2fx rgb wall (band table cached; first load %.2f s)\n",
+                "spectral-16 (load + render)", spec_wall, spec_wall / rgb_wall, spec_first_load);
     std::printf("%-44s %10.1f M samples/s\n", "spectral-16 rate", double(spec_stats.samples) / spec_render / 1e6);
     if (vdb_time >= 0.0)
         std::printf("%-44s %10.3f %11.2fx pyre rgb wall (pyre is %.2fx faster)\n",
@@ -230,8 +233,13 @@ int main(int argc, char** argv) {
     // 5. Walls: time and error of each method against `exact`, on the same scene.
     const int wsize = std::max(16, size / 2);
     const Camera wcam = default_camera(probe.bounds(), wsize, wsize, 40.0);
-    std::printf("\nwalls (%dx%d, side walls and floor, albedo 0.5; error over wall-lit pixels vs exact):\n",
-                wsize, wsize);
+    {
+        WallSettings probe_walls;
+        probe_walls.method = WallMethod::Exact;
+        std::printf("\nwalls (%dx%d, %zu emitting voxels, side walls and floor, albedo 0.5; error of the wall "
+                    "light over pixels > 1 %% of its peak, vs exact):\n",
+                    wsize, wsize, WallLighting(probe, probe_walls).emitter_count());
+    }
     std::printf("%-12s %10s %14s %14s\n", "method", "seconds", "mean rel err", "max rel err");
     Image exact_img;
     const Image no_walls = render(probe, wcam, rs);

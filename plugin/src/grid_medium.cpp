@@ -9,8 +9,11 @@
 #include <openvdb/tree/LeafManager.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
 
 namespace pyre {
 
@@ -156,6 +159,19 @@ CoordBBox active_box(const openvdb::GridBase& grid, const openvdb::math::Transfo
     return CoordBBox(Coord::round(a + openvdb::Vec3d(0.5)), Coord::round(b - openvdb::Vec3d(0.5)));
 }
 
+// The black-body band table for `bands`, built once per band set (frames of a
+// sequence share it; building it costs ~0.1 s per band).
+const TemperatureTable& band_table(const SpectralBands& bands) {
+    static std::mutex mutex;
+    static std::vector<std::pair<std::array<double, 3>, std::unique_ptr<TemperatureTable>>> cache;
+    const std::array<double, 3> key{double(bands.count), bands.lambda_min_nm, bands.lambda_max_nm};
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& entry : cache)
+        if (entry.first == key) return *entry.second;
+    cache.emplace_back(key, std::make_unique<TemperatureTable>(TemperatureTable::blackbody_bands(bands)));
+    return *cache.back().second;
+}
+
 }  // namespace
 
 GridMedium GridMedium::load(const std::string& path, const MediumOptions& options) {
@@ -287,7 +303,7 @@ GridMedium GridMedium::from_vdb(const VdbFile& file, const MediumOptions& option
         const double scale = options.spectral_emission_scale
                                  ? *options.spectral_emission_scale
                                  : numeric_meta(file_meta, "pyre:emission_scale").value_or(1.0);
-        const TemperatureTable table = TemperatureTable::blackbody_bands(medium.bands_);
+        const TemperatureTable& table = band_table(medium.bands_);
         // Kelvin per grid unit (Blender's 0–1 = 0–1000 K grids carry 1000).
         const float kelvin_per_unit =
             static_cast<float>(numeric_meta(file_meta, "pyre:temperature_scale").value_or(1.0));
