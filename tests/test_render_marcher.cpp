@@ -46,6 +46,17 @@ TEST_CASE("constant slab matches e(1 - exp(-sigma_a d))/sigma_a", "[render][anal
         CHECK(rel(r.transmittance, std::exp(-sigma * d)) < 1e-4);
         CHECK(r.samples == 500);
     }
+    // Eye inside the box, at its middle: only the far half is integrated.
+    {
+        MarchSettings s;
+        s.step_m = h / 7.0;
+        s.min_transmittance = 0.0;
+        float L[3];
+        const Ray inside{Vec3(0.5 * d - 0.5 * h, 0.0, 0.0), Vec3(1.0, 0.0, 0.0)};
+        const MarchResult r = Marcher(m, s).integrate(inside, 0.0, inf, L);
+        CHECK(r.box.t_enter == 0.0);
+        CHECK(rel(L[0], e * (1.0 - std::exp(-sigma * 0.5 * d)) / sigma) < 1e-5);
+    }
     // The exact quadrature is exact for constant coefficients at any step, even a
     // step that does not divide the chord.
     MarchSettings coarse;
