@@ -4,6 +4,7 @@
 #include "pyre/camera.hpp"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -16,8 +17,9 @@ namespace test_util {
 
 namespace fs = std::filesystem;
 
+// A fresh directory per test and process (test runs of several build trees may overlap).
 inline fs::path scratch_dir(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("pyre_test_" + name);
+    fs::path dir = fs::temp_directory_path() / ("pyre_test_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;

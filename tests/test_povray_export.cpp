@@ -73,8 +73,10 @@ Camera oblique_camera(int width, int height) {
     return Camera(Vec3(1.3, 1.15, 1.9), Vec3(0.15, 0.45, -0.05), Vec3(0.25, 1.0, -0.1), 45.0, width, height);
 }
 
-Image render_povray(const DenseVolume& v, const Camera& cam, const std::string& name) {
+Image render_povray(const DenseVolume& v, const Camera& cam, const std::string& name,
+                    test_util::fs::path* dir_out = nullptr) {
     const auto dir = test_util::scratch_dir(name);
+    if (dir_out) *dir_out = dir;
     const PovScene scene = write_povray_scene(v, cam, dir.string(), PovSettings{}, name);
     run_povray(scene);
     return read_linear_rgb(scene.image_path());
@@ -135,8 +137,9 @@ TEST_CASE("POV-Ray media equal the analytic integral: linear gradients locate vo
                 v.Le_b[v.offset(i, j, k)] = float(ramp(2, p.z));
             }
     const Camera cam = oblique_camera(96, 64);
-    const Image pov = render_povray(v, cam, "pov_gradient");
-    CHECK(test_util::exists(test_util::fs::temp_directory_path() / "pyre_test_pov_gradient" / "emission_r_negative.df3"));
+    test_util::fs::path dir;
+    const Image pov = render_povray(v, cam, "pov_gradient", &dir);
+    CHECK(test_util::exists(dir / "emission_r_negative.df3"));
 
     Image exact{96, 64, 3, std::vector<float>(96 * 64 * 3, 0.0f), ""};
     for (int j = 0; j < 64; ++j)
