@@ -107,9 +107,16 @@ int main(int argc, char** argv) {
         }
         pyre::sim::FireSolver solver(scene);
         std::vector<pyre::sim::StepStats> stats;
+        std::vector<double> frame_wall_s;
         const auto t0 = std::chrono::steady_clock::now();
-        for (int f = 0; f < o.frames; ++f) stats.push_back(solver.advance_frame());
+        for (int f = 0; f < o.frames; ++f) {
+            const auto tf = std::chrono::steady_clock::now();
+            stats.push_back(solver.advance_frame());
+            frame_wall_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count());
+        }
         const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::string frames_json;
+        for (double w : frame_wall_s) frames_json += (frames_json.empty() ? "" : ",") + std::to_string(w);
 
         long substeps = 0, iterations_sum = 0;
         int iterations_max = 0;
@@ -127,10 +134,12 @@ int main(int argc, char** argv) {
             "{\"solver\":\"pyre\",\"cells\":[%d,%d,%d],\"upres\":%d,\"dx_m\":%.9g,\"frames\":%d,\"fps\":%g,"
             "\"threads\":%d,\"wall_s\":%.3f,\"s_per_frame\":%.4f,\"s_per_sim_second\":%.3f,\"cfl\":%g,"
             "\"substeps_per_frame\":%.2f,\"pressure_tolerance\":%g,\"mgpcg_iterations_max\":%d,"
-            "\"mgpcg_iterations_mean_of_frame_max\":%.2f,\"pressure_residual_max\":%.3g,\"peak_rss_MiB\":%.1f}\n",
+            "\"mgpcg_iterations_mean_of_frame_max\":%.2f,\"pressure_residual_max\":%.3g,\"peak_rss_MiB\":%.1f,"
+            "\"frame_wall_s\":[%s]}\n",
             o.cells[0], o.cells[1], o.cells[2], o.upres, o.dx_m, o.frames, o.fps, omp_get_max_threads(), wall_s,
             wall_s / o.frames, wall_s / sim_s, scene.cfl, double(substeps) / o.frames, scene.pressure_tolerance,
-            iterations_max, double(iterations_sum) / o.frames, residual_max, usage.ru_maxrss / 1024.0);
+            iterations_max, double(iterations_sum) / o.frames, residual_max, usage.ru_maxrss / 1024.0,
+            frames_json.c_str());
     } catch (const pyre::Error& e) {
         std::fprintf(stderr, "bench_simulate: %s\n", e.what());
         return static_cast<int>(e.kind());

@@ -137,13 +137,17 @@ def main():
     print(f"pyre MGPCG iterations: max {max(x['mgpcg_iterations_max'] for x in pyre_runs)}, "
           f"mean of per-frame max {median_of(pyre_runs, 'mgpcg_iterations_mean_of_frame_max'):.1f}")
 
-    with_output = bench_pyre_with_output(args, cells, args.extra_frames)
-    upres = bench_pyre(args, cells, args.extra_frames, upres=2)
-    print(f"pyre with output (`pyre simulate`, emission baked, VDBs written), {args.extra_frames} frames: "
-          f"{with_output['s_per_sim_second']:.2f} s/sim s ({with_output['MiB_per_frame']:.1f} MiB/frame)")
-    print(f"pyre with scalar up-res 2 ({cells[0]*2}x{cells[1]*2}x{cells[2]*2} scalars), {args.extra_frames} frames, "
-          f"no output: {upres['s_per_sim_second']:.2f} s/sim s, peak {upres['peak_rss_MiB']:.0f} MiB")
-    summary.update({"pyre_with_output_s_per_sim_second": with_output["s_per_sim_second"],
+    # The same first frames of the comparison runs, without output, as the baseline.
+    n = min(args.extra_frames, args.frames)
+    base = statistics.median(sum(x["frame_wall_s"][:n]) for x in pyre_runs) / (n / args.fps)
+    with_output = bench_pyre_with_output(args, cells, n)
+    upres = bench_pyre(args, cells, n, upres=2)
+    print(f"pyre, first {n} frames: no output {base:.2f} s/sim s; with output (`pyre simulate`: start-up, "
+          f"emission baked, VDBs written) {with_output['s_per_sim_second']:.2f} s/sim s "
+          f"({with_output['MiB_per_frame']:.1f} MiB/frame); scalar up-res 2 ({cells[0]*2}x{cells[1]*2}x{cells[2]*2} "
+          f"scalars, no output) {upres['s_per_sim_second']:.2f} s/sim s, peak {upres['peak_rss_MiB']:.0f} MiB")
+    summary.update({"pyre_first_frames": n, "pyre_first_frames_s_per_sim_second": base,
+                    "pyre_with_output_s_per_sim_second": with_output["s_per_sim_second"],
                     "pyre_upres2_s_per_sim_second": upres["s_per_sim_second"]})
 
     sweep = []
