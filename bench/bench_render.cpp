@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -29,6 +30,13 @@ namespace {
 
 double now_s() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Process CPU time (all threads), to tell a slow machine from a shared one.
+double cpu_s() {
+    timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 double median(std::vector<double> v) {
@@ -145,7 +153,9 @@ int main(int argc, char** argv) {
         const GridMedium m = GridMedium::load(vdb, MediumOptions{});
         render(m, cam, rs, &rgb_stats);
     });
+    const double cpu0 = cpu_s();
     const double rgb_render = time_median(repeats, [&] { render(probe, cam, rs, &rgb_stats); });
+    const double rgb_cpu = (cpu_s() - cpu0) / repeats;
     const double rgb_rate = double(rgb_stats.samples) / rgb_render;
     // A dense volume filling the frame: marching dominates (few misses, no skipping).
     const GridMedium dense = [] {
@@ -210,9 +220,11 @@ int main(int argc, char** argv) {
     std::printf("%-44s %10s %12s\n", "case", "median s", "ratio");
     std::printf("%-44s %10.3f %12s\n", "rgb render (load + render)", rgb_wall, "1.00");
     std::printf("%-44s %10.3f %12s\n", "rgb render only", rgb_render, "");
-    std::printf("%-44s %10.1f M samples/s (%llu samples, %.1f per ray)\n", "rgb rate", rgb_rate / 1e6,
-                static_cast<unsigned long long>(rgb_stats.samples),
-                double(rgb_stats.samples) / double(rgb_stats.rays));
+    std::printf("%-44s %10.1f M samples/s (%llu samples, %.1f per ray; %.1f M/s per CPU-second, "
+                "x%d = %.1f M/s if the cores were ours)\n",
+                "rgb rate", rgb_rate / 1e6, static_cast<unsigned long long>(rgb_stats.samples),
+                double(rgb_stats.samples) / double(rgb_stats.rays), double(rgb_stats.samples) / rgb_cpu / 1e6,
+                threads, threads * double(rgb_stats.samples) / rgb_cpu / 1e6);
     std::printf("%-44s %10.1f M samples/s (%.2fx the bare dense float4 probe: %.1f M/s)\n",
                 "rgb rate, dense 128^3 volume filling the frame", dense_rate / 1e6, dense_rate / probe_rate,
                 probe_rate / 1e6);
@@ -257,11 +269,11 @@ int main(int argc, char** argv) {
         if (method != WallMethod::Exact) {
             double peak = 0.0;
             for (std::size_t k = 0; k < img.pixels.size(); ++k)
-                peak = std::max(peak, double(exact_img.pixels[k]) - no_walls.pixels[k]);
+                peak = std::max(peak, double(exact_img.pixels[k]) - double(no_walls.pixels[k]));
             for (std::size_t k = 0; k < img.pixels.size(); ++k) {
-                const double ref = double(exact_img.pixels[k]) - no_walls.pixels[k];
+                const double ref = double(exact_img.pixels[k]) - double(no_walls.pixels[k]);
                 if (ref < 1e-2 * peak) continue;
-                const double err = std::abs(double(img.pixels[k]) - no_walls.pixels[k] - ref) / ref;
+                const double err = std::abs(double(img.pixels[k]) - double(no_walls.pixels[k]) - ref) / ref;
                 sum += err;
                 worst = std::max(worst, err);
                 ++n;
