@@ -3,7 +3,7 @@
 // reading the same input and writing the same output grids without computing them,
 // with the same writer and compression, measured in the same run. Medians of N runs.
 //
-// Usage: bench_bake [--size N] [--runs R] [--work DIR] [--bands B]
+// Usage: bench_bake [--size N] [--runs R] [--work DIR] [--bands B] [--memory-only]
 #include "pyre/colour_pipeline.hpp"
 #include "pyre/emission_baker.hpp"
 #include "pyre/grid_io.hpp"
@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -32,6 +33,13 @@ double seconds(const std::function<void()>& f) {
     const auto t0 = std::chrono::steady_clock::now();
     f();
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU seconds of the whole process (all threads): robust to other load on the machine.
+double cpu_seconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 double median(std::vector<double> v) {
@@ -76,6 +84,7 @@ Volume make_volume(int n) {
 
 int main(int argc, char** argv) {
     int n = 256, runs = 5, bands = 0;
+    bool files = true;
     std::string work = (fs::temp_directory_path() / "pyre-bench-bake").string();
     for (int i = 1; i < argc; ++i) {
         const auto arg = [&](const char* name) { return std::strcmp(argv[i], name) == 0 && i + 1 < argc; };
@@ -83,8 +92,9 @@ int main(int argc, char** argv) {
         else if (arg("--runs")) runs = std::atoi(argv[++i]);
         else if (arg("--work")) work = argv[++i];
         else if (arg("--bands")) bands = std::atoi(argv[++i]);
+        else if (std::strcmp(argv[i], "--memory-only") == 0) files = false;
         else {
-            std::fprintf(stderr, "usage: bench_bake [--size N] [--runs R] [--work DIR] [--bands B]\n");
+            std::fprintf(stderr, "usage: bench_bake [--size N] [--runs R] [--work DIR] [--bands B] [--memory-only]\n");
             return 2;
         }
     }
@@ -111,15 +121,23 @@ int main(int argc, char** argv) {
         // OpenVDB's own parallel steps (topology copy) run on TBB: hold it to the same count.
         const tbb::global_control tbb_threads(tbb::global_control::max_allowed_parallelism,
                                               static_cast<size_t>(threads));
-        std::vector<double> t;
-        for (int r = 0; r < runs; ++r)
+        std::vector<double> t, cpu;
+        for (int r = 0; r < runs; ++r) {
+            const double c0 = cpu_seconds();
             t.push_back(seconds([&] { (void)baker.bake(*vol.temperature, vol.density.get(), 1.0); }));
-        const double m = median(t), mvox = voxels / m / 1e6;
+            cpu.push_back(cpu_seconds() - c0);
+        }
+        const double m = median(t), best = *std::min_element(t.begin(), t.end());
+        const double mvox = voxels / m / 1e6;
         if (threads == 1) mvox_1 = mvox;
-        std::printf("  %d thread%s: %.3f s median, %.1f M active voxels/s%s\n", threads, threads > 1 ? "s" : " ",
-                    m, mvox, threads > 1 ? (" (" + std::to_string(mvox / mvox_1).substr(0, 4) + "x 1 thread)").c_str() : "");
+        std::printf("  %d thread%s: %.3f s median (%.1f M active voxels/s), best %.3f s (%.1f M/s), "
+                    "%.1f M voxels per CPU-second%s\n",
+                    threads, threads > 1 ? "s" : " ", m, mvox, best, voxels / best / 1e6,
+                    voxels / median(cpu) / 1e6,
+                    threads > 1 ? (", " + std::to_string(mvox / mvox_1).substr(0, 4) + "x 1 thread").c_str() : "");
     }
     omp_set_num_threads(max_threads);
+    if (!files) return 0;
 
     // 2. End to end vs plain read + write of the same grids, same writer (write_vdb_atomic,
     //    OpenVDB's default compression).

@@ -32,5 +32,5 @@ case "${1:-}" in
     cmake --build "$build" --target bench_render >/dev/null
     exec "$build/bench/bench_render" --work "$build/bench-render" "$@" ;;
   *)
-    echo "usage: scripts/bench.sh povray|simulate|render [ARGS]" >&2; exit 2 ;;
+    echo "usage: scripts/bench.sh povray|bake|simulate|render [ARGS]" >&2; exit 2 ;;
 esac
