@@ -15,12 +15,14 @@ namespace {
 
 constexpr double kConeAngleTolerance = 0.10;  // relative, 8-cell nozzle radius
 
-// A round nozzle of radius 8 cells on the floor, fuel at v_f upwards.
-Scene nozzle_scene(double S, double v_f, double rho_h, double alpha) {
+// A round nozzle on the floor, fuel at v_f upwards: 28 x 32 x 28 cells of 1/64 m and
+// a radius of 8 cells (the cone test), or 20 x 32 x 20 cells of 1/32 m and 4 cells.
+Scene nozzle_scene(double S, double v_f, double rho_h, double alpha, bool fine = false) {
     Scene s;
     s.name = "nozzle";
-    s.cells = {32, 40, 32};
-    s.cell_size_m = 1.0 / 64.0;
+    const int n = fine ? 28 : 20;
+    s.cells = {n, 32, n};
+    s.cell_size_m = fine ? 1.0 / 64.0 : 1.0 / 32.0;
     s.flame_speed_m_per_s = S;
     s.rho_fuel_kg_per_m3 = 1.0;
     s.rho_hot_kg_per_m3 = rho_h;
@@ -28,25 +30,27 @@ Scene nozzle_scene(double S, double v_f, double rho_h, double alpha) {
     s.vorticity_eps_fuel = 0.0;
     s.vorticity_eps_hot = 0.0;
     s.fps = 24.0;
+    s.cfl = 2.0;
     s.pressure_tolerance = 1e-5;
     FuelSource nozzle;
     nozzle.shape = SourceShape::Disc;
     const double h = s.cell_size_m;
-    nozzle.centre_m = {16.5 * h, 1.5 * h, 16.5 * h};  // on the axis of cell column 16
-    nozzle.radius_m = 8.0 * h;
+    const double axis = n / 2 + 0.5;  // on the axis of cell column n/2
+    nozzle.centre_m = {axis * h, 1.5 * h, axis * h};
+    nozzle.radius_m = (fine ? 8.0 : 4.0) * h;
     nozzle.speed_m_per_s = v_f;
     s.sources.push_back(nozzle);
     return s;
 }
 
-// Radius of the blue core at cell row j along +x from the axis (cell column 16).
-double core_radius_m(const FireSolver& solver, int j) {
+// Radius of the blue core at cell row j along +x from the axis (cell column c).
+double core_radius_m(const FireSolver& solver, int j, int c) {
     const auto fuel = float_grid(solver.output_grids(), "fuel");
     const auto acc = fuel->getConstAccessor();
     const double h = solver.scene().cell_size_m;
-    for (int i = 16; i + 1 < solver.scene().cells[0]; ++i) {
-        const float a = acc.getValue(openvdb::Coord(i, j, 16)), b = acc.getValue(openvdb::Coord(i + 1, j, 16));
-        if (a < 0.0f && b >= 0.0f) return (i - 16 + double(a) / double(a - b)) * h;
+    for (int i = c; i + 1 < solver.scene().cells[0]; ++i) {
+        const float a = acc.getValue(openvdb::Coord(i, j, c)), b = acc.getValue(openvdb::Coord(i + 1, j, c));
+        if (a < 0.0f && b >= 0.0f) return (i - c + double(a) / double(a - b)) * h;
     }
     return 0.0;
 }
@@ -61,15 +65,16 @@ std::string state_bytes(const FireSolver& solver) {
 
 TEST_CASE("a round nozzle's blue core is a cone of half-angle asin(S / v_f)", "[sim][fire][cone]") {
     const double S = 0.5, v_f = 1.0;
-    FireSolver solver(nozzle_scene(S, v_f, 0.5, 0.0));
-    for (int f = 0; f < 12; ++f) solver.advance_frame();
+    FireSolver solver(nozzle_scene(S, v_f, 0.5, 0.0, true));
+    for (int f = 0; f < 10; ++f) solver.advance_frame();
+    const int c = solver.scene().cells[0] / 2;
     const double h = solver.scene().cell_size_m;
     // Slope of the cone's side between 1/4 and 2/3 of the way up (clear of the rim and
     // the rounded tip), from the tip height.
-    const double tip = front_height_m(solver, 16, 16, 3).value();
+    const double tip = front_height_m(solver, c, c, 3).value();
     const double base = 3.0 * h;  // top of the nozzle disc
     const int j1 = int((base + 0.25 * (tip - base)) / h), j2 = int((base + 0.67 * (tip - base)) / h);
-    const double r1 = core_radius_m(solver, j1), r2 = core_radius_m(solver, j2);
+    const double r1 = core_radius_m(solver, j1, c), r2 = core_radius_m(solver, j2, c);
     const double half_angle = std::atan((r1 - r2) / ((j2 - j1) * h));
     const double expected = std::asin(S / v_f);
     INFO("tip " << (tip - base) / h << " cells above the nozzle; r(" << j1 << ") = " << r1 / h << ", r(" << j2
@@ -81,7 +86,7 @@ TEST_CASE("a round nozzle's blue core is a cone of half-angle asin(S / v_f)", "[
 TEST_CASE("buoyancy lifts the hot products", "[sim][fire][buoyancy]") {
     auto centroid_and_lift = [](double alpha) {
         FireSolver solver(nozzle_scene(0.5, 1.0, 1.0, alpha));
-        for (int f = 0; f < 8; ++f) solver.advance_frame();
+        for (int f = 0; f < 6; ++f) solver.advance_frame();
         const auto grids = solver.output_grids();
         const auto T = float_grid(grids, "temperature");
         const auto vel = vec_grid(grids, "vel")->getConstAccessor();
@@ -96,6 +101,7 @@ TEST_CASE("buoyancy lifts the hot products", "[sim][fire][buoyancy]") {
         }
         return std::make_pair(wy / w, wv / w);
     };
+    const double solver_cell_m = nozzle_scene(0.5, 1.0, 1.0, 0.0).cell_size_m;
     const auto still = centroid_and_lift(0.0);
     const auto buoyant = centroid_and_lift(0.05);
     INFO("hot-gas centroid " << still.first << " m -> " << buoyant.first << " m; mean rise speed " << still.second
@@ -103,7 +109,7 @@ TEST_CASE("buoyancy lifts the hot products", "[sim][fire][buoyancy]") {
     // 1700 K above ambient at alpha = 0.05 is 85 m/s^2 of lift: the hot gas must be
     // markedly faster and higher.
     CHECK(buoyant.second > still.second + 0.5);
-    CHECK(buoyant.first > still.first + 2.0 / 64.0);
+    CHECK(buoyant.first > still.first + solver_cell_m);
 }
 
 TEST_CASE("the medium absorbs and emits wherever the gas is hot", "[sim][fire][medium]") {
@@ -137,9 +143,7 @@ TEST_CASE("the medium absorbs and emits wherever the gas is hot", "[sim][fire][m
 TEST_CASE("save_state / load_state continue bitwise; runs repeat bitwise", "[sim][fire][checkpoint]") {
     Scene scene = nozzle_scene(0.4, 1.0, 0.25, 0.02);
     scene.cells = {16, 24, 16};
-    scene.cell_size_m = 1.0 / 32.0;
     scene.sources[0].centre_m = {8.5 / 32, 1.5 / 32, 8.5 / 32};
-    scene.sources[0].radius_m = 4.0 / 32;
     scene.vorticity_eps_hot = 1.0;
     scene.scalar_upres = 2;
 

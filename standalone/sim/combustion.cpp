@@ -39,8 +39,10 @@ void update_combustion(const Field3& phi, Field3& Y, Field3& T_K, Field3& soot, 
                 Y[n] = Yn;
                 const float t = m.time_since_reaction_s(Yn);
                 float T = T_K[n];
-                if (Yn > 0.0f && t < m.rise_time_s) {
-                    T = m.curve_temperature_K(t);
+                // The curve is applied at least once to gas that crossed the front within
+                // this step, even when the step is longer than the rise time.
+                if (Yn > 0.0f && t < m.rise_time_s + dt_s) {
+                    T = std::max(T, m.curve_temperature_K(t));
                 } else {
                     const float f = m.heat_fraction(T);
                     T = std::max(m.T_air_K, T - dt_s * m.c_T_K_per_s * f * f * f * f);

@@ -39,7 +39,7 @@ struct CombustionModel {
 
 // One step of the source terms after advection: in the fuel (phi > 0, sampled from
 // the velocity grid's level set) Y = 1, T = T_air; in the products Y decays at k,
-// T follows the curve while t < rise_time and then cools by
+// T follows the curve while t < rise_time (and in the step that crosses it) and then cools by
 // c_T ((T - T_air)/(T_max - T_air))^4 (Nguyen02 Eq. 8); soot is produced at the yield
 // rate in burning gas and decays.
 void update_combustion(const Field3& phi, Field3& Y, Field3& T_K, Field3& soot, const CombustionModel& model,
