@@ -1,6 +1,7 @@
 // pyre vs POV-Ray 3.7 on one RGB volume, in the same run, at equal accuracy: each
 // renderer at the cheapest settings whose mean relative error against a converged
-// reference (pyre's marcher at 1/16 voxel, float output) is <= --target-error.
+// reference (pyre's marcher at 1/16 voxel, float output) is <= --target-error:
+// pyre at its largest step, POV-Ray at its fewest intervals, then samples per interval.
 // Wall times include process start, loading the volume and writing the image:
 // POV-Ray as `povray` on the exported scene, pyre as `pyre render IN.vdb -o OUT.exr
 // --step S` (its default camera, which the exported scene reproduces).
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
         fs::create_directories(a.work);
         const std::string vdb = (fs::path(a.work) / "volume.vdb").string();
         SyntheticSpec spec;
-        spec.kind = SyntheticKind::SmoothFire;
+        spec.kind = SyntheticKind::TurbulentFire;
         spec.size = a.size;
         {
             const VdbFile file = make_synthetic_volume(spec);
@@ -93,7 +94,7 @@ int main(int argc, char** argv) {
         const GridMedium medium = GridMedium::load(vdb, MediumOptions{});
         const Camera camera = default_camera(medium.bounds(), a.width, a.height);  // pyre render's default
         const double target = a.target_error_percent / 100.0;
-        std::printf("bench povray: %d^3 RGB smooth fire (4 fields), %d x %d, %d threads, target mean error <= %g %%\n",
+        std::printf("bench povray: %d^3 RGB turbulent fire (4 fields), %d x %d, %d threads, target mean error <= %g %%\n",
                     a.size, a.width, a.height, omp_get_max_threads(), a.target_error_percent);
 
         double ref_s = 0.0;
@@ -111,7 +112,7 @@ int main(int argc, char** argv) {
         double pyre_step = 0.0;
         ErrorMetrics pyre_m;
         std::vector<double> pyre_times;
-        for (double step : {2.0, 1.0, 0.5, 0.25, 0.125}) {
+        for (double step : {4.0, 2.0, 1.0, 0.5, 0.25, 0.125}) {
             const double t = time_process(pyre_cmd(step));
             const ErrorMetrics m = compare_images(read_linear_rgb(out), reference);
             std::printf("  pyre render --step %g voxel: mean %.4f %%, max %.4f %%, %.2f s\n", step,
@@ -125,25 +126,29 @@ int main(int argc, char** argv) {
         }
         if (pyre_step == 0.0) throw Error(ErrorKind::Numerical, "pyre did not reach the target at 1/8 voxel");
 
-        // POV-Ray: 256 intervals (its limit), samples per interval raised until it meets the target.
+        // POV-Ray: intervals, then samples per interval, raised until it meets the target
+        // (256 intervals is its limit).
         const fs::path pov_dir = fs::path(a.work) / "povray";
         fs::create_directories(pov_dir);
         const DenseVolume dense = dense_volume_from(medium);
         PovScene scene;
+        PovSettings pov_settings;
         ErrorMetrics pov_m;
         std::vector<double> pov_times;
         double export_s = 0.0;
-        for (int samples : {1, 2, 3, 4, 6, 8}) {
-            PovSettings settings;
-            settings.samples = samples;
+        const std::pair<int, int> pov_configs[] = {{64, 1}, {128, 1}, {256, 1}, {256, 2},
+                                                   {256, 3}, {256, 4}, {256, 6}, {256, 8}};
+        for (const auto& [intervals, samples] : pov_configs) {
+            pov_settings.intervals = intervals;
+            pov_settings.samples = samples;
             const double t0 = now_s();
-            scene = write_povray_scene(dense, camera, pov_dir.string(), settings, vdb);
+            scene = write_povray_scene(dense, camera, pov_dir.string(), pov_settings, vdb);
             export_s = now_s() - t0;
             pov_times = {run_povray(scene).wall_s};
             pov_m = compare_images(read_linear_rgb(scene.image_path()), reference);
-            std::printf("  POV-Ray 256 intervals x %d samples (step <= %.3g voxel): mean %.4f %%, max %.4f %%, %.2f s\n",
-                        samples, scene.max_step_voxels, 100 * pov_m.mean_relative, 100 * pov_m.max_relative,
-                        pov_times[0]);
+            std::printf("  POV-Ray %d intervals x %d samples (step <= %.3g voxel): mean %.4f %%, max %.4f %%, %.2f s\n",
+                        intervals, samples, scene.max_step_voxels, 100 * pov_m.mean_relative,
+                        100 * pov_m.max_relative, pov_times[0]);
             if (pov_m.mean_relative <= target) break;
         }
         for (int r = 1; r < a.repeats; ++r) pov_times.push_back(run_povray(scene).wall_s);
@@ -154,7 +159,8 @@ int main(int argc, char** argv) {
         std::printf("\n  %-44s %12s %12s %10s\n", "renderer (settings at equal error)", "mean err %", "max err %",
                     "wall s");
         std::printf("  %-44s %12.4f %12.4f %10.2f\n",
-                    ("POV-Ray 3.7, method 2, 256 x " + std::to_string(scene.samples) + " samples").c_str(),
+                    ("POV-Ray 3.7, method 2, " + std::to_string(pov_settings.intervals) + " x " +
+                     std::to_string(scene.samples) + " samples").c_str(),
                     100 * pov_m.mean_relative, 100 * pov_m.max_relative, pov_s);
         char pyre_label[64];
         std::snprintf(pyre_label, sizeof pyre_label, "pyre render, step %g voxel", pyre_step);

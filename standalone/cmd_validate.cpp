@@ -106,7 +106,7 @@ CommandRun add_validate_command(CLI::App& app, const GlobalOptions& global) {
     po->view.add_to(pov);
     pov->add_option("--tolerance", po->validation.tolerance_percent,
                     "Largest mean relative error accepted, percent (default 0.5)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::Range(0.0, 100.0));
     pov->add_option("--step-voxels", po->validation.step_voxels,
                     "pyre's step judged against the tolerance, in voxels (default 0.5, pyre render's)")
         ->check(CLI::PositiveNumber);
@@ -121,7 +121,7 @@ CommandRun add_validate_command(CLI::App& app, const GlobalOptions& global) {
 
     auto so = std::make_shared<SceneOptions>();
     auto* scene = val->add_subcommand("scene", "Write a procedural validation volume (scenes/validation/)");
-    scene->add_option("name", so->name, "smooth-fire, voxel-noise or constant")->required();
+    scene->add_option("name", so->name, "smooth-fire, turbulent-fire, voxel-noise or constant")->required();
     scene->add_option("-o,--output", so->output, "Output VDB file")->required();
     scene->add_option("--size", so->spec.size, "Voxels per axis (default 48)")->check(CLI::Range(2, 1024));
     scene->add_option("--sigma-a-per-density", so->spec.sigma_a_per_density,

@@ -50,19 +50,35 @@ Sample smooth_fire(double x, double y, double z) {
     return out;
 }
 
+// Value noise in [0, 1): hash values on a lattice of `cell` voxels, trilinear between.
+double value_noise(std::uint32_t seed, std::uint32_t stream, double x, double y, double z, double cell) {
+    const double u = x / cell, v = y / cell, w = z / cell;
+    const int i = int(std::floor(u)), j = int(std::floor(v)), k = int(std::floor(w));
+    const double fu = u - i, fv = v - j, fw = w - k;
+    double sum = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+        const double weight = (di ? fu : 1 - fu) * (dj ? fv : 1 - fv) * (dk ? fw : 1 - fw);
+        sum += weight * double(hash01(seed, i + di, j + dj, k + dk, stream));
+    }
+    return sum;
+}
+
 }  // namespace
 
 SyntheticKind synthetic_kind_from_name(const std::string& name) {
     if (name == "smooth-fire") return SyntheticKind::SmoothFire;
+    if (name == "turbulent-fire") return SyntheticKind::TurbulentFire;
     if (name == "voxel-noise") return SyntheticKind::VoxelNoise;
     if (name == "constant") return SyntheticKind::Constant;
     throw Error(ErrorKind::InvalidArgument,
-                "validation scene '" + name + "': expected smooth-fire, voxel-noise or constant");
+                "validation scene '" + name + "': expected smooth-fire, turbulent-fire, voxel-noise or constant");
 }
 
 const char* synthetic_kind_name(SyntheticKind kind) {
     switch (kind) {
         case SyntheticKind::SmoothFire: return "smooth-fire";
+        case SyntheticKind::TurbulentFire: return "turbulent-fire";
         case SyntheticKind::VoxelNoise: return "voxel-noise";
         case SyntheticKind::Constant: return "constant";
     }
@@ -100,6 +116,17 @@ VdbFile make_synthetic_volume(const SyntheticSpec& spec) {
                 Sample s{openvdb::Vec3s(0.0f), 0.0f};
                 switch (spec.kind) {
                     case SyntheticKind::SmoothFire: s = smooth_fire(p.x(), p.y(), p.z()); break;
+                    case SyntheticKind::TurbulentFire: {
+                        s = smooth_fire(p.x(), p.y(), p.z());
+                        // Detail at 8 and 3 voxels, as a simulation's eddies and flame sheets.
+                        const double noise = 0.6 * value_noise(spec.seed, 0, i, j, k, 8.0) +
+                                             0.4 * value_noise(spec.seed, 1, i, j, k, 3.0);
+                        const float m = float(0.25 + 1.5 * noise);
+                        const float md = float(0.25 + 1.5 * value_noise(spec.seed, 2, i, j, k, 5.0));
+                        s.Le *= m;
+                        s.density *= md;
+                        break;
+                    }
                     case SyntheticKind::Constant:
                         s = {openvdb::Vec3s(1.0f, 0.5f, 0.25f), 1.0f};
                         break;

@@ -12,6 +12,7 @@ namespace pyre::povray {
 
 enum class SyntheticKind {
     SmoothFire,  // a smooth plume: hot core, red rim, soot above; gradients span many voxels
+    TurbulentFire,  // the smooth plume modulated by value noise at 8- and 3-voxel scales
     VoxelNoise,  // independent random values per voxel in a ball: the interpolation worst case
     Constant,    // uniform emission and density filling the cube (analytic: e/σa·(1 − e^{−σa·D}))
 };
@@ -20,10 +21,10 @@ struct SyntheticSpec {
     SyntheticKind kind = SyntheticKind::SmoothFire;
     int size = 48;                    // voxels along each axis
     double sigma_a_per_density = 3.0; // 1/m, stored as pyre:sigma_a_per_density
-    std::uint32_t seed = 1;           // VoxelNoise only
+    std::uint32_t seed = 1;           // VoxelNoise and TurbulentFire
 };
 
-// "smooth-fire", "voxel-noise", "constant"; throws pyre::Error(InvalidArgument) otherwise.
+// "smooth-fire", "turbulent-fire", "voxel-noise", "constant"; throws pyre::Error(InvalidArgument) otherwise.
 SyntheticKind synthetic_kind_from_name(const std::string& name);
 const char* synthetic_kind_name(SyntheticKind kind);
 
