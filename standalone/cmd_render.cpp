@@ -163,7 +163,7 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
         throw Error(ErrorKind::InvalidArgument,
                     fmt::format("--width/--height {}x{}: each side must lie in 1..{} and the image "
                                 "hold at most {:.0f} pixels", o.width, o.height, max_side_px, max_pixels));
-    if (!(o.step_m >= 0.0) || (o.step_m == 0.0 && false))
+    if (!(o.step_m >= 0.0))  // 0 = automatic; CLI11 rejects an explicit 0 or negative step
         throw Error(ErrorKind::InvalidArgument, fmt::format("--step {}: the step must be > 0 metres", o.step_m));
     if (o.quadrature == "exact") p.settings.march.quadrature = Quadrature::Exact;
     else if (o.quadrature == "eq5") p.settings.march.quadrature = Quadrature::Eq5;
@@ -258,14 +258,11 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
             settings.spectral_to_rgb = spectral_to_rgb_matrix(medium.bands(), plan.pipeline->rgb_from_xyz(space, white));
             settings.spectral_colour_space = space;
         }
-        Progress progress(fmt::format("render {}", fs::path(frame.output).filename().string()), 1, g.quiet);
+        const long tiles = static_cast<long>((o.width + settings.tile_px - 1) / settings.tile_px) *
+                           ((o.height + settings.tile_px - 1) / settings.tile_px);
+        Progress progress(fmt::format("render {}", fs::path(frame.output).filename().string()), tiles, g.quiet);
         RenderStats stats;
-        long last_total = 1;
-        const Image image = render(medium, *camera, settings, &stats, [&](long, long total) {
-            last_total = total;
-            progress.advance(1);
-        });
-        (void)last_total;
+        const Image image = render(medium, *camera, settings, &stats, [&](long, long) { progress.advance(1); });
         progress.finish();
 
         RGBImage out(image.width, image.height, space);
