@@ -14,6 +14,12 @@
 namespace pyre::cli {
 namespace {
 
+// The default adapting white is a black body this many times hotter than T_max: the
+// hottest gas then renders yellow-white and cooler gas orange to red, as fire looks
+// to an observer adapted to its surroundings (adapting to T_max itself renders the
+// whole flame near white). A scene's output.adapt_white_K overrides it.
+constexpr double kAdaptingWhitePerTmax = 1.5;
+
 openvdb::GridBase::Ptr find_grid(const openvdb::GridPtrVec& grids, const std::string& name) {
     for (const auto& g : grids)
         if (g && g->getName() == name) return g;
@@ -65,7 +71,8 @@ BakeSettings bake_settings(const sim::Scene& scene) {
 }  // namespace
 
 double sequence_adapting_white_K(const sim::Scene& scene) {
-    return scene.adapt_white_K > 0.0 ? scene.adapt_white_K : scene.T_max_K;
+    if (scene.adapt_white_K > 0.0) return scene.adapt_white_K;
+    return std::clamp(kAdaptingWhitePerTmax * scene.T_max_K, 1000.0, 25000.0);
 }
 
 std::string frame_path(const std::string& dir, int frame) { return fmt::format("{}/fire.{:04d}.vdb", dir, frame); }

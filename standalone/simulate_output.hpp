@@ -16,8 +16,8 @@ namespace pyre::cli {
 
 // The adapting white of a simulated sequence, fixed before the first frame so that
 // frames can be written as they finish and a resumed run bakes identically: the
-// scene's `output.adapt_white_K`, or when 0 a black body at T_max_K (the hottest
-// gas maps to the display white, cooler gas to orange and red).
+// scene's `output.adapt_white_K`, or when 0 a black body at 1.5 x T_max_K (3000 K
+// for T_max = 2000 K), clamped to [1000, 25000] K.
 double sequence_adapting_white_K(const sim::Scene& scene);
 
 // DIR/fire.%04d.vdb

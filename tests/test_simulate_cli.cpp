@@ -143,11 +143,12 @@ TEST_CASE("simulate writes one VDB per frame with the documented grids and metad
         if (g->getName().rfind("emission_", 0) == 0 && g->getName().size() > 11) ++bands;
     CHECK(bands == scene.emission_bands);
 
-    // Metadata: frame, time, adapting white (T_max_K for this scene), the scene itself.
+    // Metadata: frame, time, adapting white (1.5 x T_max_K by default), the scene itself.
     const auto& meta = *file.metadata;
     CHECK(meta.metaValue<int32_t>("pyre:frame") == 2);
     CHECK(meta.metaValue<double>("pyre:time_s") == Approx(2.0 / scene.fps).epsilon(1e-12));
-    CHECK(meta.metaValue<double>("pyre:adapting_white_K") == scene.T_max_K);
+    CHECK(meta.metaValue<double>("pyre:adapting_white_K") == 1.5 * scene.T_max_K);
+    CHECK(pyre::cli::sequence_adapting_white_K(scene) == 1.5 * scene.T_max_K);
     const auto density = pyre::require_float_grid(file, "density");
     const double sigma_a_per_density = meta.metaValue<double>("pyre:sigma_a_per_density");
     CHECK(sigma_a_per_density > 0.0);
