@@ -16,6 +16,7 @@
 #include "pyre/grid_medium.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -47,11 +48,28 @@ double now_s() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// `cmd` as a process; returns its wall time. Throws when it fails.
-double time_process(const std::string& cmd) {
-    const double t0 = now_s();
+// CPU seconds (user + system) of all waited-for child processes so far.
+double children_cpu_s() {
+    rusage u{};
+    getrusage(RUSAGE_CHILDREN, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// `cmd` as a process; returns its wall time, adds its CPU time to `cpu_s`. Throws when it fails.
+double time_process(const std::string& cmd, std::vector<double>& cpu_s) {
+    const double c0 = children_cpu_s(), t0 = now_s();
     if (std::system(cmd.c_str()) != 0) throw Error(ErrorKind::External, "benchmark process failed: " + cmd);
-    return now_s() - t0;
+    const double wall = now_s() - t0;
+    cpu_s.push_back(children_cpu_s() - c0);
+    return wall;
+}
+
+// POV-Ray on `scene`; returns its wall time, adds its CPU time to `cpu_s`.
+double time_povray(const PovScene& scene, std::vector<double>& cpu_s) {
+    const double c0 = children_cpu_s();
+    const double wall = run_povray(scene).wall_s;
+    cpu_s.push_back(children_cpu_s() - c0);
+    return wall;
 }
 
 }  // namespace
@@ -111,9 +129,10 @@ int main(int argc, char** argv) {
         };
         double pyre_step = 0.0;
         ErrorMetrics pyre_m;
-        std::vector<double> pyre_times;
+        std::vector<double> pyre_times, pyre_cpu, pov_cpu;
         for (double step : {4.0, 2.0, 1.0, 0.5, 0.25, 0.125}) {
-            const double t = time_process(pyre_cmd(step));
+            pyre_cpu.clear();
+            const double t = time_process(pyre_cmd(step), pyre_cpu);
             const ErrorMetrics m = compare_images(read_linear_rgb(out), reference);
             std::printf("  pyre render --step %g voxel: mean %.4f %%, max %.4f %%, %.2f s\n", step,
                         100 * m.mean_relative, 100 * m.max_relative, t);
@@ -144,31 +163,33 @@ int main(int argc, char** argv) {
             const double t0 = now_s();
             scene = write_povray_scene(dense, camera, pov_dir.string(), pov_settings, vdb);
             export_s = now_s() - t0;
-            pov_times = {run_povray(scene).wall_s};
+            pov_cpu.clear();
+            pov_times = {time_povray(scene, pov_cpu)};
             pov_m = compare_images(read_linear_rgb(scene.image_path()), reference);
             std::printf("  POV-Ray %d intervals x %d samples (step <= %.3g voxel): mean %.4f %%, max %.4f %%, %.2f s\n",
                         intervals, samples, scene.max_step_voxels, 100 * pov_m.mean_relative,
                         100 * pov_m.max_relative, pov_times[0]);
             if (pov_m.mean_relative <= target) break;
         }
-        for (int r = 1; r < a.repeats; ++r) pov_times.push_back(run_povray(scene).wall_s);
+        for (int r = 1; r < a.repeats; ++r) pov_times.push_back(time_povray(scene, pov_cpu));
 
-        for (int r = 1; r < a.repeats; ++r) pyre_times.push_back(time_process(pyre_cmd(pyre_step)));
+        for (int r = 1; r < a.repeats; ++r) pyre_times.push_back(time_process(pyre_cmd(pyre_step), pyre_cpu));
 
         const double pov_s = median(pov_times), pyre_s = median(pyre_times);
-        std::printf("\n  %-44s %12s %12s %10s\n", "renderer (settings at equal error)", "mean err %", "max err %",
-                    "wall s");
-        std::printf("  %-44s %12.4f %12.4f %10.2f\n",
+        std::printf("\n  %-44s %12s %12s %10s %10s\n", "renderer (settings at equal error)", "mean err %", "max err %",
+                    "wall s", "cpu s");
+        std::printf("  %-44s %12.4f %12.4f %10.2f %10.2f\n",
                     ("POV-Ray 3.7, method 2, " + std::to_string(pov_settings.intervals) + " x " +
                      std::to_string(scene.samples) + " samples").c_str(),
-                    100 * pov_m.mean_relative, 100 * pov_m.max_relative, pov_s);
+                    100 * pov_m.mean_relative, 100 * pov_m.max_relative, pov_s, median(pov_cpu));
         char pyre_label[64];
         std::snprintf(pyre_label, sizeof pyre_label, "pyre render, step %g voxel", pyre_step);
-        std::printf("  %-44s %12.4f %12.4f %10.2f\n", pyre_label, 100 * pyre_m.mean_relative,
-                    100 * pyre_m.max_relative, pyre_s);
+        std::printf("  %-44s %12.4f %12.4f %10.2f %10.2f\n", pyre_label, 100 * pyre_m.mean_relative,
+                    100 * pyre_m.max_relative, pyre_s, median(pyre_cpu));
         std::printf("  (wall times: medians of %d runs, process start to exit; POV-Ray's df3 export took %.2f s more)\n",
                     a.repeats, export_s);
-        std::printf("  ratio POV-Ray / pyre: %.1fx (target >= 10x)\n", pov_s / pyre_s);
+        std::printf("  ratio POV-Ray / pyre: %.1fx wall (target >= 10x), %.1fx cpu\n", pov_s / pyre_s,
+                    median(pov_cpu) / median(pyre_cpu));
         return 0;
     } catch (const Error& e) {
         std::fprintf(stderr, "bench_povray: error: %s\n", e.what());
