@@ -267,6 +267,30 @@ TEST_CASE("bad scene files and options fail clearly, writing nothing", "[simulat
     CHECK_FALSE(fs::exists(dir / "out"));
 }
 
+TEST_CASE("a CFL blow-up stops the run naming frame, field and cell, keeping the good frames",
+          "[simulate][cli][errors]") {
+    // Frames of 1/3 s at CFL 0.05: the 500 sub-steps a frame may take cover speeds
+    // up to ~3 m/s, which the accelerating plume passes within a few frames.
+    const fs::path dir = scratch("blowup");
+    const fs::path scene = dir / "blowup.toml";
+    std::ofstream(scene) << "[domain]\ncells = [8, 16, 8]\ncell_size_m = 0.0625\nscalar_upres = 1\n"
+                            "[[source]]\nshape = \"disc\"\ncentre_m = [0.25, 0.0625, 0.25]\nradius_m = 0.1\n"
+                            "[time]\nduration_s = 10\nfps = 3\ncfl = 0.05\n"
+                            "[output]\nemission_bands = 0\ncheckpoint_every_frames = 0\n";
+    const fs::path out = dir / "out";
+    const Run r = run_pyre("simulate '" + scene.string() + "' -o '" + out.string() + "'");
+    INFO(r.stderr_text);
+    REQUIRE(r.exit_code == 5);
+    const int good = static_cast<int>(vdb_files(out).size());
+    REQUIRE(good >= 1);
+    CHECK_THAT(r.stderr_text, Contains("frame " + std::to_string(good + 1)) && Contains("field '") &&
+                                  Contains(" at ") && Contains("frames 1-" + std::to_string(good) + " are written"));
+    for (int f = 1; f <= good; ++f) {
+        const auto file = pyre::read_vdb((out / frame_name(f)).string());
+        CHECK_NOTHROW(pyre::cli::require_finite(file.grids, f));
+    }
+}
+
 TEST_CASE("a NaN stops with the frame, grid and voxel named", "[simulate][errors]") {
     pyre::initialize_vdb();
     auto T = openvdb::FloatGrid::create(300.0f);
