@@ -5,6 +5,7 @@
 #include "sim/ghost_fluid.hpp"
 #include "sim/mac_grid.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace pyre::sim {
@@ -18,9 +19,15 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
 // Advects every field of `fields` (same dims, cell centred) with u over dt
 // (MacCormack with the limiter clamping to the 8 points of the backward sample).
 struct ScalarWorkspace {
+    std::vector<std::uint8_t> active, dilated;  // per velocity cell
     std::vector<Field3> forward;
-    std::vector<std::vector<float>> result;
+    std::vector<std::vector<float>> result, lo, hi;
+    std::array<std::vector<float>, 3> velocity;  // u at the scalar cell centres
 };
-void advect_scalars(const std::vector<Field3*>& fields, const MacGrid& u, float dt_s, ScalarWorkspace& workspace);
+// ambient[f]: the value field f takes in untouched air. Velocity cells whose
+// neighbourhood (the step's largest displacement plus a cell) holds only ambient
+// values are skipped: advection leaves a uniform region unchanged.
+void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>& ambient, const MacGrid& u,
+                    float dt_s, ScalarWorkspace& workspace);
 
 }  // namespace pyre::sim

@@ -24,11 +24,17 @@ void update_combustion(const Field3& phi, Field3& Y, Field3& T_K, Field3& soot, 
     const Dims d = Y.dims();
     const float h = Y.h_m();
     const float soot_keep = m.low_oxygen_smoke ? 1.0f : std::exp(-m.soot_decay_per_s * dt_s);
+    const int r = d.nx / phi.dims().nx;  // scalar up-res
 #pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
             for (int i = 0; i < d.nx; ++i) {
                 const std::size_t n = Y.index(i, j, k);
+                // Untouched air far from the fuel stays as it is (phi is a distance: a
+                // sample inside this velocity cell is at most phi + 2 h there).
+                if (Y[n] == 0.0f && T_K[n] == m.T_air_K && soot[n] == 0.0f &&
+                    phi(i / r, j / r, k / r) < -2.0f * phi.h_m())
+                    continue;
                 const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
                 if (phi.sample(x, y, z) > 0.0f) {
                     Y[n] = 1.0f;

@@ -158,7 +158,7 @@ void FireSolver::State::substep(float dt_s, StepStats& stats) {
 
     // Velocity and scalars.
     advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);
-    advect_scalars({&Y, &T_K, &soot}, u_hot, dt_s, scalar_ws);
+    advect_scalars({&Y, &T_K, &soot}, {0.0f, float(scene.T_air_K), 0.0f}, u_hot, dt_s, scalar_ws);
     update_combustion(phi_new, Y, T_K, soot, combustion, dt_s);
 
     level_set_normals(phi_new, band_m, normals);

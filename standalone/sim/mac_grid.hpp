@@ -75,6 +75,28 @@ public:
         const float c1 = c01 + fy * (c11 - c01);
         return c0 + fz * (c1 - c0);
     }
+    // Trilinear sample (metres) and the min and max of its 8 points in one pass.
+    float sample_with_range(float x_m, float y_m, float z_m, float& lo, float& hi) const {
+        const float inv_h = 1.0f / h_m_;
+        int i0, j0, k0;
+        float fx, fy, fz;
+        locate(x_m * inv_h - offset_[0], dims_.nx, i0, fx);
+        locate(y_m * inv_h - offset_[1], dims_.ny, j0, fy);
+        locate(z_m * inv_h - offset_[2], dims_.nz, k0, fz);
+        const int di = dims_.nx > 1 ? 1 : 0;
+        const std::size_t sj = dims_.ny > 1 ? std::size_t(dims_.nx) : 0;
+        const std::size_t sk = dims_.nz > 1 ? std::size_t(dims_.nx) * std::size_t(dims_.ny) : 0;
+        const std::size_t n = index(i0, j0, k0);
+        const float* p = data_.data();
+        const float v000 = p[n], v100 = p[n + di], v010 = p[n + sj], v110 = p[n + sj + di];
+        const float v001 = p[n + sk], v101 = p[n + sk + di], v011 = p[n + sj + sk], v111 = p[n + sj + sk + di];
+        lo = std::min({v000, v100, v010, v110, v001, v101, v011, v111});
+        hi = std::max({v000, v100, v010, v110, v001, v101, v011, v111});
+        const float c00 = v000 + fx * (v100 - v000), c10 = v010 + fx * (v110 - v010);
+        const float c01 = v001 + fx * (v101 - v001), c11 = v011 + fx * (v111 - v011);
+        const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+        return c0 + fz * (c1 - c0);
+    }
     // Min and max of the 8 points around a sample (the MacCormack limiter's bounds).
     void stencil_range(float x_m, float y_m, float z_m, float& lo, float& hi) const {
         const float inv_h = 1.0f / h_m_;

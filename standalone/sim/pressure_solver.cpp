@@ -91,7 +91,7 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
         for (int axis = 0; axis < 3; ++axis) {
             const Dims cd = face_dims(coarse.n, axis);
             const int fine_extent = axis == 0 ? f.nx : axis == 1 ? f.ny : f.nz;
-            coarse.beta[axis].assign(cd.count(), 0.0f);
+            coarse.beta[axis].resize(cd.count());  // every face written below
 #pragma omp parallel for schedule(static) if (parallel_worth(cd.count()))
             for (int K = 0; K < cd.nz; ++K)
                 for (int J = 0; J < cd.ny; ++J)
@@ -122,7 +122,7 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
     }
     for (Level& L : levels_) {
         const Dims n = L.n;
-        L.diag.assign(n.count(), 0.0f);
+        L.diag.resize(n.count());
 #pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
         for (int k = 0; k < n.nz; ++k)
             for (int j = 0; j < n.ny; ++j)
@@ -132,9 +132,9 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
                                     L.beta[2][face_index(n, 2, i, j, k)] + L.beta[2][face_index(n, 2, i, j, k + 1)];
                     L.diag[std::size_t(i) + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k))] = d;
                 }
-        L.x.assign(n.count(), 0.0f);
-        L.b.assign(n.count(), 0.0f);
-        L.r.assign(n.count(), 0.0f);
+        L.x.resize(n.count());  // every entry is written before it is read
+        L.b.resize(n.count());
+        L.r.resize(n.count());
     }
 }
 
