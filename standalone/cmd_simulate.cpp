@@ -115,6 +115,15 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
     const int start = solver.frames_done();
     Progress progress(fmt::format("simulate {}", scene.name), span.last - start, global.quiet);
     const bool log_lines = !global.quiet && !progress.enabled();
+    // Per-frame solver statistics (sub-steps, MGPCG iterations and residual) are always
+    // appended to DIR/simulate.log, whatever the terminal shows.
+    std::FILE* log = std::fopen((fs::path(opt.out_dir) / "simulate.log").c_str(), "a");
+    const std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_closer(log, [](std::FILE* f) {
+        return f ? std::fclose(f) : 0;
+    });
+    if (log)
+        std::fprintf(log, "# pyre simulate %s: frames %d-%d, from frame %d, %d threads, adapting white %.6g K\n",
+                     scene_name.c_str(), span.first, span.last, start, threads, adapting_white_K);
     int written = 0;
     const auto t0 = std::chrono::steady_clock::now();
     try {
@@ -127,16 +136,20 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
             }
             if (every > 0 && frame % every == 0 && frame < scene.frame_count())
                 write_checkpoint(opt.out_dir, {scene_toml, adapting_white_K, frame, threads}, solver);
-            if (log_lines)
-                std::fprintf(stderr,
-                             "frame %d/%d: %d sub-steps, MGPCG <= %d iterations (residual %.2g), max speed %.3g m/s%s\n",
-                             frame, span.last, stats.substeps, stats.pressure_iterations_max,
-                             stats.pressure_residual_max, stats.max_speed_m_per_s,
-                             frame >= span.first ? "" : " (not written)");
+            const std::string line = fmt::format(
+                "frame {}/{}: {} sub-steps, MGPCG <= {} iterations (residual {:.2g}), max speed {:.3g} m/s{}\n", frame,
+                span.last, stats.substeps, stats.pressure_iterations_max, stats.pressure_residual_max,
+                stats.max_speed_m_per_s, frame >= span.first ? "" : " (not written)");
+            if (log_lines) std::fputs(line.c_str(), stderr);
+            if (log) {
+                std::fputs(line.c_str(), log);
+                std::fflush(log);
+            }
             progress.advance();
         }
     } catch (const Error& e) {
         progress.finish();
+        if (log) std::fprintf(log, "# stopped: %s\n", e.what());
         if (e.kind() != ErrorKind::Numerical) throw;
         const std::string kept =
             written > 0 ? fmt::format("frames {}-{} are written and valid", span.first, span.first + written - 1)

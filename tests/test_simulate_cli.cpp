@@ -131,6 +131,12 @@ TEST_CASE("simulate writes one VDB per frame with the documented grids and metad
     CHECK(vdb_files(dir) == expected);  // nothing else with .vdb, checkpoints elsewhere
     CHECK(fs::exists(dir / ".checkpoint" / "state.pyrecp"));
     CHECK(vdb_files(dir / ".checkpoint").empty());
+    // The per-frame solver log: one line per frame with its MGPCG iterations.
+    std::ifstream log(dir / "simulate.log");
+    int frame_lines = 0;
+    for (std::string line; std::getline(log, line);)
+        if (line.rfind("frame ", 0) == 0 && line.find("MGPCG <= ") != std::string::npos) ++frame_lines;
+    CHECK(frame_lines == kTinyFrames);
 
     const pyre::sim::Scene scene = pyre::sim::parse_scene(kTinyScene, "tiny");
     const auto file = pyre::read_vdb((dir / frame_name(2)).string());
