@@ -106,8 +106,13 @@ def main():
     cells = args.cells
     print(f"# pyre vs Mantaflow (Blender): {cells[0]}x{cells[1]}x{cells[2]} cells, dx = {args.dx:.6g} m, "
           f"{args.fps:g} fps, {args.frames} frames, {args.threads} threads, median of {args.repeat}")
-    pyre_runs = [bench_pyre(args, cells, args.frames) for _ in range(args.repeat)]
-    peer_runs = [] if args.skip_peer else [bench_peer(args, cells, args.frames, args.dx) for _ in range(args.repeat)]
+    # Interleaved (pyre, peer, pyre, peer, ...) so that a change in machine load
+    # between runs biases neither side.
+    pyre_runs, peer_runs = [], []
+    for _ in range(args.repeat):
+        pyre_runs.append(bench_pyre(args, cells, args.frames))
+        if not args.skip_peer:
+            peer_runs.append(bench_peer(args, cells, args.frames, args.dx))
     # Blender's own footprint (start-up, Python, empty scene) for reading its peak memory.
     peer_base = None if args.skip_peer else bench_peer(args, [8, 16, 8], 1, args.dx * 8)
 
