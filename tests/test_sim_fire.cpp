@@ -136,8 +136,8 @@ TEST_CASE("the medium absorbs and emits wherever the gas is hot", "[sim][fire][m
     }
     CHECK(hot > 100);
     CHECK(dark == 0);
-    CHECK(T_lo >= scene.T_air_K);
-    CHECK(T_hi <= scene.T_max_K * (1 + 1e-6));
+    CHECK(double(T_lo) >= scene.T_air_K);
+    CHECK(double(T_hi) <= scene.T_max_K * (1 + 1e-6));
 }
 
 TEST_CASE("save_state / load_state continue bitwise; runs repeat bitwise", "[sim][fire][checkpoint]") {

@@ -22,7 +22,7 @@ Field3 distorted_sphere(Dims n, float h, double R) {
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j)
             for (int i = 0; i < n.nx; ++i) {
-                const double x = (i + 0.5) * h - 0.5, y = (j + 0.5) * h - 0.5, z = (k + 0.5) * h - 0.5;
+                const double x = (i + 0.5) * double(h) - 0.5, y = (j + 0.5) * double(h) - 0.5, z = (k + 0.5) * double(h) - 0.5;
                 const double r = std::sqrt(x * x + y * y + z * z);
                 phi(i, j, k) = float((R - r) * (1.0 + 1.5 * (x + 0.5)) * (0.6 + y * y * 4.0));
             }
@@ -72,7 +72,7 @@ TEST_CASE("reinitialisation keeps |grad phi| = 1 in the band and the front in pl
                 sum += std::fabs(g - 1.0);
                 worst = std::max(worst, std::fabs(g - 1.0));
                 ++count;
-                const double x = (i + 0.5) * h - 0.5, y = (j + 0.5) * h - 0.5, z = (k + 0.5) * h - 0.5;
+                const double x = (i + 0.5) * double(h) - 0.5, y = (j + 0.5) * double(h) - 0.5, z = (k + 0.5) * double(h) - 0.5;
                 const double exact = R - std::sqrt(x * x + y * y + z * z);
                 worst_distance_error = std::max(worst_distance_error, std::fabs(double(p) - exact));
             }

@@ -61,7 +61,7 @@ TEST_CASE("projection: each phase is divergence free, with the expansion only at
     for (int k = 0; k < cells.nz; ++k)
         for (int j = 0; j < cells.ny; ++j)
             for (int i = 0; i < cells.nx; ++i) {
-                const double x = (i + 0.5) * dx - 0.5, y = (j + 0.5) * dx - 0.75, z = (k + 0.5) * dx - 0.5;
+                const double x = (i + 0.5) * double(dx) - 0.5, y = (j + 0.5) * double(dx) - 0.75, z = (k + 0.5) * double(dx) - 0.5;
                 phi(i, j, k) = float((nrm[0] * x + nrm[1] * y + nrm[2] * z) / len);
             }
     FrontProperties front;
@@ -108,8 +108,9 @@ TEST_CASE("projection: each phase is divergence free, with the expansion only at
     for (int k = 0; k < cells.nz; ++k)
         for (int j = 0; j < cells.ny; ++j)
             for (int i = 0; i < cells.nx; ++i) {
-                const double div = (u.component(0)(i + 1, j, k) - u.component(0)(i, j, k) + u.component(1)(i, j + 1, k) -
-                                    u.component(1)(i, j, k) + u.component(2)(i, j, k + 1) - u.component(2)(i, j, k)) /
+                const double div = double(u.component(0)(i + 1, j, k) - u.component(0)(i, j, k) +
+                                          u.component(1)(i, j + 1, k) - u.component(1)(i, j, k) +
+                                          u.component(2)(i, j, k + 1) - u.component(2)(i, j, k)) /
                                    double(dx);
                 outflow_m3_per_s += div * double(dx) * double(dx) * double(dx);
                 if (std::fabs(phi(i, j, k)) > 2.0f * dx) max_plain_away = std::max(max_plain_away, std::fabs(div));
@@ -179,8 +180,9 @@ TEST_CASE("MGPCG iterations do not grow with resolution", "[sim][projection][mgp
                     for (int i = 0; i < fd.nx; ++i) {
                         const std::size_t f = std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
                         if (a == 1 && j == 0) beta[a][f] = 0.0f;
-                        const double x = (i + (a == 0 ? 0.0 : 0.5)) * h - 0.5, y = (j + (a == 1 ? 0.0 : 0.5)) * h - 0.4,
-                                     z = (k + (a == 2 ? 0.0 : 0.5)) * h - 0.5;
+                        const double hd = double(h);
+                        const double x = (i + (a == 0 ? 0.0 : 0.5)) * hd - 0.5, y = (j + (a == 1 ? 0.0 : 0.5)) * hd - 0.4,
+                                     z = (k + (a == 2 ? 0.0 : 0.5)) * hd - 0.5;
                         if (x * x + y * y + z * z < 0.04) beta[a][f] *= 0.2f;
                     }
         }
