@@ -145,14 +145,14 @@ TEST_CASE("pure absorber in front of an emitter follows Beer-Lambert", "[render]
     // the emitter, so L = ∫ e ds (the emitter region plus the blended voxel).
     float L_back[3];
     Marcher(m, s).integrate(Ray{Vec3(5.0, 0.0, 0.0), Vec3(-1.0, 0.0, 0.0)}, 0.0, inf, L_back);
-    CHECK(L_back[0] > L[0] * std::exp(sigma * 0.8));
+    CHECK(double(L_back[0]) > double(L[0]) * std::exp(sigma * 0.8));
     // Beer–Lambert exactly: an ambient absorber between the eye and the box entry.
     MarchSettings a = s;
     a.ambient_sigma_a_per_m = 0.7;
     float L_amb[3];
     const MarchResult r = Marcher(m, a).integrate(x_ray(), 0.0, inf, L_amb);
     const double entry = 1.0 - 0.5 * h;  // eye at x = −1, box starts at −h/2
-    CHECK(rel(L_amb[0], L[0] * std::exp(-0.7 * entry)) < 1e-5);
+    CHECK(rel(L_amb[0], double(L[0]) * std::exp(-0.7 * entry)) < 1e-5);
     CHECK(r.box.t_enter == Approx(entry));
 }
 
@@ -176,7 +176,7 @@ Camera lumpy_camera(const GridMedium& m, int w, int hgt) {
 double max_rel_diff(const Image& a, const Image& b, double floor) {
     double worst = 0.0;
     for (std::size_t k = 0; k < a.pixels.size(); ++k)
-        worst = std::max(worst, std::abs(double(a.pixels[k]) - b.pixels[k]) /
+        worst = std::max(worst, std::abs(double(a.pixels[k]) - double(b.pixels[k])) /
                                     std::max(floor, std::abs(double(b.pixels[k]))));
     return worst;
 }
@@ -257,7 +257,7 @@ TEST_CASE("jitter is seeded and thread-count independent; early termination is b
     ms.min_transmittance = 1e-4;
     const MarchResult cut = Marcher(thick, ms).integrate(x_ray(), 0.0, inf, L_cut);
     CHECK(cut.samples < all.samples / 4);
-    CHECK(L_full[0] - L_cut[0] <= 1e-4 * L_full[0] + 1e-7);
+    CHECK(double(L_full[0] - L_cut[0]) <= 1e-4 * double(L_full[0]) + 1e-7);
     CHECK(L_cut[0] <= L_full[0]);
 }
 

@@ -18,14 +18,14 @@ namespace {
 double mean_rel(const Image& a, const Image& ref) {
     double peak = 0.0;
     for (std::size_t p = 0; p < ref.pixels.size(); p += 3)
-        peak = std::max(peak, double(ref.pixels[p]) + ref.pixels[p + 1] + ref.pixels[p + 2]);
+        peak = std::max(peak, double(ref.pixels[p]) + double(ref.pixels[p + 1]) + double(ref.pixels[p + 2]));
     double sum = 0.0;
     long n = 0;
     for (std::size_t p = 0; p < ref.pixels.size(); p += 3) {
-        const double s = double(ref.pixels[p]) + ref.pixels[p + 1] + ref.pixels[p + 2];
+        const double s = double(ref.pixels[p]) + double(ref.pixels[p + 1]) + double(ref.pixels[p + 2]);
         if (s < 0.01 * peak) continue;
         for (int c = 0; c < 3; ++c)
-            sum += std::abs(double(a.pixels[p + c]) - ref.pixels[p + c]) / (s / 3.0);
+            sum += std::abs(double(a.pixels[p + c]) - double(ref.pixels[p + c])) / (s / 3.0);
         n += 3;
     }
     return sum / n;

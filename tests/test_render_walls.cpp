@@ -33,7 +33,7 @@ TEST_CASE("exact walls: a hot voxel's irradiance falls off as cos(theta)/r^2", "
     ws.method = WallMethod::Exact;
     const WallLighting walls(m, ws);
     REQUIRE(walls.emitter_count() == 1);
-    const double I = e * h * h * h;  // intensity e·V (W/sr per unit emission)
+    const double I = double(e) * h * h * h;  // intensity e·V (W/sr per unit emission)
     const double floor_y = m.bounds().lo.y;
     const Vec3 src(1.0, 1.5, 1.0);
     for (double x : {1.0, 1.3, 1.8, 2.0}) {
@@ -49,7 +49,7 @@ TEST_CASE("exact walls: a hot voxel's irradiance falls off as cos(theta)/r^2", "
     float E[3], L[3];
     walls.irradiance(BoxFace::YLow, Vec3(1.2, floor_y, 1.1), E);
     walls.radiance(BoxFace::YLow, Vec3(1.2, floor_y, 1.1), L);
-    CHECK(L[0] == Approx(0.5 * E[0] / constants::pi));
+    CHECK(L[0] == Approx(0.5 * double(E[0]) / constants::pi));
     CHECK_FALSE(walls.enabled(BoxFace::YHigh));
     CHECK(walls.enabled(BoxFace::YLow));
 
@@ -84,10 +84,10 @@ TEST_CASE("mean-point walls: error bounded on a symmetric pair", "[render][walls
         exact.irradiance(BoxFace::YLow, p, Ee);
         mean.irradiance(BoxFace::YLow, p, Em);
         const double a = a_vox * h, d = 1.2 - p.y;
-        const double I = e * h * h * h;
+        const double I = double(e) * h * h * h;
         CHECK(Ee[0] == Approx(2 * I * d / std::pow(a * a + d * d, 1.5)).epsilon(1e-5));
         CHECK(Em[0] == Approx(2 * I / (d * d)).epsilon(1e-5));
-        const double err = std::abs(double(Em[0]) - Ee[0]) / Ee[0];
+        const double err = std::abs(double(Em[0]) - double(Ee[0])) / double(Ee[0]);
         const double x = (a / d) * (a / d);
         CHECK(err == Approx(std::pow(1.0 + x, 1.5) - 1.0).epsilon(1e-4));
         CHECK(err <= 1.5 * x * std::sqrt(1.0 + x));
@@ -123,8 +123,8 @@ TEST_CASE("tree walls match the exact sum within the opening-angle error", "[ren
                 tree.irradiance(f, p, Et);
                 mean.irradiance(f, p, Em);
                 REQUIRE(Ee[0] > 0.0f);
-                worst_tree = std::max(worst_tree, std::abs(double(Et[0]) - Ee[0]) / Ee[0]);
-                worst_mean = std::max(worst_mean, std::abs(double(Em[0]) - Ee[0]) / Ee[0]);
+                worst_tree = std::max(worst_tree, std::abs(double(Et[0]) - double(Ee[0])) / double(Ee[0]));
+                worst_mean = std::max(worst_mean, std::abs(double(Em[0]) - double(Ee[0])) / double(Ee[0]));
             }
     INFO("worst relative error: tree " << worst_tree << ", mean point " << worst_mean);
     CHECK(worst_tree < 0.01);
