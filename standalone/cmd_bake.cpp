@@ -112,6 +112,9 @@ void for_each_frame(size_t count, Body body) {
         }
     };
     if (count >= static_cast<size_t>(threads) && threads > 1) {
+        // One level of parallelism: the per-frame loops inside run on their own thread.
+        const int levels = omp_get_max_active_levels();
+        omp_set_max_active_levels(1);
 #pragma omp parallel for schedule(dynamic, 1)
         for (long i = 0; i < static_cast<long>(count); ++i) {
             bool failed;
@@ -121,6 +124,7 @@ void for_each_frame(size_t count, Body body) {
             }
             if (!failed) run(static_cast<size_t>(i));
         }
+        omp_set_max_active_levels(levels);
     } else {
         for (size_t i = 0; i < count && !error; ++i) run(i);
     }

@@ -12,6 +12,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -28,10 +31,20 @@ struct Run {
     std::string err;
 };
 
+// Per-process scratch folders (test runs may overlap), removed when the tests end.
+struct ScratchDirs {
+    std::vector<fs::path> dirs;
+    ~ScratchDirs() {
+        std::error_code ec;
+        for (const auto& d : dirs) fs::remove_all(d, ec);
+    }
+} scratch_dirs;
+
 fs::path scratch(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("pyre_test_bake_cli_" + name);
+    fs::path dir = fs::temp_directory_path() / ("pyre_test_bake_cli_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
+    scratch_dirs.dirs.push_back(dir);
     return dir;
 }
 

@@ -10,15 +10,28 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 using namespace pyre;
 
 namespace {
+// Per-process scratch folders (test runs may overlap), removed when the tests end.
+struct ScratchDirs {
+    std::vector<fs::path> dirs;
+    ~ScratchDirs() {
+        std::error_code ec;
+        for (const auto& d : dirs) fs::remove_all(d, ec);
+    }
+} scratch_dirs;
+
 fs::path scratch(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("pyre_test_image_" + name);
+    fs::path dir = fs::temp_directory_path() / ("pyre_test_image_" + name + "_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
+    scratch_dirs.dirs.push_back(dir);
     return dir;
 }
 int srgb_byte(double linear) {

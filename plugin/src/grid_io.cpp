@@ -3,6 +3,7 @@
 #include "pyre/error.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -36,6 +37,65 @@ std::string VdbFile::describe_grids() const {
     return out;
 }
 
+namespace {
+// Walks the grid descriptors of a VDB file (format >= 222, with grid offsets) and
+// checks that every grid's data lies inside the file: OpenVDB itself may read past
+// the end of a truncated file into garbage sizes. Throws naming the grid and offsets.
+void check_vdb_layout(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(0, std::ios::end);
+    const std::int64_t size = static_cast<std::int64_t>(in.tellg());
+    in.seekg(0);
+    const auto fail = [&](const std::string& why) {
+        throw Error(ErrorKind::InputFile, path + ": truncated or corrupt VDB file (" + why + ")");
+    };
+    const auto read = [&](void* dst, std::int64_t n) {
+        if (n < 0 || static_cast<std::int64_t>(in.tellg()) + n > size) fail("header runs past the end of the file");
+        in.read(static_cast<char*>(dst), n);
+    };
+    const auto u32 = [&]() { std::uint32_t v = 0; read(&v, 4); return v; };
+    const auto skip_string = [&]() {
+        const std::uint32_t n = u32();
+        std::string s(n, '\0');
+        read(s.data(), n);
+        return s;
+    };
+    std::int64_t magic = 0;
+    read(&magic, 8);
+    const std::uint32_t version = u32();
+    if (version < 222) return;  // older layouts: leave it to OpenVDB
+    u32();                      // library major
+    u32();                      // library minor
+    char has_offsets = 0;
+    read(&has_offsets, 1);
+    if (!has_offsets) return;
+    char uuid[36];
+    read(uuid, 36);
+    const std::uint32_t meta_count = u32();
+    for (std::uint32_t i = 0; i < meta_count; ++i) {
+        skip_string();  // name
+        skip_string();  // type
+        const std::uint32_t n = u32();
+        in.seekg(n, std::ios::cur);
+        if (static_cast<std::int64_t>(in.tellg()) > size || !in) fail("file metadata runs past the end of the file");
+    }
+    const std::uint32_t grid_count = u32();
+    for (std::uint32_t i = 0; i < grid_count; ++i) {
+        const std::string name = skip_string();
+        skip_string();  // grid type
+        skip_string();  // instance parent
+        std::int64_t grid_pos = 0, block_pos = 0, end_pos = 0;
+        read(&grid_pos, 8);
+        read(&block_pos, 8);
+        read(&end_pos, 8);
+        if (!(grid_pos <= block_pos && block_pos <= end_pos) || end_pos > size)
+            fail("grid '" + name + "' ends at byte " + std::to_string(end_pos) + " but the file has " +
+                 std::to_string(size) + " bytes");
+        in.seekg(end_pos);
+    }
+}
+}  // namespace
+
 VdbFile read_vdb(const std::string& path) {
     initialize_vdb();
     std::error_code ec;
@@ -53,6 +113,7 @@ VdbFile read_vdb(const std::string& path) {
             magic[3] != 0x56)
             throw Error(ErrorKind::InputFile, path + ": not an OpenVDB file (bad magic number)");
     }
+    check_vdb_layout(path);
     VdbFile result;
     result.path = path;
     try {
