@@ -77,7 +77,7 @@ TEST_CASE("a dlopen host renders the C++ API's image through the C ABI", "[rende
     for (float v : cpp.pixels) peak = std::max(peak, double(v));
     REQUIRE(peak > 0.0);
     for (std::size_t k = 0; k < host.size(); ++k)
-        worst = std::max(worst, std::abs(double(host[k]) - cpp.pixels[k]));
+        worst = std::max(worst, std::abs(double(host[k]) - double(cpp.pixels[k])));
     // Same core, same rays up to the host's own camera arithmetic.
     CHECK(worst <= 1e-5 * peak);
 }
