@@ -115,7 +115,7 @@ TEST_CASE("pyre bake: plain uniform volumes land on the Planckian locus", "[bake
     }
 }
 
-TEST_CASE("pyre bake: sequences share one auto adapting white; grids and metadata kept",
+TEST_CASE("pyre bake: sequences share one auto adapting white, grids and metadata kept",
           "[bake][cli]") {
     const fs::path dir = scratch("sequence");
     const float temps[3] = {1400.0f, 1700.0f, 2100.0f};

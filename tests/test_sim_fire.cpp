@@ -140,7 +140,7 @@ TEST_CASE("the medium absorbs and emits wherever the gas is hot", "[sim][fire][m
     CHECK(double(T_hi) <= scene.T_max_K * (1 + 1e-6));
 }
 
-TEST_CASE("save_state / load_state continue bitwise; runs repeat bitwise", "[sim][fire][checkpoint]") {
+TEST_CASE("save_state / load_state continue bitwise, runs repeat bitwise", "[sim][fire][checkpoint]") {
     Scene scene = nozzle_scene(0.4, 1.0, 0.25, 0.02);
     scene.cells = {16, 24, 16};
     scene.sources[0].centre_m = {8.5 / 32, 1.5 / 32, 8.5 / 32};

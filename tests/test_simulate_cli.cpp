@@ -201,7 +201,7 @@ TEST_CASE("simulate writes one VDB per frame with the documented grids and metad
     CHECK(emission_max > 0.0f);
 }
 
-TEST_CASE("--frames writes just the frames asked for, identical to the full run", "[simulate][cli]") {
+TEST_CASE("simulate --frames writes just the frames asked for, identical to the full run", "[simulate][cli]") {
     const fs::path& full = full_run();
     const fs::path dir = scratch("range");
     const Run r = run_pyre("simulate '" + tiny_scene_file().string() + "' -o '" + dir.string() + "' --frames 2-3");
@@ -215,7 +215,7 @@ TEST_CASE("--frames writes just the frames asked for, identical to the full run"
     CHECK(vdb_files(first) == std::set<std::string>{frame_name(1)});
 }
 
-TEST_CASE("--resume continues a stopped run to the same result, bitwise", "[simulate][cli]") {
+TEST_CASE("simulate --resume continues a stopped run to the same result, bitwise", "[simulate][cli]") {
     const fs::path& full = full_run();
     const fs::path dir = scratch("resume");
     const std::string scene = tiny_scene_file().string();
