@@ -213,7 +213,7 @@ TEST_CASE("empty-space skipping: same image, fewer samples", "[render]") {
     CHECK(with.samples > 0);
 }
 
-TEST_CASE("jitter is seeded and thread-count independent; early termination is bounded",
+TEST_CASE("jitter is seeded and thread-count independent, early termination is bounded",
           "[render]") {
     const GridMedium m = lumpy(24, 0.05);
     const Camera cam = lumpy_camera(m, 24, 24);
