@@ -237,13 +237,11 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
         const GridMedium medium = GridMedium::from_vdb(file, plan.medium);
         if (!camera) {
             // One camera for the whole sequence: given, or framing the first frame.
-            if (o.eye.empty()) {
-                camera = default_camera(medium.bounds(), o.width, o.height, o.fov_deg);
-            } else {
-                const Vec3 eye = parse_vec3(o.eye, "--eye");
-                const Vec3 look = o.look_at.empty() ? medium.bounds().centre() : parse_vec3(o.look_at, "--look-at");
-                camera.emplace(eye, look, parse_vec3(o.up, "--up"), o.fov_deg, o.width, o.height);
-            }
+            const Vec3 eye = o.eye.empty() ? Vec3() : parse_vec3(o.eye, "--eye");
+            const Vec3 look = o.look_at.empty() ? Vec3() : parse_vec3(o.look_at, "--look-at");
+            camera = camera_from_view(medium.bounds(), o.width, o.height, o.fov_deg,
+                                      o.eye.empty() ? nullptr : &eye,
+                                      o.look_at.empty() ? nullptr : &look, parse_vec3(o.up, "--up"));
         }
         // Output colour space: the emission's (file metadata), else the config's scene_linear.
         std::string space = medium.colour_space();

@@ -252,3 +252,24 @@ TEST_CASE("ray extents cover every non-zero sample, with majorants", "[render][m
     // Extents are far shorter than the chord.
     CHECK(ex[0].t1 - ex[0].t0 + ex[1].t1 - ex[1].t0 < 0.6 * 6.4);
 }
+
+TEST_CASE("camera from view options: --look-at and --up count without --eye", "[render][camera]") {
+    const pyre::Box box{pyre::Vec3(0.0, 0.0, 0.0), pyre::Vec3(1.0, 2.0, 1.0)};
+    const pyre::Camera framing = pyre::default_camera(box, 64, 48, 40.0);
+    const pyre::Camera same = pyre::camera_from_view(box, 64, 48, 40.0, nullptr, nullptr,
+                                                     pyre::Vec3(0.0, 1.0, 0.0));
+    CHECK(same.eye().z == Approx(framing.eye().z).epsilon(1e-12));
+    CHECK(same.look_at().y == Approx(1.0).epsilon(1e-12));
+    // A look-at point alone moves the view onto it, at the default distance.
+    const pyre::Vec3 target(0.5, 0.25, 0.5);
+    const pyre::Camera aimed = pyre::camera_from_view(box, 64, 48, 40.0, nullptr, &target,
+                                                      pyre::Vec3(0.0, 1.0, 0.0));
+    CHECK(aimed.look_at().y == Approx(0.25).epsilon(1e-12));
+    CHECK(pyre::length(aimed.eye() - target) ==
+          Approx(pyre::length(framing.eye() - framing.look_at())).epsilon(1e-12));
+    // z up: the default eye moves to the +x side so the view is not along `up`.
+    const pyre::Camera z_up = pyre::camera_from_view(box, 64, 48, 40.0, nullptr, nullptr,
+                                                     pyre::Vec3(0.0, 0.0, 1.0));
+    CHECK(z_up.up().z == Approx(1.0).margin(1e-12));
+    CHECK(z_up.forward().x == Approx(-1.0).margin(1e-12));
+}

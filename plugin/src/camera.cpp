@@ -68,4 +68,15 @@ Camera default_camera(const Box& bounds, int width, int height, double hfov_deg)
                   width, height);
 }
 
+Camera camera_from_view(const Box& bounds, int width, int height, double hfov_deg,
+                        const Vec3* eye, const Vec3* look_at, const Vec3& up) {
+    const Vec3 target = look_at ? *look_at : bounds.centre();
+    if (eye) return Camera(*eye, target, up, hfov_deg, width, height);
+    const Camera framing = default_camera(bounds, width, height, hfov_deg);
+    const double distance = length(framing.eye() - framing.look_at());
+    const double up_along_z = std::abs(up.z) / std::max(length(up), 1e-300);
+    const Vec3 away = up_along_z > 0.9 ? Vec3(1.0, 0.0, 0.0) : Vec3(0.0, 0.0, 1.0);
+    return Camera(target + away * distance, target, up, hfov_deg, width, height);
+}
+
 }  // namespace pyre

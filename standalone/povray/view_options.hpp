@@ -21,19 +21,20 @@ struct ViewOptions {
         app->add_option("--height", height, "Image height in pixels (default 512)")->check(CLI::PositiveNumber);
         app->add_option("--eye", eye, "Camera position X,Y,Z in metres (default: frames the volume from +z)")
             ->expected(3)->delimiter(',');
-        app->add_option("--look-at", look_at, "Point the camera looks at, X,Y,Z, with --eye (default: the volume's centre)")
+        app->add_option("--look-at", look_at, "Point the camera looks at, X,Y,Z (default: the volume's centre)")
             ->expected(3)->delimiter(',');
-        app->add_option("--up", up, "Up direction X,Y,Z, with --eye (default 0,1,0)")->expected(3)->delimiter(',');
+        app->add_option("--up", up, "Up direction X,Y,Z (default 0,1,0)")->expected(3)->delimiter(',');
         app->add_option("--fov", fov_deg, "Horizontal field of view over the full width, degrees (default 40)");
     }
 
-    // The camera for a medium with world box `bounds`, as `pyre render` makes it: without
-    // --eye, default_camera's framing (then --look-at and --up are not used); with --eye,
-    // looking at --look-at or else the box centre.
+    // The camera for a medium with world box `bounds`, as `pyre render` makes it
+    // (camera_from_view).
     Camera camera_for(const Box& bounds) const {
         const auto v = [](const std::vector<double>& a) { return Vec3(a[0], a[1], a[2]); };
-        if (eye.empty()) return default_camera(bounds, width, height, fov_deg);
-        return Camera(v(eye), look_at.empty() ? bounds.centre() : v(look_at), v(up), fov_deg, width, height);
+        const Vec3 eye_v = eye.empty() ? Vec3() : v(eye);
+        const Vec3 look_v = look_at.empty() ? Vec3() : v(look_at);
+        return camera_from_view(bounds, width, height, fov_deg, eye.empty() ? nullptr : &eye_v,
+                                look_at.empty() ? nullptr : &look_v, v(up));
     }
 };
 

@@ -46,4 +46,10 @@ private:
 // 5 % margin. The default when no camera is given.
 Camera default_camera(const Box& bounds, int width, int height, double hfov_deg = 40.0);
 
+// The camera of the command-line options: `eye`, `look_at` and `up` as given, where a
+// missing `look_at` is the box centre and a missing `eye` sits at default_camera's
+// distance from `look_at`, on the +z side (the +x side when `up` is along z).
+Camera camera_from_view(const Box& bounds, int width, int height, double hfov_deg,
+                        const Vec3* eye, const Vec3* look_at, const Vec3& up);
+
 }  // namespace pyre
