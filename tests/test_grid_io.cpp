@@ -62,3 +62,18 @@ TEST_CASE("bad VDB inputs are named and explained", "[grid_io]") {
         pyre::write_vdb_atomic((dir / "nodir" / "x.vdb").string(), {grid}, openvdb::MetaMap()),
         Catch::Contains("does not exist"));
 }
+
+TEST_CASE("grids sharing one tree (instanced aliases such as vel/velocity) read back", "[grid_io]") {
+    pyre::initialize_vdb();
+    const fs::path dir = scratch_dir("grid_io_instance");
+    auto vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    vel->setName("vel");
+    vel->tree().setValue(openvdb::Coord(4, 5, 6), openvdb::Vec3s(1.0f, 2.0f, 3.0f));
+    auto alias = vel->copyGrid();  // shares the tree: OpenVDB writes it as an instance
+    alias->setName("velocity");
+    const std::string path = (dir / "instanced.vdb").string();
+    pyre::write_vdb_atomic(path, {vel, alias}, openvdb::MetaMap());
+    const auto file = pyre::read_vdb(path);
+    const auto v = pyre::require_vec3_grid(file, "velocity");
+    CHECK(v->tree().getValue(openvdb::Coord(4, 5, 6)) == openvdb::Vec3s(1.0f, 2.0f, 3.0f));
+}

@@ -88,7 +88,9 @@ void check_vdb_layout(const std::string& path) {
         read(&grid_pos, 8);
         read(&block_pos, 8);
         read(&end_pos, 8);
-        if (!(grid_pos <= block_pos && block_pos <= end_pos) || end_pos > size)
+        // An instanced grid (one sharing another's tree) stores no blocks of its own,
+        // so only the end of each grid is checked against the file's size.
+        if (grid_pos < 0 || grid_pos > end_pos || block_pos > end_pos || end_pos > size)
             fail("grid '" + name + "' ends at byte " + std::to_string(end_pos) + " but the file has " +
                  std::to_string(size) + " bytes");
         in.seekg(end_pos);
