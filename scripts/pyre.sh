@@ -18,6 +18,9 @@ case "${1:-}" in
     exec "$root/scripts/demo.sh" "$build/standalone/pyre" "$root/out/demo" ;;
   test)
     cd "$build"
+    # Tests run two at a time, each with two OpenMP threads: idle threads must sleep,
+    # not spin, or they starve the other test of the two cores.
+    export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
     exec ctest --output-on-failure -j "$jobs" ;;
   *)
     echo "usage: scripts/pyre.sh demo|test" >&2; exit 2 ;;

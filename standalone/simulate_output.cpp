@@ -106,9 +106,8 @@ openvdb::GridPtrVec FrameWriter::frame_grids(int frame, const openvdb::GridPtrVe
         if (!g) continue;
         out.push_back(g);
         if (g->getName() == "vel") {
-            // The common alias, as a full copy: an instanced grid (tree stored once) does
-            // not pass read_vdb's byte-range check of every grid, see docs/scenes.md.
-            auto alias = g->deepCopyGrid();
+            // The common alias, instanced: it shares vel's tree, stored once in the file.
+            auto alias = g->copyGrid();
             alias->setName("velocity");
             out.push_back(alias);
         }
