@@ -32,13 +32,15 @@ struct Options {
     double fps = 24.0;
     int frames = 24;
     int upres = 1;
+    double cfl = 0.0;                 // 0: the default scene's
+    double pressure_tolerance = 0.0;  // 0: the default scene's
     std::string write_scene;
 };
 
 [[noreturn]] void usage(const char* why) {
     std::fprintf(stderr,
                  "bench_simulate: %s\nusage: bench_simulate [--cells NX NY NZ] [--dx M] [--fps F] [--frames N] "
-                 "[--upres U] [--write-scene PATH]\n",
+                 "[--upres U] [--cfl C] [--pressure-tolerance R] [--write-scene PATH]\n",
                  why);
     std::exit(2);
 }
@@ -64,6 +66,12 @@ Options parse(int argc, char** argv) {
         } else if (!std::strcmp(argv[i], "--upres")) {
             need(1);
             o.upres = std::atoi(argv[++i]);
+        } else if (!std::strcmp(argv[i], "--cfl")) {
+            need(1);
+            o.cfl = std::atof(argv[++i]);
+        } else if (!std::strcmp(argv[i], "--pressure-tolerance")) {
+            need(1);
+            o.pressure_tolerance = std::atof(argv[++i]);
         } else if (!std::strcmp(argv[i], "--write-scene")) {
             need(1);
             o.write_scene = argv[++i];
@@ -85,6 +93,8 @@ pyre::sim::Scene bench_scene(const Options& o) {
     s.fps = o.fps;
     s.duration_s = o.frames / o.fps;
     s.checkpoint_every_frames = 0;
+    if (o.cfl > 0.0) s.cfl = o.cfl;
+    if (o.pressure_tolerance > 0.0) s.pressure_tolerance = o.pressure_tolerance;
     const double sx = o.cells[0] * o.dx_m, sy = o.cells[1] * o.dx_m, sz = o.cells[2] * o.dx_m;
     pyre::sim::FuelSource src = s.sources.at(0);
     src.shape = pyre::sim::SourceShape::Sphere;

@@ -50,7 +50,8 @@ def pyre_env(threads):
 
 def bench_pyre(args, cells, frames, upres=1):
     cmd = [args.bench_binary, "--cells", *map(str, cells), "--dx", repr(args.dx), "--fps", repr(args.fps),
-           "--frames", str(frames), "--upres", str(upres)]
+           "--frames", str(frames), "--upres", str(upres),
+           "--cfl", repr(args.cfl), "--pressure-tolerance", repr(args.pressure_tolerance)]
     return last_json(run(cmd, "bench_simulate", pyre_env(args.threads)), "bench_simulate")
 
 
@@ -65,7 +66,8 @@ def bench_pyre_with_output(args, cells, frames):
     try:
         scene = os.path.join(work, "bench.toml")
         run([args.bench_binary, "--cells", *map(str, cells), "--dx", repr(args.dx), "--fps", repr(args.fps),
-             "--frames", str(frames), "--write-scene", scene], "bench_simulate --write-scene")
+             "--frames", str(frames), "--cfl", repr(args.cfl), "--pressure-tolerance", repr(args.pressure_tolerance),
+             "--write-scene", scene], "bench_simulate --write-scene")
         out = os.path.join(work, "out")
         t0 = time.perf_counter()
         run([args.pyre_binary, "-q", "--threads", str(args.threads), "simulate", scene, "-o", out],
@@ -94,6 +96,10 @@ def main():
     p.add_argument("--sweep-frames", type=int, default=2, help="frames per MGPCG sweep size (default 2)")
     p.add_argument("--sweep", type=int, nargs="*", default=[32, 64, 128],
                    help="cells across for the MGPCG sweep (N x 2N x N, same 2 x 4 x 2 m box)")
+    p.add_argument("--cfl", type=float, default=4.0,
+                   help="pyre's CFL number (default 4, the peer's: Blender's domain default)")
+    p.add_argument("--pressure-tolerance", type=float, default=1e-4,
+                   help="pyre's MGPCG relative residual (default 1e-4; the peer stops at 1e-3 absolute)")
     p.add_argument("--repeat", type=int, default=1, help="runs per side; medians are reported")
     p.add_argument("--threads", type=int, default=os.cpu_count())
     p.add_argument("--skip-peer", action="store_true")
