@@ -20,14 +20,14 @@ target_link_libraries(pyre_test_main PRIVATE Catch2::Catch2)
 pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp
               LIBS pyre_test_main pyre_cli_support)
 pyre_add_test(test_scene_file SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
-pyre_add_test(test_simulate_cli SOURCES test_simulate_cli.cpp LIBS pyre_test_main pyre_simulate_io)
 pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp test_colour_image.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO)
 pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp LIBS pyre_test_main)
-pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)
 pyre_add_test(test_render SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp
               test_render_spectral.cpp
               LIBS pyre_test_main)
+pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)
+pyre_add_test(test_simulate_cli SOURCES test_simulate_cli.cpp LIBS pyre_test_main pyre_simulate_io)
 
 # A renderer host that knows pyre only through pyre.h and dlopen().
 add_executable(host_dlopen host_dlopen.c)

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers for the POV-Ray tests: scratch directories, an independent camera-ray and
 // ray–box oracle written from the documented conventions, running the pyre command.
+#include "scratch_dir.hpp"
 #include "pyre/camera.hpp"
 
 #include <sys/wait.h>
@@ -17,13 +18,7 @@ namespace test_util {
 
 namespace fs = std::filesystem;
 
-// A fresh directory per test and process (test runs of several build trees may overlap).
-inline fs::path scratch_dir(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("pyre_test_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+using pyre::test::scratch_dir;
 
 inline std::string read_text(const fs::path& path) {
     std::ifstream in(path);

@@ -1,6 +1,7 @@
 // `pyre bake` as a user runs it: the built binary (no install, no --ocio, no $OCIO),
 // plain VDBs, frame sequences, and every bad input of the issue with its exit code,
 // its message and no output file left behind.
+#include "scratch_dir.hpp"
 #include "bake_fixtures.hpp"
 #include "pyre/colour.hpp"
 #include "pyre/grid_io.hpp"
@@ -31,22 +32,7 @@ struct Run {
     std::string err;
 };
 
-// Per-process scratch folders (test runs may overlap), removed when the tests end.
-struct ScratchDirs {
-    std::vector<fs::path> dirs;
-    ~ScratchDirs() {
-        std::error_code ec;
-        for (const auto& d : dirs) fs::remove_all(d, ec);
-    }
-} scratch_dirs;
-
-fs::path scratch(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("pyre_test_bake_cli_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    scratch_dirs.dirs.push_back(dir);
-    return dir;
-}
+fs::path scratch(const std::string& name) { return pyre::test::scratch_dir("bake_cli_" + name); }
 
 // Runs `pyre ARGS` in `dir` with $OCIO unset (unless `env` sets it); captures stderr.
 Run run_pyre(const fs::path& dir, const std::string& args, const std::string& env = "env -u OCIO") {

@@ -1,5 +1,6 @@
 // Image output: float EXRs that carry their colour space and metadata, display PNGs
 // through the config's view, the black-body preview strip.
+#include "scratch_dir.hpp"
 #include "blackbody_strip.hpp"
 #include "image_io.hpp"
 #include "pyre/error.hpp"
@@ -18,22 +19,7 @@ namespace fs = std::filesystem;
 using namespace pyre;
 
 namespace {
-// Per-process scratch folders (test runs may overlap), removed when the tests end.
-struct ScratchDirs {
-    std::vector<fs::path> dirs;
-    ~ScratchDirs() {
-        std::error_code ec;
-        for (const auto& d : dirs) fs::remove_all(d, ec);
-    }
-} scratch_dirs;
-
-fs::path scratch(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("pyre_test_image_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    scratch_dirs.dirs.push_back(dir);
-    return dir;
-}
+fs::path scratch(const std::string& name) { return pyre::test::scratch_dir("image_" + name); }
 int srgb_byte(double linear) {
     const double v = linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1 / 2.4) - 0.055;
     return int(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));

@@ -1,3 +1,4 @@
+#include "scratch_dir.hpp"
 #include "pyre/error.hpp"
 #include "pyre/grid_io.hpp"
 
@@ -9,12 +10,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-fs::path scratch_dir(const std::string& name) {
-    fs::path dir = fs::temp_directory_path() / ("pyre_test_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path scratch_dir(const std::string& name) { return pyre::test::scratch_dir("grid_io_" + name); }
 }  // namespace
 
 TEST_CASE("VDB round trip is atomic and keeps grids", "[grid_io]") {

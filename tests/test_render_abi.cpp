@@ -1,5 +1,6 @@
 // The plugin's C ABI: a host that only dlopen()s the library renders the same image as
 // the C++ API; errors come back as codes with messages.
+#include "scratch_dir.hpp"
 #include "pyre/grid_io.hpp"
 #include "pyre/pyre.h"
 #include "pyre/render.hpp"
@@ -17,12 +18,7 @@ namespace fs = std::filesystem;
 using namespace pyre;
 
 namespace {
-fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() / ("pyre_test_abi_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path scratch(const std::string& name) { return pyre::test::scratch_dir("abi_" + name); }
 
 // A small fire-like blob: emission and density on a 24³ lattice, 2 cm voxels.
 std::string write_blob(const fs::path& dir) {

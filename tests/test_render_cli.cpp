@@ -1,5 +1,6 @@
 // `pyre render` end to end: the EXR holds the C++ API's raw integral; bad input gives
 // a clear error, the documented exit code and no output file.
+#include "scratch_dir.hpp"
 #include "image_io.hpp"
 #include "pyre/grid_io.hpp"
 #include "pyre/render.hpp"
@@ -17,12 +18,7 @@ namespace fs = std::filesystem;
 using namespace pyre;
 
 namespace {
-fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() / ("pyre_test_render_cli_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path scratch(const std::string& name) { return pyre::test::scratch_dir("render_cli_" + name); }
 
 struct Result {
     int code;

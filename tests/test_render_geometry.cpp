@@ -1,5 +1,6 @@
 // Camera rays (Eq. 6 with POV-Ray's conventions), ray–box intersection and the grid
 // medium's box, sampling and loading rules.
+#include "scratch_dir.hpp"
 #include "pyre/camera.hpp"
 #include "pyre/error.hpp"
 #include "pyre/grid_io.hpp"
@@ -148,12 +149,7 @@ TEST_CASE("medium box, clamp-to-edge trilinear, zero outside", "[render][medium]
 }
 
 namespace {
-fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() / ("pyre_test_render_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path scratch(const std::string& name) { return pyre::test::scratch_dir("render_" + name); }
 
 openvdb::math::Transform::Ptr xform(double h) {
     return openvdb::math::Transform::createLinearTransform(h);

@@ -1,5 +1,6 @@
 // Spectral mode: with wavelength-independent σa, the per-band marcher converges to the
 // rgb render of the baked emission as the number of bands grows.
+#include "scratch_dir.hpp"
 #include "pyre/colour_pipeline.hpp"
 #include "pyre/emission_baker.hpp"
 #include "pyre/grid_io.hpp"
@@ -34,9 +35,7 @@ double mean_rel(const Image& a, const Image& ref) {
 
 TEST_CASE("spectral mode converges to the rgb render as bands are added", "[render][spectral]") {
     initialize_vdb();
-    const fs::path dir = fs::temp_directory_path() / "pyre_test_render_spectral";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const fs::path dir = pyre::test::scratch_dir("render_spectral");
     // A flame-like blob: 900–2100 K, density 0–6.
     auto temperature = openvdb::FloatGrid::create(0.0f);
     temperature->setName("temperature");

@@ -1,5 +1,6 @@
 // `pyre simulate` end to end: the built binary on a tiny scene. Output files and
 // their grids, --frames, --resume equal to an uninterrupted run (bitwise), errors.
+#include "scratch_dir.hpp"
 #include "pyre/error.hpp"
 #include "pyre/grid_io.hpp"
 #include "sim/scene_file.hpp"
@@ -43,12 +44,7 @@ checkpoint_every_frames = 2
 )";
 constexpr int kTinyFrames = 4;
 
-fs::path scratch(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() / ("pyre_test_simulate_" + name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path scratch(const std::string& name) { return pyre::test::scratch_dir("simulate_" + name); }
 
 fs::path tiny_scene_file() {
     const fs::path path = scratch("scene") / "tiny.toml";
@@ -63,7 +59,7 @@ struct Run {
 
 // Runs `pyre --threads 2 -q ARGS`, capturing stderr.
 Run run_pyre(const std::string& args) {
-    const fs::path err = fs::temp_directory_path() / "pyre_test_simulate_stderr.txt";
+    const fs::path err = scratch("stderr") / "stderr.txt";
     // Passive OpenMP waiting: the tests share a few cores; results do not depend on it.
     const std::string cmd = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' --threads 2 -q " + args + " 2> '" + err.string() + "'";
     const int status = std::system(cmd.c_str());
