@@ -97,25 +97,6 @@ public:
         const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
         return c0 + fz * (c1 - c0);
     }
-    // Min and max of the 8 points around a sample (the MacCormack limiter's bounds).
-    void stencil_range(float x_m, float y_m, float z_m, float& lo, float& hi) const {
-        const float inv_h = 1.0f / h_m_;
-        int i0, j0, k0;
-        float fx, fy, fz;
-        locate(x_m * inv_h - offset_[0], dims_.nx, i0, fx);
-        locate(y_m * inv_h - offset_[1], dims_.ny, j0, fy);
-        locate(z_m * inv_h - offset_[2], dims_.nz, k0, fz);
-        const int i1 = std::min(i0 + 1, dims_.nx - 1), j1 = std::min(j0 + 1, dims_.ny - 1),
-                  k1 = std::min(k0 + 1, dims_.nz - 1);
-        lo = hi = (*this)(i0, j0, k0);
-        for (int k : {k0, k1})
-            for (int j : {j0, j1})
-                for (int i : {i0, i1}) {
-                    const float value = (*this)(i, j, k);
-                    lo = std::min(lo, value);
-                    hi = std::max(hi, value);
-                }
-    }
 
 private:
     // Lower index (so that index + 1 is valid when n > 1) and fraction, clamped.
