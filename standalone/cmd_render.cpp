@@ -43,6 +43,7 @@ struct RenderOptions {
     std::string wall_faces = "floor,sides";
     double wall_albedo = 0.5;
     double wall_opening = 0.25;
+    bool wall_attenuate = false;
     double exposure_EV = 0.0;
     bool exposure_given = false;
     std::string display, view, colour_space;
@@ -181,6 +182,9 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
     p.settings.walls.enabled = parse_wall_faces(o.wall_faces);
     p.settings.walls.albedo.fill(static_cast<float>(o.wall_albedo));
     p.settings.walls.tree_opening = o.wall_opening;
+    if (o.wall_attenuate && p.settings.walls.method != WallMethod::Exact)
+        throw Error(ErrorKind::InvalidArgument, "--wall-attenuate needs --walls exact");
+    p.settings.walls.attenuate = o.wall_attenuate;
     if (o.mode == "rgb") p.medium.mode = MediumMode::Rgb;
     else if (o.mode == "spectral") p.medium.mode = MediumMode::Spectral;
     else throw Error(ErrorKind::InvalidArgument, "--mode '" + o.mode + "': expected rgb or spectral");
@@ -330,6 +334,8 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
     cmd->add_option("--wall-albedo", o->wall_albedo, "Lambertian albedo of the walls (0-1)")->capture_default_str();
     cmd->add_option("--wall-opening", o->wall_opening, "tree walls: opening size/distance (smaller = exact-er)")
         ->capture_default_str();
+    cmd->add_flag("--wall-attenuate", o->wall_attenuate,
+                  "exact walls: attenuate the fire's light through the medium on its way to the walls");
     cmd->add_option("--exposure", o->exposure_EV, "Exposure in EV (PNG view; EXR only when given)")
         ->each([o](const std::string&) { o->exposure_given = true; });
     cmd->add_option("--display", o->display, "OCIO display for PNG (default: the config's)");

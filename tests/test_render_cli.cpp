@@ -125,6 +125,7 @@ TEST_CASE("pyre render rejects bad input with a clear error and no output", "[re
         {"'" + good + "' -o '" + out + "' --mode spectral", 3, "temperature"},
         {"'" + good + "' -o '" + out + "' --eye 1,2", 2, "--eye"},
         {"'" + good + "' -o '" + out + "' --walls sometimes", 2, "--walls"},
+        {"'" + good + "' -o '" + out + "' --walls tree --wall-attenuate", 2, "--walls exact"},
         {"'" + good + "' -o '" + (dir / "nodir" / "x.exr").string() + "'", 4, "does not exist"},
     };
     for (const Case& c : cases) {

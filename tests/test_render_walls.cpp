@@ -130,3 +130,31 @@ TEST_CASE("tree walls match the exact sum within the opening-angle error", "[ren
     CHECK(worst_tree < 0.01);
     CHECK(worst_tree < 0.2 * worst_mean);
 }
+
+TEST_CASE("exact walls with attenuation: Beer-Lambert through an absorbing slab", "[render][walls]") {
+    // A hot voxel at (1, 1.5, 1) above a slab of σa = 2/m filling voxel rows y = 5..9:
+    // along any line the trilinear σa integrates to 2/m · 0.5 m / cosθ = 1/cosθ.
+    const float e = 50.0f, sigma_a = 2.0f;
+    const GridMedium m = test::rgb_medium(21, 21, 21, h, Vec3(0, 0, 0), [&](int x, int y, int z) {
+        if (x == 10 && y == 15 && z == 10) return Voxel{0.0f, e, e, e};
+        if (y >= 5 && y <= 9) return Voxel{sigma_a, 0.0f, 0.0f, 0.0f};
+        return Voxel{0.0f, 0.0f, 0.0f, 0.0f};
+    });
+    WallSettings plain;
+    plain.method = WallMethod::Exact;
+    WallSettings attenuated = plain;
+    attenuated.attenuate = true;
+    attenuated.attenuation_step_m = 0.01;
+    const WallLighting open(m, plain), shaded(m, attenuated);
+    const double floor_y = m.bounds().lo.y;
+    const Vec3 src(1.0, 1.5, 1.0);
+    for (double x : {1.0, 1.4, 1.9}) {
+        const Vec3 p(x, floor_y, 1.0);
+        const double cos_theta = (src.y - p.y) / length(src - p);
+        float E_open[3], E_shaded[3];
+        open.irradiance(BoxFace::YLow, p, E_open);
+        shaded.irradiance(BoxFace::YLow, p, E_shaded);
+        CHECK(double(E_shaded[0]) / double(E_open[0]) ==
+              Approx(std::exp(-1.0 / cos_theta)).epsilon(1e-3));
+    }
+}

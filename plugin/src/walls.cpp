@@ -51,6 +51,9 @@ struct WallLighting::Impl {
 
     int build(std::vector<int>& order, int begin, int end, float lo[3], float size, int depth);
     void exact(int begin, int end, const float p[3], const float n[3], double* E) const;
+    // Exact sum with each term weighted by the transmittance from emitter to p.
+    void exact_attenuated(const GridMedium& medium, double step_m, const float p[3],
+                          const float n[3], double* E) const;
     void tree(int node, const float p[3], const float n[3], double* E) const;
 };
 
@@ -151,6 +154,30 @@ void WallLighting::Impl::exact(int begin, int end, const float p[3], const float
     }
 }
 
+void WallLighting::Impl::exact_attenuated(const GridMedium& medium, double step_m,
+                                          const float p[3], const float n[3], double* E) const {
+    std::vector<float> sample(static_cast<std::size_t>(medium.channel_count()));
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        const double dx = x[k] - p[0], dy = y[k] - p[1], dz = z[k] - p[2];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        const double cosr = n[0] * dx + n[1] * dy + n[2] * dz;
+        if (!(cosr > 0.0)) continue;
+        const double r = std::sqrt(r2);
+        // Optical depth τ = ∫σa ds from the wall point to the emitter (midpoint rule).
+        const int steps = std::max(1, static_cast<int>(std::ceil(r / step_m)));
+        const double ds = r / steps;
+        double tau = 0.0;
+        for (int s = 0; s < steps; ++s) {
+            const double f = (s + 0.5) / steps;
+            medium.sample(Vec3(p[0] + f * dx, p[1] + f * dy, p[2] + f * dz), sample.data());
+            tau += static_cast<double>(sample[0]) * ds;
+        }
+        const double w = std::exp(-tau) * cosr / (r2 * r);
+        const float* Ik = I.data() + k * static_cast<std::size_t>(ne);
+        for (int c = 0; c < ne; ++c) E[c] += w * static_cast<double>(Ik[c]);
+    }
+}
+
 void WallLighting::Impl::tree(int id, const float p[3], const float n[3], double* E) const {
     const Node& node = nodes[static_cast<std::size_t>(id)];
     if (node.end == node.begin) return;
@@ -246,7 +273,15 @@ void WallLighting::irradiance(BoxFace face, const Vec3& p, float* E_out) const {
     double E[512] = {};
     switch (settings_.method) {
         case WallMethod::None: break;
-        case WallMethod::Exact: m.exact(0, static_cast<int>(m.x.size()), pf, n, E); break;
+        case WallMethod::Exact:
+            if (settings_.attenuate)
+                m.exact_attenuated(medium_, settings_.attenuation_step_m > 0.0
+                                                ? settings_.attenuation_step_m
+                                                : medium_.auto_step_m(),
+                                   pf, n, E);
+            else
+                m.exact(0, static_cast<int>(m.x.size()), pf, n, E);
+            break;
         case WallMethod::MeanPoint:
             for (int c = 0; c < m.ne; ++c) {
                 const double dx = m.cx[c] - p.x, dy = m.cy[c] - p.y, dz = m.cz[c] - p.z;

@@ -2,8 +2,9 @@
 // The medium's box sides as Lambertian walls lit by the fire's emission (Nilsson &
 // Kinner 2013 §4–5). Every emitting voxel is an isotropic point source of intensity
 // I = e·V (e the emission coefficient, V the voxel volume); a wall point x with inward
-// normal n receives E(x) = Σ I·cosθ/r² and reflects L = albedo·E/π. The light is not
-// attenuated by the medium on its way to the wall (as in the report).
+// normal n receives E(x) = Σ I·cosθ/r² and reflects L = albedo·E/π. As in the report
+// the light is not attenuated on its way to the wall, unless `attenuate` is set (exact
+// method only): each term is then weighted by exp(−∫σa ds) along the segment.
 #include "pyre/grid_medium.hpp"
 
 #include <array>
@@ -29,6 +30,10 @@ struct WallSettings {
     std::array<float, 6> albedo{{0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f}};
     // Tree only: opening criterion (node size / distance); smaller is more accurate.
     double tree_opening = 0.25;
+    // Exact only: attenuate each voxel's light by the medium's transmittance to the wall
+    // point, integrated with the midpoint rule at `attenuation_step_m` (0: ½ voxel).
+    bool attenuate = false;
+    double attenuation_step_m = 0.0;
 };
 
 class WallLighting {
