@@ -1,3 +1,4 @@
+#include "image_io.hpp"
 #include "povray/image_compare.hpp"
 
 #include "pyre/error.hpp"
@@ -110,29 +111,24 @@ Rgb8Image false_colour_error(const Image& test, const Image& reference, double f
     return out;
 }
 
+// Linear float images go through the project's image I/O (standalone/image_io.hpp).
 Image read_linear_rgb(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in)
-        throw Error(ErrorKind::InputFile, path + ": cannot read the image (" + OIIO::geterror() + ")");
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.nchannels < 3)
-        throw Error(ErrorKind::InputFile, path + ": image has " + std::to_string(spec.nchannels) +
-                                              " channels, expected RGB");
+    const RGBImage rgb = read_rgb_image(path);
     Image image;
-    image.width = spec.width;
-    image.height = spec.height;
+    image.width = rgb.width;
+    image.height = rgb.height;
     image.channels = 3;
-    image.pixels.resize(std::size_t(spec.width) * spec.height * 3);
-    if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, image.pixels.data()))
-        throw Error(ErrorKind::InputFile, path + ": cannot read the pixels (" + in->geterror() + ")");
-    in->close();
+    image.colour_space = rgb.colour_space;
+    image.pixels = rgb.rgb;
     return image;
 }
 
 void write_linear_exr(const std::string& path, const Image& image) {
     if (image.channels != 3)
         throw Error(ErrorKind::InvalidArgument, path + ": only RGB images are written here");
-    write_oiio(path, image.width, image.height, OIIO::TypeDesc::FLOAT, image.pixels.data());
+    RGBImage rgb(image.width, image.height, image.colour_space);
+    rgb.rgb = image.pixels;
+    write_exr(path, rgb);
 }
 
 void write_png(const std::string& path, const Rgb8Image& image) {
