@@ -15,8 +15,14 @@ find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Catch2 REQUIRED)
 
-# OpenImageIO's CMake config names /usr/include/opencv4 and OpenColorIO 2.1's is broken
-# on Debian 12: pkg-config works for both.
+# Image files: OpenEXR and libpng directly (the `pyre` binary does not link OpenImageIO,
+# whose dependencies cost hundreds of shared libraries at start-up).
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(PNG REQUIRED)
+
+# OpenImageIO, only for the tests (an independent reader and writer): its CMake config
+# names /usr/include/opencv4 and OpenColorIO 2.1's is broken on Debian 12: pkg-config
+# works for both.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OpenColorIO REQUIRED IMPORTED_TARGET OpenColorIO)

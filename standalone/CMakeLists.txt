@@ -30,17 +30,17 @@ add_library(pyre_scene STATIC sim/scene_file.cpp ${CMAKE_CURRENT_BINARY_DIR}/gen
 target_include_directories(pyre_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pyre_scene PUBLIC pyre_core PRIVATE tomlplusplus::tomlplusplus fmt::fmt pyre_warnings)
 
-add_library(pyre_cli_support STATIC progress.cpp frames.cpp image_io.cpp procedural_fire.cpp
-            blackbody_strip.cpp)
+add_library(pyre_cli_support STATIC progress.cpp frames.cpp image_io.cpp image_exr.cpp image_png.cpp
+            procedural_fire.cpp blackbody_strip.cpp)
 target_include_directories(pyre_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pyre_cli_support PUBLIC pyre_core PRIVATE PkgConfig::OpenImageIO pyre_warnings)
+target_link_libraries(pyre_cli_support PUBLIC pyre_core PRIVATE OpenEXR::OpenEXR PNG::PNG pyre_warnings)
 
 # POV-Ray export and validation (`pyre export povray`, `pyre validate povray`).
 add_library(pyre_povray STATIC povray/dense_volume.cpp povray/df3.cpp povray/pov_scene.cpp
             povray/povray_runner.cpp povray/image_compare.cpp povray/error_plot.cpp
             povray/validation.cpp povray/synthetic_volume.cpp)
 target_include_directories(pyre_povray PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pyre_povray PUBLIC pyre_core PRIVATE pyre_cli_support PkgConfig::OpenImageIO pyre_warnings)
+target_link_libraries(pyre_povray PUBLIC pyre_core PRIVATE pyre_cli_support pyre_warnings)
 
 # Frame output (baked emission, metadata) and checkpoints of `pyre simulate`.
 add_library(pyre_simulate_io STATIC simulate_output.cpp checkpoint.cpp)

@@ -1,14 +1,18 @@
 #include "image_io.hpp"
 
+#include "image_codecs.hpp"
 #include "pyre/error.hpp"
 #include "pyre/grid_io.hpp"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
+#include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <exception>
 #include <filesystem>
+#include <fstream>
 
 namespace fs = std::filesystem;
 
@@ -22,18 +26,18 @@ void check_image(const std::string& path, const RGBImage& image) {
                     path + ": image buffer does not hold width x height RGB pixels");
 }
 
-// Writes through OIIO to a temporary beside `path`, renamed over `path` when complete.
-void write_atomic(const std::string& path, const char* format, const OIIO::ImageSpec& spec,
-                  OIIO::TypeDesc pixel_type, const void* pixels) {
+// Runs `encode(temporary)` for a temporary beside `path` and renames it over `path`
+// when complete; on any failure the temporary is removed and Error(OutputFile) names
+// `path` and the reason.
+template <class Encode>
+void write_atomic(const std::string& path, Encode&& encode) {
     require_output_directory(path);
     const std::string tmp = temporary_path_for(path);
-    auto out = OIIO::ImageOutput::create(format);
-    if (!out) throw Error(ErrorKind::OutputFile, path + ": no " + format + " writer (" + OIIO::geterror() + ")");
-    const bool ok = out->open(tmp, spec) && out->write_image(pixel_type, pixels) && out->close();
-    if (!ok) {
-        const std::string why = out->geterror();
+    try {
+        encode(tmp);
+    } catch (const std::exception& e) {
         std::remove(tmp.c_str());
-        throw Error(ErrorKind::OutputFile, path + ": write failed (" + why + ")");
+        throw Error(ErrorKind::OutputFile, path + ": write failed (" + e.what() + ")");
     }
     std::error_code ec;
     fs::rename(tmp, path, ec);
@@ -43,16 +47,38 @@ void write_atomic(const std::string& path, const char* format, const OIIO::Image
     }
 }
 
+enum class ImageFormat { OpenEXR, PNG, Other };
+
+// By content, not by name: the first bytes of the file.
+ImageFormat sniff_format(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(ErrorKind::InputFile, path + ": cannot open (" + std::strerror(errno) + ")");
+    std::array<unsigned char, 8> head{};
+    in.read(reinterpret_cast<char*>(head.data()), head.size());
+    const auto n = static_cast<size_t>(in.gcount());
+    static constexpr std::array<unsigned char, 4> exr_magic{0x76, 0x2f, 0x31, 0x01};
+    static constexpr std::array<unsigned char, 8> png_signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (n >= exr_magic.size() && std::equal(exr_magic.begin(), exr_magic.end(), head.begin()))
+        return ImageFormat::OpenEXR;
+    if (n == png_signature.size() && std::equal(png_signature.begin(), png_signature.end(), head.begin()))
+        return ImageFormat::PNG;
+    return ImageFormat::Other;
+}
+
 }  // namespace
 
 void write_exr(const std::string& path, const RGBImage& image, const ImageMetadata& metadata) {
     check_image(path, image);
-    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::FLOAT);
-    spec.attribute("compression", "zip");
-    spec.attribute("oiio:ColorSpace", image.colour_space);
-    spec.attribute("pyre:colour_space", image.colour_space);
-    for (const auto& [key, value] : metadata) spec.attribute(key, value);
-    write_atomic(path, "openexr", spec, OIIO::TypeDesc::FLOAT, image.rgb.data());
+    ImageMetadata attributes{{"oiio:ColorSpace", image.colour_space}, {"pyre:colour_space", image.colour_space}};
+    attributes.insert(attributes.end(), metadata.begin(), metadata.end());
+    write_atomic(path, [&](const std::string& tmp) { codec::encode_exr_float_rgb(tmp, image, attributes); });
+}
+
+void write_png_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb,
+                    const ImageMetadata& metadata) {
+    if (width <= 0 || height <= 0 || rgb.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 3)
+        throw Error(ErrorKind::InvalidArgument, path + ": image buffer does not hold width x height RGB pixels");
+    write_atomic(path, [&](const std::string& tmp) { codec::encode_png_rgb8(tmp, width, height, rgb.data(), metadata); });
 }
 
 void write_display_png(const std::string& path, const RGBImage& image, const ColourPipeline& pipeline,
@@ -64,39 +90,27 @@ void write_display_png(const std::string& path, const RGBImage& image, const Col
     const ColourProcessor processor = pipeline.display_processor(image.colour_space, d, v, exposure_EV);
     std::vector<float> shown = image.rgb;
     processor.apply(shown.data(), shown.size() / 3);
-    std::vector<unsigned char> bytes(shown.size());
+    std::vector<std::uint8_t> bytes(shown.size());
     for (size_t i = 0; i < shown.size(); ++i) {
         const float c = std::isnan(shown[i]) ? 0.0f : std::min(std::max(shown[i], 0.0f), 1.0f);
-        bytes[i] = static_cast<unsigned char>(std::lround(c * 255.0f));
+        bytes[i] = static_cast<std::uint8_t>(std::lround(c * 255.0f));
     }
-    OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", d + " / " + v);
-    spec.attribute("pyre:display", d);
-    spec.attribute("pyre:view", v);
-    spec.attribute("pyre:exposure_EV", std::to_string(exposure_EV));
-    spec.attribute("pyre:source_colour_space", image.colour_space);
-    for (const auto& [key, value] : metadata) spec.attribute(key, value);
-    write_atomic(path, "png", spec, OIIO::TypeDesc::UINT8, bytes.data());
+    ImageMetadata text{{"oiio:ColorSpace", d + " / " + v},
+                       {"pyre:display", d},
+                       {"pyre:view", v},
+                       {"pyre:exposure_EV", std::to_string(exposure_EV)},
+                       {"pyre:source_colour_space", image.colour_space}};
+    text.insert(text.end(), metadata.begin(), metadata.end());
+    write_png_rgb8(path, image.width, image.height, bytes, text);
 }
 
 RGBImage read_rgb_image(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw Error(ErrorKind::InputFile, path + ": cannot read image (" + OIIO::geterror() + ")");
-    const OIIO::ImageSpec& spec = in->spec();
-    // pyre's own attribute first: OIIO rewrites oiio:ColorSpace to its own names.
-    std::string space = spec.get_string_attribute("pyre:colour_space");
-    if (space.empty()) space = spec.get_string_attribute("oiio:ColorSpace");
-    RGBImage image(spec.width, spec.height, space);
-    const int channels = std::min(spec.nchannels, 3);
-    std::vector<float> all(static_cast<size_t>(spec.width) * static_cast<size_t>(spec.height) *
-                           static_cast<size_t>(spec.nchannels));
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
-        throw Error(ErrorKind::InputFile, path + ": cannot read pixels (" + in->geterror() + ")");
-    for (size_t p = 0; p < static_cast<size_t>(spec.width) * static_cast<size_t>(spec.height); ++p)
-        for (int c = 0; c < 3; ++c)
-            image.rgb[p * 3 + static_cast<size_t>(c)] =
-                all[p * static_cast<size_t>(spec.nchannels) + static_cast<size_t>(std::min(c, channels - 1))];
-    return image;
+    switch (sniff_format(path)) {
+        case ImageFormat::OpenEXR: return codec::decode_exr(path);
+        case ImageFormat::PNG: return codec::decode_png(path);
+        case ImageFormat::Other: break;
+    }
+    throw Error(ErrorKind::InputFile, path + ": not an OpenEXR or PNG file (only EXR and PNG images are read)");
 }
 
 }  // namespace pyre

@@ -1,9 +1,11 @@
 #pragma once
 // Image output for every pyre command: float RGB EXRs that say which colour space
-// their pixels are in, and display PNGs through an OCIO display/view. Writes are
-// atomic (temporary file beside the target, renamed when complete).
+// their pixels are in, and display PNGs through an OCIO display/view, written with
+// OpenEXR and libpng directly. Writes are atomic (temporary file beside the target,
+// renamed when complete).
 #include "pyre/colour_pipeline.hpp"
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -42,8 +44,18 @@ void write_display_png(const std::string& path, const RGBImage& image, const Col
                        const std::string& display = "", const std::string& view = "",
                        double exposure_EV = 0.0, const ImageMetadata& metadata = {});
 
-// Reads an image file (EXR, PNG, …) as float RGB; `colour_space` is taken from the
-// file's pyre:colour_space attribute, else oiio:ColorSpace. Throws pyre::Error(InputFile).
+// Writes already display-encoded 8-bit RGB pixels (width × height × 3, top row first)
+// as a PNG with `metadata` as text chunks. Throws pyre::Error(OutputFile) naming `path`
+// on failure; no partial file remains.
+void write_png_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb,
+                    const ImageMetadata& metadata = {});
+
+// Reads an OpenEXR or PNG file (recognised by content) as float RGB. EXR: half or float
+// R, G, B, or Y / a single channel as grey; A ignored; pixel (0, 0) is the data
+// window's minimum. PNG: 1–16-bit grey, RGB, palette, alpha ignored, code values
+// divided by 2^bits − 1 (no transfer function undone). `colour_space` is taken from
+// the pyre:colour_space attribute (EXR) or text chunk (PNG), else oiio:ColorSpace.
+// Throws pyre::Error(InputFile) naming the file for anything else.
 RGBImage read_rgb_image(const std::string& path);
 
 }  // namespace pyre

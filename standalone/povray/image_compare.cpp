@@ -2,14 +2,9 @@
 #include "povray/image_compare.hpp"
 
 #include "pyre/error.hpp"
-#include "pyre/grid_io.hpp"
-
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <limits>
 
 namespace pyre::povray {
@@ -31,27 +26,6 @@ double max_brightness(const Image& image) {
     for (std::size_t i = 0; i + 2 < image.pixels.size(); i += 3)
         m = std::max(m, brightness(&image.pixels[i]));
     return m;
-}
-
-// Writes with OIIO to a temporary name beside `path`, renamed into place when complete.
-void write_oiio(const std::string& path, int width, int height, OIIO::TypeDesc format,
-                const void* data) {
-    require_output_directory(path);
-    // Keep the extension on the temporary name: OIIO picks the format from it.
-    const std::filesystem::path p(path);
-    const std::string tmp = temporary_path_for(path) + p.extension().string();
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error(ErrorKind::OutputFile, path + ": no image writer for this file type");
-    OIIO::ImageSpec spec(width, height, 3, format);
-    if (format == OIIO::TypeDesc::FLOAT) spec.attribute("compression", "zip");
-    bool ok = out->open(tmp, spec) && out->write_image(format, data);
-    ok = out->close() && ok;
-    std::error_code ec;
-    if (ok) std::filesystem::rename(tmp, path, ec);
-    if (!ok || ec) {
-        std::remove(tmp.c_str());
-        throw Error(ErrorKind::OutputFile, path + ": could not be written (" + out->geterror() + ")");
-    }
 }
 
 }  // namespace
@@ -132,7 +106,7 @@ void write_linear_exr(const std::string& path, const Image& image) {
 }
 
 void write_png(const std::string& path, const Rgb8Image& image) {
-    write_oiio(path, image.width, image.height, OIIO::TypeDesc::UINT8, image.pixels.data());
+    write_png_rgb8(path, image.width, image.height, image.pixels);
 }
 
 }  // namespace pyre::povray

@@ -1,0 +1,28 @@
+#pragma once
+// The two image codecs behind image_io.hpp: OpenEXR (Imf) and PNG (libpng). Encoders
+// write exactly the file they are given and throw std::exception-derived errors with
+// the reason only (image_io.cpp adds the path, the temporary name and the rename);
+// decoders throw pyre::Error(InputFile) naming the file.
+#include "image_io.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace pyre::codec {
+
+// 32-bit float R, G, B channels, ZIP compression, `attributes` as string attributes.
+void encode_exr_float_rgb(const std::string& file, const RGBImage& image, const ImageMetadata& attributes);
+
+// R, G, B (or Y, or a single channel as grey; A ignored), half or float; pixel (0, 0)
+// is the data window's minimum. Colour space from pyre:colour_space, else oiio:ColorSpace.
+RGBImage decode_exr(const std::string& path);
+
+// 8-bit RGB, rows top to bottom, `text` as tEXt chunks (iTXt where a value is not ASCII).
+void encode_png_rgb8(const std::string& file, int width, int height, const std::uint8_t* rgb,
+                     const ImageMetadata& text);
+
+// 1–16-bit grey, grey + alpha, RGB, RGBA or palette, to float RGB as code value / (2^bits − 1),
+// alpha ignored, no transfer function undone. Colour space from the text chunks as for EXR.
+RGBImage decode_png(const std::string& path);
+
+}  // namespace pyre::codec

@@ -1,0 +1,128 @@
+// OpenEXR through its C++ API (Imf): float RGB out, half/float RGB or grey in.
+#include "image_codecs.hpp"
+
+#include "pyre/error.hpp"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
+
+#include <cstddef>
+#include <exception>
+#include <stdexcept>
+
+namespace pyre::codec {
+namespace {
+
+constexpr std::size_t rgb_stride_bytes = 3 * sizeof(float);
+
+std::string string_attribute(const Imf::Header& header, const char* name) {
+    const auto* a = header.findTypedAttribute<Imf::StringAttribute>(name);
+    return a ? a->value() : std::string();
+}
+
+std::string channel_names(const Imf::ChannelList& channels) {
+    std::string names;
+    for (auto c = channels.begin(); c != channels.end(); ++c)
+        names += (names.empty() ? "" : ", ") + std::string(c.name());
+    return names.empty() ? "none" : names;
+}
+
+// The channels read into R, G, B: three names for colour, one name three times for grey.
+struct ChannelChoice {
+    const char* source[3] = {nullptr, nullptr, nullptr};
+    bool grey = false;
+};
+
+ChannelChoice choose_channels(const std::string& path, const Imf::ChannelList& channels) {
+    ChannelChoice choice;
+    if (channels.findChannel("R") && channels.findChannel("G") && channels.findChannel("B")) {
+        choice.source[0] = "R";
+        choice.source[1] = "G";
+        choice.source[2] = "B";
+        return choice;
+    }
+    const char* grey = nullptr;
+    if (channels.findChannel("Y")) {
+        grey = "Y";
+    } else {
+        int count = 0;
+        for (auto c = channels.begin(); c != channels.end(); ++c) {
+            ++count;
+            grey = c.name();
+        }
+        if (count != 1) grey = nullptr;
+    }
+    if (!grey)
+        throw Error(ErrorKind::InputFile, path + ": EXR has channels (" + channel_names(channels) +
+                                              "); expected R, G, B or a single grey channel");
+    choice.source[0] = choice.source[1] = choice.source[2] = grey;
+    choice.grey = true;
+    return choice;
+}
+
+}  // namespace
+
+void encode_exr_float_rgb(const std::string& file, const RGBImage& image, const ImageMetadata& attributes) {
+    Imf::Header header(image.width, image.height);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const char* name : {"R", "G", "B"}) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    for (const auto& [key, value] : attributes) {
+        if (header.find(key) != header.end() && !header.findTypedAttribute<Imf::StringAttribute>(key))
+            throw std::invalid_argument("attribute '" + key + "' is a built-in EXR attribute");
+        header.insert(key, Imf::StringAttribute(value));
+    }
+    // Rows top to bottom: OpenEXR's default INCREASING_Y line order, y = 0 at the top.
+    const std::size_t row_bytes = rgb_stride_bytes * static_cast<std::size_t>(image.width);
+    const char* base = reinterpret_cast<const char*>(image.rgb.data());
+    Imf::FrameBuffer frame;
+    frame.insert("R", Imf::Slice(Imf::FLOAT, const_cast<char*>(base), rgb_stride_bytes, row_bytes));
+    frame.insert("G", Imf::Slice(Imf::FLOAT, const_cast<char*>(base + sizeof(float)), rgb_stride_bytes, row_bytes));
+    frame.insert("B", Imf::Slice(Imf::FLOAT, const_cast<char*>(base + 2 * sizeof(float)), rgb_stride_bytes, row_bytes));
+    Imf::OutputFile out(file.c_str(), header);
+    out.setFrameBuffer(frame);
+    out.writePixels(image.height);
+}
+
+RGBImage decode_exr(const std::string& path) {
+    try {
+        Imf::InputFile in(path.c_str());
+        const Imf::Header& header = in.header();
+        const Imath::Box2i window = header.dataWindow();
+        const long long width = static_cast<long long>(window.max.x) - window.min.x + 1;
+        const long long height = static_cast<long long>(window.max.y) - window.min.y + 1;
+        if (width <= 0 || height <= 0 || width * height > (1LL << 31))
+            throw Error(ErrorKind::InputFile, path + ": EXR data window is empty or too large");
+        const ChannelChoice choice = choose_channels(path, header.channels());
+        for (const char* name : choice.source) {
+            const Imf::Channel* c = header.channels().findChannel(name);
+            if (c->xSampling != 1 || c->ySampling != 1)
+                throw Error(ErrorKind::InputFile, path + ": EXR channel '" + name + "' is subsampled");
+        }
+        std::string space = string_attribute(header, "pyre:colour_space");
+        if (space.empty()) space = string_attribute(header, "oiio:ColorSpace");
+        RGBImage image(static_cast<int>(width), static_cast<int>(height), space);
+        // Slice::Make offsets the buffer so that the data window's minimum lands on rgb[0].
+        const std::size_t row_bytes = rgb_stride_bytes * static_cast<std::size_t>(width);
+        char* base = reinterpret_cast<char*>(image.rgb.data());
+        Imf::FrameBuffer frame;
+        const int slices = choice.grey ? 1 : 3;
+        for (int c = 0; c < slices; ++c)
+            frame.insert(choice.source[c], Imf::Slice::Make(Imf::FLOAT, base + static_cast<std::size_t>(c) * sizeof(float),
+                                                            window, rgb_stride_bytes, row_bytes));
+        in.setFrameBuffer(frame);
+        in.readPixels(window.min.y, window.max.y);
+        if (choice.grey)
+            for (std::size_t p = 0; p < image.rgb.size(); p += 3) image.rgb[p + 1] = image.rgb[p + 2] = image.rgb[p];
+        return image;
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(ErrorKind::InputFile, path + ": cannot read EXR (" + e.what() + ")");
+    }
+}
+
+}  // namespace pyre::codec
