@@ -1,8 +1,28 @@
 #include "sim/advection.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pyre::sim {
+
+namespace {
+
+// Component b (b != axis a) at the centre of face q of axis a: the mean of its four
+// faces around it, which is what trilinear interpolation gives there, including the
+// clamping to the box of component b's points along a at the domain's faces.
+inline float transverse_mean(const Field3& ub, int a, int b, const int q[3]) {
+    const Dims d = ub.dims();
+    const int n_a = d.extent(a);
+    const int lo_a = std::clamp(q[a] - 1, 0, n_a - 1), hi_a = std::min(q[a], n_a - 1);
+    int p[3] = {q[0], q[1], q[2]};
+    p[a] = lo_a;
+    const std::size_t n00 = ub.index(p[0], p[1], p[2]);
+    const std::size_t n10 = n00 + std::size_t(hi_a - lo_a) * d.stride(a);
+    const std::size_t sb = d.stride(b);
+    return 0.25f * ((ub[n00] + ub[n10]) + (ub[n00 + sb] + ub[n10 + sb]));
+}
+
+}  // namespace
 
 void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces, float dt_s,
                      MacGrid& out) {
@@ -12,19 +32,24 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
         const Vec3f offset = u_fuel.component(axis).offset();
+        const int b = (axis + 1) % 3, c = (axis + 2) % 3;
         Field3& dst = out.component(axis);
         const std::uint8_t* fuel = faces.fuel[axis].data();
 #pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
+                    const int q[3] = {i, j, k};
                     const std::size_t n = dst.index(i, j, k);
                     const MacGrid& src = fuel[n] ? u_fuel : u_hot;
+                    // Forward-Euler trace back from the face centre with the face's own
+                    // component exact and the other two averaged onto the face.
+                    Vec3f v0;
+                    v0[std::size_t(axis)] = src.component(axis)[n];
+                    v0[std::size_t(b)] = transverse_mean(src.component(b), axis, b, q);
+                    v0[std::size_t(c)] = transverse_mean(src.component(c), axis, c, q);
                     const float x = (float(i) + offset[0]) * h, y = (float(j) + offset[1]) * h,
                                 z = (float(k) + offset[2]) * h;
-                    // Forward-Euler trace back with the face's own component exact.
-                    Vec3f v0 = src.velocity_at(x, y, z);
-                    v0[std::size_t(axis)] = src.component(axis)[n];
                     dst[n] = src.component(axis).sample(x - dt_s * v0[0], y - dt_s * v0[1], z - dt_s * v0[2]);
                 }
     }
@@ -34,21 +59,22 @@ namespace {
 
 // 1D max filter of half-width R along `axis` of a per-cell mask.
 void dilate_axis(const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, Dims c, int axis, int R) {
-    const int ext = axis == 0 ? c.nx : axis == 1 ? c.ny : c.nz;
-    const std::size_t stride = axis == 0 ? 1 : axis == 1 ? std::size_t(c.nx) : std::size_t(c.nx) * std::size_t(c.ny);
+    const AxisView v = view_along(c, axis);
     dst.resize(src.size());
+    const long lines = long(v.outer) * v.along;
 #pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
-    for (int k = 0; k < c.nz; ++k)
-        for (int j = 0; j < c.ny; ++j)
-            for (int i = 0; i < c.nx; ++i) {
-                int q[3] = {i, j, k};
-                const int at = q[axis];
-                q[axis] = 0;
-                const std::size_t base = std::size_t(q[0]) + std::size_t(c.nx) * (std::size_t(q[1]) + std::size_t(c.ny) * std::size_t(q[2]));
-                std::uint8_t m = 0;
-                for (int t = std::max(0, at - R); t <= std::min(ext - 1, at + R) && !m; ++t) m = src[base + std::size_t(t) * stride];
-                dst[base + std::size_t(at) * stride] = m;
-            }
+    for (long line = 0; line < lines; ++line) {
+        const std::size_t o = std::size_t(line / v.along);
+        const int at = int(line % v.along);
+        std::uint8_t* out = dst.data() + std::size_t(line) * v.inner;
+        const std::uint8_t* first = src.data() + (o * std::size_t(v.along) + std::size_t(std::max(0, at - R))) * v.inner;
+        const int taps = std::min(v.along - 1, at + R) - std::max(0, at - R) + 1;
+        for (std::size_t n = 0; n < v.inner; ++n) {
+            std::uint8_t m = 0;
+            for (int t = 0; t < taps; ++t) m |= first[std::size_t(t) * v.inner + n];
+            out[n] = m != 0;
+        }
+    }
 }
 
 }  // namespace

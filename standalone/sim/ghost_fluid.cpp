@@ -6,16 +6,23 @@ namespace pyre::sim {
 
 namespace {
 
-inline int extent(Dims d, int axis) { return axis == 0 ? d.nx : axis == 1 ? d.ny : d.nz; }
-
-// Cell on the low (side 0) or high (side 1) side of face (i, j, k) normal to axis,
-// or false when outside the domain.
-inline bool face_cell(Dims cells, int axis, int i, int j, int k, int side, int c[3]) {
-    c[0] = i;
-    c[1] = j;
-    c[2] = k;
-    c[axis] -= side == 0 ? 1 : 0;
-    return c[axis] >= 0 && c[axis] < extent(cells, axis);
+// The cells on the low (a) and high (b) side of face (i, j, k) normal to `axis`, as
+// indices into the cell arrays; at the domain's faces, where one side is outside, both
+// name the cell inside.
+struct FaceCells {
+    std::size_t a, b;
+    bool has_a, has_b;
+};
+inline FaceCells face_cells(Dims cells, int axis, int i, int j, int k) {
+    const int q = axis == 0 ? i : axis == 1 ? j : k;
+    // (i, j, k) in the cell layout; one past the last cell along `axis` when q = n.
+    const std::size_t n = std::size_t(i) + std::size_t(cells.nx) * (std::size_t(j) + std::size_t(cells.ny) * std::size_t(k));
+    FaceCells f;
+    f.has_a = q > 0;
+    f.has_b = q < cells.extent(axis);
+    f.b = f.has_b ? n : n - cells.stride(axis);
+    f.a = f.has_a ? n - cells.stride(axis) : f.b;
+    return f;
 }
 
 }  // namespace
@@ -24,7 +31,7 @@ float centred_derivative(const Field3& f, int i, int j, int k, int axis) {
     const Dims d = f.dims();
     int lo[3] = {i, j, k}, hi[3] = {i, j, k};
     lo[axis] = std::max(lo[axis] - 1, 0);
-    hi[axis] = std::min(hi[axis] + 1, extent(d, axis) - 1);
+    hi[axis] = std::min(hi[axis] + 1, d.extent(axis) - 1);
     const int span = hi[axis] - lo[axis];
     if (span == 0) return 0.0f;
     return (f(hi[0], hi[1], hi[2]) - f(lo[0], lo[1], lo[2])) / (float(span) * f.h_m());
@@ -64,11 +71,8 @@ void classify_faces(const Field3& phi, const NormalField& normals, const FrontPr
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
-                    int a[3], b[3];
-                    const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
-                    const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
-                    const std::size_t ca = has_a ? phi.index(a[0], a[1], a[2]) : phi.index(b[0], b[1], b[2]);
-                    const std::size_t cb = has_b ? phi.index(b[0], b[1], b[2]) : ca;
+                    const FaceCells fc = face_cells(cells, axis, i, j, k);
+                    const std::size_t ca = fc.a, cb = fc.b;
                     const float phi_face = 0.5f * (phi[ca] + phi[cb]);
                     const std::size_t n = std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
                     fuel[n] = phi_face > 0.0f ? 1 : 0;
@@ -125,6 +129,18 @@ inline std::size_t face_at(Dims cells, int axis, int i, int j, int k) {
     return std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
 }
 
+// The faces of cell (i, j, k): per axis the low face's index into that axis's face
+// array and the distance to the high face.
+struct CellFaces {
+    std::size_t low[3];
+    std::size_t to_high[3];
+};
+inline CellFaces cell_faces(Dims cells, int i, int j, int k) {
+    const std::size_t nx = std::size_t(cells.nx), ny = std::size_t(cells.ny);
+    const std::size_t I = std::size_t(i), J = std::size_t(j), K = std::size_t(k);
+    return {{I + (nx + 1) * (J + ny * K), I + nx * (J + (ny + 1) * K), I + nx * (J + ny * K)}, {1, nx, nx * ny}};
+}
+
 }  // namespace
 
 void phase_divergence(const MacGrid& u, const FacePhases& faces, const Field3& phi, const FluidBoundary& boundary,
@@ -139,13 +155,11 @@ void phase_divergence(const MacGrid& u, const FacePhases& faces, const Field3& p
                 const std::size_t c = phi.index(i, j, k);
                 if (boundary.solid_cell[c]) continue;
                 const bool fuel = phi[c] > 0.0f;
+                const CellFaces cf = cell_faces(cells, i, j, k);
                 float div = 0.0f;
-                for (int axis = 0; axis < 3; ++axis) {
-                    int hi[3] = {i, j, k};
-                    hi[axis] += 1;
-                    div += own_phase(u, faces, axis, face_at(cells, axis, hi[0], hi[1], hi[2]), fuel) -
-                           own_phase(u, faces, axis, face_at(cells, axis, i, j, k), fuel);
-                }
+                for (int axis = 0; axis < 3; ++axis)
+                    div += own_phase(u, faces, axis, cf.low[axis] + cf.to_high[axis], fuel) -
+                           own_phase(u, faces, axis, cf.low[axis], fuel);
                 div_per_s[c] = div * inv_dx;
             }
 }
@@ -170,18 +184,13 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
                 for (int i = 0; i < fd.nx; ++i) {
                     const std::size_t f = face_at(cells, axis, i, j, k);
                     if (boundary.fixed[axis][f]) continue;
-                    int a[3], b[3];
-                    const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
-                    const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
-                    if ((has_a && boundary.solid_cell[phi.index(a[0], a[1], a[2])]) ||
-                        (has_b && boundary.solid_cell[phi.index(b[0], b[1], b[2])]))
-                        continue;
-                    if (!has_a || !has_b) {
-                        const int* c = has_a ? a : b;
-                        beta[axis][f] = 1.0f / rho_of(phi(c[0], c[1], c[2]) > 0.0f);
+                    const FaceCells fc = face_cells(cells, axis, i, j, k);
+                    if (boundary.solid_cell[fc.a] || boundary.solid_cell[fc.b]) continue;
+                    if (!fc.has_a || !fc.has_b) {
+                        beta[axis][f] = 1.0f / rho_of(phi[fc.a] > 0.0f);
                         continue;
                     }
-                    const float pa = phi(a[0], a[1], a[2]), pb = phi(b[0], b[1], b[2]);
+                    const float pa = phi[fc.a], pb = phi[fc.b];
                     const bool fa = pa > 0.0f, fb = pb > 0.0f;
                     if (fa == fb) {
                         beta[axis][f] = 1.0f / rho_of(fa);
@@ -205,17 +214,15 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
                 const std::size_t c = phi.index(i, j, k);
                 if (boundary.solid_cell[c]) { rhs[c] = 0.0f; continue; }
                 const bool fuel = phi[c] > 0.0f;
+                const CellFaces cf = cell_faces(cells, i, j, k);
+                const int q[3] = {i, j, k};
                 float jump_sum = 0.0f;
                 for (int axis = 0; axis < 3; ++axis)
                     for (int side = 0; side < 2; ++side) {
-                        int nb[3] = {i, j, k};
-                        nb[axis] += side == 0 ? -1 : 1;
-                        if (nb[axis] < 0 || nb[axis] >= extent(cells, axis)) continue;
-                        const bool nb_fuel = phi(nb[0], nb[1], nb[2]) > 0.0f;
-                        if (nb_fuel == fuel) continue;
-                        int fi[3] = {i, j, k};
-                        fi[axis] += side;
-                        const float bf = beta[axis][face_at(cells, axis, fi[0], fi[1], fi[2])];
+                        if (side == 0 ? q[axis] == 0 : q[axis] == cells.extent(axis) - 1) continue;
+                        const std::size_t nb = side == 0 ? c - cells.stride(axis) : c + cells.stride(axis);
+                        if ((phi[nb] > 0.0f) == fuel) continue;
+                        const float bf = beta[axis][cf.low[axis] + (side == 0 ? 0 : cf.to_high[axis])];
                         // outward gradient (p_nb - p_c + j)/dx with j = +J from fuel to hot.
                         jump_sum += bf * (fuel ? J : -J);
                     }
@@ -237,14 +244,12 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
                     const std::size_t f = face_at(cells, axis, i, j, k);
                     const float bf = beta[axis][f];
                     if (bf == 0.0f) continue;
-                    int a[3], b[3];
-                    const bool has_a = face_cell(cells, axis, i, j, k, 0, a);
-                    const bool has_b = face_cell(cells, axis, i, j, k, 1, b);
-                    const double pa = has_a ? p_Pa[phi.index(a[0], a[1], a[2])] : 0.0;
-                    const double pb = has_b ? p_Pa[phi.index(b[0], b[1], b[2])] : 0.0;
+                    const FaceCells fc = face_cells(cells, axis, i, j, k);
+                    const double pa = fc.has_a ? p_Pa[fc.a] : 0.0;
+                    const double pb = fc.has_b ? p_Pa[fc.b] : 0.0;
                     double jab = 0.0;
-                    if (has_a && has_b) {
-                        const bool fa = phi(a[0], a[1], a[2]) > 0.0f, fb = phi(b[0], b[1], b[2]) > 0.0f;
+                    if (fc.has_a && fc.has_b) {
+                        const bool fa = phi[fc.a] > 0.0f, fb = phi[fc.b] > 0.0f;
                         if (fa && !fb) jab = double(J);
                         if (!fa && fb) jab = -double(J);
                     }

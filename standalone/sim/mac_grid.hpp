@@ -23,8 +23,24 @@ inline bool parallel_worth(std::size_t points) { return points >= kParallelMinPo
 struct Dims {
     int nx = 0, ny = 0, nz = 0;
     std::size_t count() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }
+    int extent(int axis) const { return axis == 0 ? nx : axis == 1 ? ny : nz; }
+    // Index distance between neighbours along `axis` (x fastest).
+    std::size_t stride(int axis) const {
+        return axis == 0 ? 1 : axis == 1 ? std::size_t(nx) : std::size_t(nx) * std::size_t(ny);
+    }
     bool operator==(const Dims& o) const { return nx == o.nx && ny == o.ny && nz == o.nz; }
 };
+
+// A box seen along one axis: `outer` blocks of `along` slices of `inner` contiguous
+// points (x fastest), so that one pass handles every axis with a unit-stride inner loop.
+struct AxisView {
+    std::size_t outer, inner;
+    int along;
+};
+inline AxisView view_along(Dims d, int axis) {
+    const std::size_t inner = d.stride(axis);
+    return {d.count() / (inner * std::size_t(d.extent(axis))), inner, d.extent(axis)};
+}
 
 using Vec3f = std::array<float, 3>;
 

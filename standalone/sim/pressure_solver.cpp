@@ -17,23 +17,41 @@ std::size_t face_index(Dims n, int axis, int i, int j, int k) {
     return std::size_t(i) + std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
 }
 
-// sum over faces of beta * x_neighbour (neighbours outside the box are p = 0).
+// One row (j, k) of a level's 7-point stencil: its x values, those of the four
+// neighbouring rows (a row of zeros where the neighbour lies outside the box: p = 0
+// there) and the face coefficients. sum(i) is sum over the six faces of beta x_neighbour.
 template <typename T>
-inline T neighbour_sum(const std::array<std::vector<float>, 3>& beta, Dims n, const T* x, int i, int j, int k,
-                       std::size_t c) {
-    const std::size_t sx = 1, sy = std::size_t(n.nx), sz = std::size_t(n.nx) * std::size_t(n.ny);
-    const std::size_t fx = std::size_t(i) + std::size_t(n.nx + 1) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-    const std::size_t fy = std::size_t(i) + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny + 1) * std::size_t(k));
-    const std::size_t fz = c;  // z-faces share the cell layout for k < nz
-    T s = 0;
-    if (i > 0) s += T(beta[0][fx]) * x[c - sx];
-    if (i < n.nx - 1) s += T(beta[0][fx + 1]) * x[c + sx];
-    if (j > 0) s += T(beta[1][fy]) * x[c - sy];
-    if (j < n.ny - 1) s += T(beta[1][fy + std::size_t(n.nx)]) * x[c + sy];
-    if (k > 0) s += T(beta[2][fz]) * x[c - sz];
-    if (k < n.nz - 1) s += T(beta[2][fz + sz]) * x[c + sz];
-    return s;
-}
+struct StencilRow {
+    const T *x, *x_ym, *x_yp, *x_zm, *x_zp;
+    const float *beta_x, *beta_ylo, *beta_yhi, *beta_zlo, *beta_zhi;
+    int nx;
+
+    StencilRow(const std::array<std::vector<float>, 3>& beta, Dims n, const T* x_all, const T* zeros, int j, int k) {
+        const std::size_t row = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+        const std::size_t sy = std::size_t(n.nx), sz = std::size_t(n.nx) * std::size_t(n.ny);
+        nx = n.nx;
+        x = x_all + row;
+        x_ym = j > 0 ? x - sy : zeros;
+        x_yp = j < n.ny - 1 ? x + sy : zeros;
+        x_zm = k > 0 ? x - sz : zeros;
+        x_zp = k < n.nz - 1 ? x + sz : zeros;
+        beta_x = beta[0].data() + std::size_t(n.nx + 1) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+        beta_ylo = beta[1].data() + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny + 1) * std::size_t(k));
+        beta_yhi = beta_ylo + n.nx;
+        beta_zlo = beta[2].data() + row;  // z-faces share the cell layout for k < nz
+        beta_zhi = beta_zlo + sz;
+    }
+    T sum(int i) const {
+        T s = 0;
+        if (i > 0) s += T(beta_x[i]) * x[i - 1];
+        if (i < nx - 1) s += T(beta_x[i + 1]) * x[i + 1];
+        s += T(beta_ylo[i]) * x_ym[i];
+        s += T(beta_yhi[i]) * x_yp[i];
+        s += T(beta_zlo[i]) * x_zm[i];
+        s += T(beta_zhi[i]) * x_zp[i];
+        return s;
+    }
+};
 
 // Trilinear prolongation weight, per axis, of coarse point I for fine point i
 // (cell centred; constant extrapolation where the second coarse point is outside).
@@ -70,6 +88,11 @@ double dot(const std::vector<T>& a, const std::vector<T>& b) {
 template double dot(const std::vector<float>&, const std::vector<float>&);
 template double dot(const std::vector<double>&, const std::vector<double>&);
 
+template <>
+const float* PressureSolver::zero_row<float>() const { return zeros_f_.data(); }
+template <>
+const double* PressureSolver::zero_row<double>() const { return zeros_d_.data(); }
+
 void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::vector<float>, 3>& beta) {
     // The hierarchy's sizes; existing levels' storage is reused (no allocation when
     // the grid does not change between steps).
@@ -83,6 +106,8 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
         levels_[l].n = sizes[l];
         levels_[l].h_m = h_m * float(1 << l);
     }
+    zeros_f_.assign(std::size_t(cells.nx), 0.0f);
+    zeros_d_.assign(std::size_t(cells.nx), 0.0);
     for (int axis = 0; axis < 3; ++axis) levels_[0].beta[axis] = beta[axis];
     for (std::size_t l = 1; l < levels_.size(); ++l) {
         const Level& F = levels_[l - 1];
@@ -143,13 +168,17 @@ void PressureSolver::apply_level(const Level& L, const std::vector<T>& x, std::v
     const Dims n = L.n;
     const T inv_h2 = T(1) / (T(L.h_m) * T(L.h_m));
     y.resize(n.count());
+    const T* zeros = zero_row<T>();
 #pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j) {
-            std::size_t c = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-            for (int i = 0; i < n.nx; ++i, ++c) {
-                const float d = L.diag[c];
-                y[c] = d > 0.0f ? (T(d) * x[c] - neighbour_sum(L.beta, n, x.data(), i, j, k, c)) * inv_h2 : T(0);
+            const StencilRow<T> row(L.beta, n, x.data(), zeros, j, k);
+            const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+            const float* diag = L.diag.data() + c0;
+            T* out = y.data() + c0;
+            for (int i = 0; i < n.nx; ++i) {
+                const float d = diag[i];
+                out[i] = d > 0.0f ? (T(d) * row.x[i] - row.sum(i)) * inv_h2 : T(0);
             }
         }
 }
@@ -168,67 +197,103 @@ void PressureSolver::residual(const Level& L, const std::vector<float>& x, const
 void PressureSolver::smooth(Level& L, int colour) const {
     const Dims n = L.n;
     const float h2 = L.h_m * L.h_m;
+    const float* zeros = zero_row<float>();
 #pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j) {
-            const int i0 = (j + k + colour) & 1;
-            const std::size_t row = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-            for (int i = i0; i < n.nx; i += 2) {
-                const std::size_t c = row + std::size_t(i);
-                const float d = L.diag[c];
-                if (d > 0.0f) L.x[c] = (h2 * L.b[c] + neighbour_sum(L.beta, n, L.x.data(), i, j, k, c)) / d;
+            const StencilRow<float> row(L.beta, n, L.x.data(), zeros, j, k);
+            const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+            const float* diag = L.diag.data() + c0;
+            const float* b = L.b.data() + c0;
+            float* x = L.x.data() + c0;
+            for (int i = (j + k + colour) & 1; i < n.nx; i += 2) {
+                const float d = diag[i];
+                if (d > 0.0f) x[i] = (h2 * b[i] + row.sum(i)) / d;
             }
         }
 }
 
 namespace {
 
-inline int extent_of(Dims d, int axis) { return axis == 0 ? d.nx : axis == 1 ? d.ny : d.nz; }
-inline std::size_t stride_of(Dims d, int axis) {
-    return axis == 0 ? 1 : axis == 1 ? std::size_t(d.nx) : std::size_t(d.nx) * std::size_t(d.ny);
-}
-
-// One axis of the transpose of trilinear prolongation: dst (coarse along `axis`)
-// gathers src's fine points 2I-1 .. 2I+2 with their prolongation weights.
+// One axis of the transpose of trilinear prolongation: coarse point I gathers fine
+// points 2I-1 .. 2I+2 with their prolongation weights (weight()).
 void restrict_axis(const std::vector<float>& src, Dims sd, std::vector<float>& dst, Dims dd, int axis) {
-    const int nf = extent_of(sd, axis), nc = extent_of(dd, axis);
-    const std::size_t s_stride = stride_of(sd, axis);
+    const AxisView s = view_along(sd, axis), d = view_along(dd, axis);
+    const int nf = s.along, nc = d.along;
     dst.resize(dd.count());
+    if (s.inner == 1) {  // along x: one row at a time, the taps fixed per coarse point
 #pragma omp parallel for schedule(static) if (parallel_worth(sd.count()))
-    for (int k = 0; k < dd.nz; ++k)
-        for (int j = 0; j < dd.ny; ++j)
-            for (int i = 0; i < dd.nx; ++i) {
-                int c[3] = {i, j, k};
-                const int I = c[axis];
-                c[axis] = 0;
-                const std::size_t base = std::size_t(c[0]) + std::size_t(sd.nx) * (std::size_t(c[1]) + std::size_t(sd.ny) * std::size_t(c[2]));
+        for (long row = 0; row < long(d.outer); ++row) {
+            const float* in = src.data() + std::size_t(row) * std::size_t(nf);
+            float* out = dst.data() + std::size_t(row) * std::size_t(nc);
+            for (int I = 0; I < nc; ++I) {
                 float sum = 0.0f;
-                for (int f = std::max(0, 2 * I - 1); f <= std::min(nf - 1, 2 * I + 2); ++f)
-                    sum += weight(f, I, nc) * src[base + std::size_t(f) * s_stride];
-                dst[std::size_t(i) + std::size_t(dd.nx) * (std::size_t(j) + std::size_t(dd.ny) * std::size_t(k))] = sum;
+                for (int f = std::max(0, 2 * I - 1); f <= std::min(nf - 1, 2 * I + 2); ++f) sum += weight(f, I, nc) * in[f];
+                out[I] = sum;
             }
+        }
+        return;
+    }
+    const long lines = long(d.outer) * nc;
+#pragma omp parallel for schedule(static) if (parallel_worth(sd.count()))
+    for (long line = 0; line < lines; ++line) {
+        const std::size_t o = std::size_t(line / nc);
+        const int I = int(line % nc);
+        float* out = dst.data() + (o * std::size_t(nc) + std::size_t(I)) * d.inner;
+        const int f0 = std::max(0, 2 * I - 1), f1 = std::min(nf - 1, 2 * I + 2);
+        float w[4];
+        const float* in[4];
+        int taps = 0;
+        for (int f = f0; f <= f1; ++f, ++taps) {
+            w[taps] = weight(f, I, nc);
+            in[taps] = src.data() + (o * std::size_t(nf) + std::size_t(f)) * s.inner;
+        }
+        for (std::size_t n = 0; n < d.inner; ++n) {
+            float sum = 0.0f;
+            for (int t = 0; t < taps; ++t) sum += w[t] * in[t][n];
+            out[n] = sum;
+        }
+    }
 }
 
-// One axis of trilinear prolongation: dst (fine along `axis`) from src's parent and
-// neighbour points.
+// One axis of trilinear prolongation: fine point f from its parent coarse point and
+// the neighbour on f's side.
 void prolongate_axis(const std::vector<float>& src, Dims sd, std::vector<float>& dst, Dims dd, int axis) {
-    const int nc = extent_of(sd, axis);
-    const std::size_t s_stride = stride_of(sd, axis);
+    const AxisView s = view_along(sd, axis), d = view_along(dd, axis);
+    const int nc = s.along, nf = d.along;
     dst.resize(dd.count());
+    if (s.inner == 1) {  // along x: one row at a time
 #pragma omp parallel for schedule(static) if (parallel_worth(dd.count()))
-    for (int k = 0; k < dd.nz; ++k)
-        for (int j = 0; j < dd.ny; ++j)
-            for (int i = 0; i < dd.nx; ++i) {
-                int c[3] = {i, j, k};
-                const int f = c[axis];
-                c[axis] = 0;
-                const std::size_t base = std::size_t(c[0]) + std::size_t(sd.nx) * (std::size_t(c[1]) + std::size_t(sd.ny) * std::size_t(c[2]));
+        for (long row = 0; row < long(d.outer); ++row) {
+            const float* in = src.data() + std::size_t(row) * std::size_t(nc);
+            float* out = dst.data() + std::size_t(row) * std::size_t(nf);
+            for (int f = 0; f < nf; ++f) {
                 const int parent = f >> 1;
                 const int other = (f & 1) ? parent + 1 : parent - 1;
-                float value = weight(f, parent, nc) * src[base + std::size_t(parent) * s_stride];
-                if (other >= 0 && other < nc) value += 0.25f * src[base + std::size_t(other) * s_stride];
-                dst[std::size_t(i) + std::size_t(dd.nx) * (std::size_t(j) + std::size_t(dd.ny) * std::size_t(k))] = value;
+                float value = weight(f, parent, nc) * in[parent];
+                if (other >= 0 && other < nc) value += 0.25f * in[other];
+                out[f] = value;
             }
+        }
+        return;
+    }
+    const long lines = long(d.outer) * nf;
+#pragma omp parallel for schedule(static) if (parallel_worth(dd.count()))
+    for (long line = 0; line < lines; ++line) {
+        const std::size_t o = std::size_t(line / nf);
+        const int f = int(line % nf);
+        const int parent = f >> 1;
+        const int other = (f & 1) ? parent + 1 : parent - 1;
+        const bool other_inside = other >= 0 && other < nc;
+        const float w_parent = weight(f, parent, nc);
+        const float* p = src.data() + (o * std::size_t(nc) + std::size_t(parent)) * s.inner;
+        const float* q = src.data() + (o * std::size_t(nc) + std::size_t(other_inside ? other : parent)) * s.inner;
+        float* out = dst.data() + (o * std::size_t(nf) + std::size_t(f)) * d.inner;
+        if (other_inside)
+            for (std::size_t n = 0; n < d.inner; ++n) out[n] = w_parent * p[n] + 0.25f * q[n];
+        else
+            for (std::size_t n = 0; n < d.inner; ++n) out[n] = w_parent * p[n];
+    }
 }
 
 }  // namespace

@@ -56,6 +56,11 @@ private:
     std::vector<Level> levels_;
     std::vector<double> b_, p_, r_, z_, d_, q_;  // CG vectors, kept between solves
     std::vector<float> tmp_a_, tmp_b_, tmp_c_;     // separable transfer passes
+    // A row of zeros as wide as the finest level: the neighbour row outside the box.
+    std::vector<float> zeros_f_;
+    std::vector<double> zeros_d_;
+    template <typename T>
+    const T* zero_row() const;
 };
 
 // Deterministic dot product (fixed partition per thread, partials summed in order).
