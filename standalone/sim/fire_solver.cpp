@@ -67,6 +67,7 @@ struct FireSolver::State {
     NormalField normals;
     ScalarWorkspace scalar_ws;
     VorticityWorkspace vorticity_ws;
+    ReinitialiseWorkspace reinitialise_ws;
     ProjectionWorkspace projection_ws;
 
     void apply_sources(Field3& level_set) const {
@@ -154,7 +155,7 @@ void FireSolver::State::substep(float dt_s, StepStats& stats) {
     // Level set: w = u_f + S n, then back to a signed distance.
     advect_level_set(phi, normals, u_fuel, front.S_m_per_s, dt_s, phi_new);
     apply_sources(phi_new);
-    reinitialise(phi_new, band_m);
+    reinitialise(phi_new, band_m, reinitialise_ws);
 
     // Velocity and scalars.
     advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);

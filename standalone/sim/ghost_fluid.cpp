@@ -147,13 +147,13 @@ void phase_divergence(const MacGrid& u, const FacePhases& faces, const Field3& p
                       std::vector<float>& div_per_s) {
     const Dims cells = u.cells();
     const float inv_dx = 1.0f / u.dx_m();
-    div_per_s.assign(cells.count(), 0.0f);
+    div_per_s.resize(cells.count());
 #pragma omp parallel for schedule(static) if (parallel_worth(cells.count()))
     for (int k = 0; k < cells.nz; ++k)
         for (int j = 0; j < cells.ny; ++j)
             for (int i = 0; i < cells.nx; ++i) {
                 const std::size_t c = phi.index(i, j, k);
-                if (boundary.solid_cell[c]) continue;
+                if (boundary.solid_cell[c]) { div_per_s[c] = 0.0f; continue; }
                 const bool fuel = phi[c] > 0.0f;
                 const CellFaces cf = cell_faces(cells, i, j, k);
                 float div = 0.0f;
@@ -177,12 +177,13 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
     std::array<std::vector<float>, 3>& beta = ws.beta;
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
-        beta[axis].assign(fd.count(), 0.0f);
+        beta[axis].resize(fd.count());  // every face written below
 #pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
                     const std::size_t f = face_at(cells, axis, i, j, k);
+                    beta[axis][f] = 0.0f;
                     if (boundary.fixed[axis][f]) continue;
                     const FaceCells fc = face_cells(cells, axis, i, j, k);
                     if (boundary.solid_cell[fc.a] || boundary.solid_cell[fc.b]) continue;

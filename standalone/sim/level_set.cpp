@@ -45,11 +45,18 @@ inline float eikonal(float a, float b, float c, float h) {
 }  // namespace
 
 void reinitialise(Field3& phi, float band_m) {
+    ReinitialiseWorkspace workspace;
+    reinitialise(phi, band_m, workspace);
+}
+
+void reinitialise(Field3& phi, float band_m, ReinitialiseWorkspace& ws) {
     const Dims n = phi.dims();
     const float h = phi.h_m();
     const float big = std::numeric_limits<float>::max();
-    std::vector<float> dist(n.count(), big);
-    std::vector<std::uint8_t> frozen(n.count(), 0);
+    std::vector<float>& dist = ws.dist;
+    std::vector<std::uint8_t>& frozen = ws.frozen;
+    dist.resize(n.count());
+    frozen.resize(n.count());
     int lo[3] = {n.nx, n.ny, n.nz}, hi[3] = {-1, -1, -1};
 
     // Cells next to the front (a neighbour of the other sign): d = |phi| / |grad phi|
@@ -73,6 +80,8 @@ void reinitialise(Field3& phi, float band_m) {
                         crossing = true;
                         axis_distance = std::min(axis_distance, h * std::fabs(p) / std::max(std::fabs(p - pn), 1e-30f));
                     }
+                dist[c] = big;
+                frozen[c] = 0;
                 if (!crossing) continue;
                 const float gx = centred_derivative(phi, i, j, k, 0), gy = centred_derivative(phi, i, j, k, 1),
                             gz = centred_derivative(phi, i, j, k, 2);

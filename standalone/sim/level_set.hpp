@@ -5,6 +5,9 @@
 // the fuel at the flame speed S relative to the fuel's own velocity u_f.
 #include "sim/mac_grid.hpp"
 
+#include <cstdint>
+#include <vector>
+
 namespace pyre::sim {
 
 // phi_out(x) = phi(x - dt w(x)), w = u_fuel(x) + S n(x) (semi-Lagrangian, Nguyen02 Eq. 3).
@@ -17,6 +20,11 @@ void advect_level_set(const Field3& phi, const std::array<Field3, 3>& n, const M
 // sweeping, Zhao 2005, on the bounding box of the band); |phi| is clamped to band_m
 // beyond it. Cells next to the front keep their distance from the linearly
 // interpolated zero crossing.
+struct ReinitialiseWorkspace {
+    std::vector<float> dist;
+    std::vector<std::uint8_t> frozen;
+};
+void reinitialise(Field3& phi, float band_m, ReinitialiseWorkspace& workspace);
 void reinitialise(Field3& phi, float band_m);
 
 }  // namespace pyre::sim
