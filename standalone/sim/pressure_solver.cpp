@@ -66,24 +66,36 @@ inline float weight(int i, int I, int n_coarse) {
 
 }  // namespace
 
-template <typename T>
-double dot(const std::vector<T>& a, const std::vector<T>& b) {
-    const int threads = parallel_worth(a.size()) ? omp_get_max_threads() : 1;
-    std::vector<double> partial(std::size_t(threads) * 8, 0.0);
-    const std::size_t size = a.size();
+namespace {
+
+// sum over threads of partial(begin, end), [0, size) split evenly by thread and the
+// partials added in thread order: bitwise repeatable for a given thread count.
+// `points`: the work's size for the one-thread cutoff (default: size).
+template <typename Partial>
+double sum_in_order(std::size_t size, Partial partial, std::size_t points = 0) {
+    const int threads = parallel_worth(std::max(size, points)) ? omp_get_max_threads() : 1;
+    std::vector<double> partials(std::size_t(threads) * 8, 0.0);  // a cache line apart
 #pragma omp parallel num_threads(threads)
     {
         const int t = omp_get_thread_num();
         const int nt = omp_get_num_threads();
-        const std::size_t begin = size * std::size_t(t) / std::size_t(nt);
-        const std::size_t end = size * std::size_t(t + 1) / std::size_t(nt);
-        double s = 0.0;
-        for (std::size_t n = begin; n < end; ++n) s += double(a[n]) * double(b[n]);
-        partial[std::size_t(t) * 8] = s;
+        partials[std::size_t(t) * 8] =
+            partial(size * std::size_t(t) / std::size_t(nt), size * std::size_t(t + 1) / std::size_t(nt));
     }
     double sum = 0.0;
-    for (int t = 0; t < threads; ++t) sum += partial[std::size_t(t) * 8];
+    for (int t = 0; t < threads; ++t) sum += partials[std::size_t(t) * 8];
     return sum;
+}
+
+}  // namespace
+
+template <typename T>
+double dot(const std::vector<T>& a, const std::vector<T>& b) {
+    return sum_in_order(a.size(), [&](std::size_t begin, std::size_t end) {
+        double s = 0.0;
+        for (std::size_t n = begin; n < end; ++n) s += double(a[n]) * double(b[n]);
+        return s;
+    });
 }
 template double dot(const std::vector<float>&, const std::vector<float>&);
 template double dot(const std::vector<double>&, const std::vector<double>&);
@@ -163,24 +175,51 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
     }
 }
 
+namespace {
+
+// (A x) on row (j, k) of a level, into y's row.
+template <typename T>
+void apply_row(const std::array<std::vector<float>, 3>& beta, const std::vector<float>& diag_all, Dims n,
+               const T* x, const T* zeros, T inv_h2, int j, int k, T* y) {
+    const StencilRow<T> row(beta, n, x, zeros, j, k);
+    const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+    const float* diag = diag_all.data() + c0;
+    T* out = y + c0;
+    for (int i = 0; i < n.nx; ++i) {
+        const float d = diag[i];
+        out[i] = d > 0.0f ? (T(d) * row.x[i] - row.sum(i)) * inv_h2 : T(0);
+    }
+}
+
+}  // namespace
+
 template <typename T>
 void PressureSolver::apply_level(const Level& L, const std::vector<T>& x, std::vector<T>& y) const {
     const Dims n = L.n;
     const T inv_h2 = T(1) / (T(L.h_m) * T(L.h_m));
     y.resize(n.count());
-    const T* zeros = zero_row<T>();
 #pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
     for (int k = 0; k < n.nz; ++k)
-        for (int j = 0; j < n.ny; ++j) {
-            const StencilRow<T> row(L.beta, n, x.data(), zeros, j, k);
-            const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-            const float* diag = L.diag.data() + c0;
-            T* out = y.data() + c0;
-            for (int i = 0; i < n.nx; ++i) {
-                const float d = diag[i];
-                out[i] = d > 0.0f ? (T(d) * row.x[i] - row.sum(i)) * inv_h2 : T(0);
+        for (int j = 0; j < n.ny; ++j) apply_row(L.beta, L.diag, n, x.data(), zero_row<T>(), inv_h2, j, k, y.data());
+}
+
+double PressureSolver::apply_dot(const std::vector<double>& x, std::vector<double>& y) const {
+    const Level& L = levels_[0];
+    const Dims n = L.n;
+    const double inv_h2 = 1.0 / (double(L.h_m) * double(L.h_m));
+    y.resize(n.count());
+    // z-planes split by thread; each thread's x.y over its planes, summed in order.
+    const auto planes = [&](std::size_t k_begin, std::size_t k_end) {
+        double xy = 0.0;
+        for (int k = int(k_begin); k < int(k_end); ++k)
+            for (int j = 0; j < n.ny; ++j) {
+                apply_row(L.beta, L.diag, n, x.data(), zero_row<double>(), inv_h2, j, k, y.data());
+                const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+                for (std::size_t c = c0; c < c0 + std::size_t(n.nx); ++c) xy += x[c] * y[c];
             }
-        }
+        return xy;
+    };
+    return sum_in_order(std::size_t(n.nz), planes, n.count());
 }
 
 void PressureSolver::apply(const std::vector<float>& x, std::vector<float>& y) const { apply_level(levels_[0], x, y); }
@@ -192,6 +231,22 @@ void PressureSolver::residual(const Level& L, const std::vector<float>& x, const
     const std::size_t size = r.size();
 #pragma omp parallel for schedule(static) if (parallel_worth(size))
     for (std::size_t c = 0; c < size; ++c) r[c] = L.diag[c] > 0.0f ? b[c] - r[c] : 0.0f;
+}
+
+void PressureSolver::smooth_from_zero(Level& L) const {
+    // smooth(L, 0) on x = 0: the red cells' neighbours are all black, i.e. zero.
+    const Dims n = L.n;
+    const float h2 = L.h_m * L.h_m;
+#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
+    for (int k = 0; k < n.nz; ++k)
+        for (int j = 0; j < n.ny; ++j) {
+            const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+            const float* diag = L.diag.data() + c0;
+            const float* b = L.b.data() + c0;
+            float* x = L.x.data() + c0;
+            const int red = (j + k) & 1;
+            for (int i = 0; i < n.nx; ++i) x[i] = ((i & 1) == red && diag[i] > 0.0f) ? h2 * b[i] / diag[i] : 0.0f;
+        }
 }
 
 void PressureSolver::smooth(Level& L, int colour) const {
@@ -326,13 +381,17 @@ void PressureSolver::prolongate_add(const Level& coarse, Level& fine) {
 // preconditioner is a symmetric positive definite operator (required by CG).
 void PressureSolver::v_cycle(int level) {
     Level& L = levels_[std::size_t(level)];
-    std::fill(L.x.begin(), L.x.end(), 0.0f);
+    // The cycle starts from x = 0: its first red half-sweep is smooth_from_zero.
     if (level + 1 == int(levels_.size())) {
-        for (int s = 0; s < kCoarsestSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
+        smooth_from_zero(L);
+        smooth(L, 1);
+        for (int s = 1; s < kCoarsestSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
         for (int s = 0; s < kCoarsestSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
         return;
     }
-    for (int s = 0; s < kSmoothingSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
+    smooth_from_zero(L);
+    smooth(L, 1);
+    for (int s = 1; s < kSmoothingSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
     residual(L, L.x, L.b, L.r);
     Level& C = levels_[std::size_t(level + 1)];
     restrict_to(L, C);
@@ -341,14 +400,20 @@ void PressureSolver::v_cycle(int level) {
     for (int s = 0; s < kSmoothingSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
 }
 
-void PressureSolver::precondition(const std::vector<double>& r, std::vector<double>& z) {
+double PressureSolver::precondition(const std::vector<double>& r, std::vector<double>& z) {
     Level& L = levels_[0];
     const std::size_t size = r.size();
 #pragma omp parallel for schedule(static) if (parallel_worth(size))
     for (std::size_t c = 0; c < size; ++c) L.b[c] = float(r[c]);
     v_cycle(0);
-#pragma omp parallel for schedule(static) if (parallel_worth(size))
-    for (std::size_t c = 0; c < size; ++c) z[c] = double(L.x[c]);
+    return sum_in_order(size, [&](std::size_t begin, std::size_t end) {
+        double rz = 0.0;
+        for (std::size_t c = begin; c < end; ++c) {
+            z[c] = double(L.x[c]);
+            rz += r[c] * z[c];
+        }
+        return rz;
+    });
 }
 
 PressureSolveStats PressureSolver::solve(const std::vector<float>& b_in, std::vector<double>& p_out, double tolerance,
@@ -378,25 +443,25 @@ PressureSolveStats PressureSolver::solve(const std::vector<float>& b_in, std::ve
     double r_norm = std::sqrt(dot(r, r));
     stats.relative_residual = r_norm / b_norm;
     if (stats.relative_residual > tolerance) {
-        precondition(r, z);
+        double rz = precondition(r, z);
         d = z;
-        double rz = dot(r, z);
         for (int it = 1; it <= max_iterations; ++it) {
-            apply_level(L0, d, q);
-            const double dq = dot(d, q);
+            const double dq = apply_dot(d, q);  // q = A d
             if (!(dq > 0.0)) break;
             const double alpha = rz / dq;
-#pragma omp parallel for schedule(static) if (parallel_worth(size))
-            for (std::size_t c = 0; c < size; ++c) {
-                p[c] += alpha * d[c];
-                r[c] -= alpha * q[c];
-            }
-            r_norm = std::sqrt(dot(r, r));
+            r_norm = std::sqrt(sum_in_order(size, [&](std::size_t begin, std::size_t end) {
+                double rr = 0.0;
+                for (std::size_t c = begin; c < end; ++c) {
+                    p[c] += alpha * d[c];
+                    r[c] -= alpha * q[c];
+                    rr += r[c] * r[c];
+                }
+                return rr;
+            }));
             stats.iterations = it;
             stats.relative_residual = r_norm / b_norm;
             if (stats.relative_residual <= tolerance) break;
-            precondition(r, z);
-            const double rz_new = dot(r, z);
+            const double rz_new = precondition(r, z);
             const double beta = rz_new / rz;
             rz = rz_new;
 #pragma omp parallel for schedule(static) if (parallel_worth(size))

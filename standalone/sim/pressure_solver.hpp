@@ -33,6 +33,8 @@ public:
     // y = A x on the finest level.
     void apply(const std::vector<float>& x, std::vector<float>& y) const;
     void apply(const std::vector<double>& x, std::vector<double>& y) const;
+    // y = A x on the finest level; returns x.y (deterministic, as dot()).
+    double apply_dot(const std::vector<double>& x, std::vector<double>& y) const;
     int levels() const { return int(levels_.size()); }
 
 private:
@@ -48,10 +50,11 @@ private:
     void residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
                   std::vector<float>& r) const;
     void smooth(Level& L, int colour) const;
+    void smooth_from_zero(Level& L) const;  // x = 0, then smooth(L, 0), in one pass
     void restrict_to(const Level& fine, Level& coarse);
     void prolongate_add(const Level& coarse, Level& fine);
     void v_cycle(int level);
-    void precondition(const std::vector<double>& r, std::vector<double>& z);
+    double precondition(const std::vector<double>& r, std::vector<double>& z);  // z = M^-1 r; returns r.z
 
     std::vector<Level> levels_;
     std::vector<double> b_, p_, r_, z_, d_, q_;  // CG vectors, kept between solves
