@@ -11,7 +11,8 @@
 namespace pyre::codec {
 
 // 32-bit float R, G, B channels, ZIP compression, `attributes` as string attributes.
-void encode_exr_float_rgb(const std::string& file, const RGBImage& image, const ImageMetadata& attributes);
+void encode_exr_float_rgb(const std::string& file, const RGBImage& image,
+                          const ImageMetadata& attributes);
 
 // R, G, B (or Y, or a single channel as grey; A ignored), half or float; pixel (0, 0)
 // is the data window's minimum. Colour space from pyre:colour_space, else oiio:ColorSpace.

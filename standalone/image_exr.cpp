@@ -66,12 +66,15 @@ ChannelChoice choose_channels(const std::string& path, const Imf::ChannelList& c
 
 }  // namespace
 
-void encode_exr_float_rgb(const std::string& file, const RGBImage& image, const ImageMetadata& attributes) {
+void encode_exr_float_rgb(const std::string& file, const RGBImage& image,
+                          const ImageMetadata& attributes) {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
-    for (const char* name : {"R", "G", "B"}) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    for (const char* name : {"R", "G", "B"})
+        header.channels().insert(name, Imf::Channel(Imf::FLOAT));
     for (const auto& [key, value] : attributes) {
-        if (header.find(key) != header.end() && !header.findTypedAttribute<Imf::StringAttribute>(key))
+        if (header.find(key) != header.end() &&
+            !header.findTypedAttribute<Imf::StringAttribute>(key))
             throw std::invalid_argument("attribute '" + key + "' is a built-in EXR attribute");
         header.insert(key, Imf::StringAttribute(value));
     }
@@ -80,8 +83,10 @@ void encode_exr_float_rgb(const std::string& file, const RGBImage& image, const 
     const char* base = reinterpret_cast<const char*>(image.rgb.data());
     Imf::FrameBuffer frame;
     frame.insert("R", Imf::Slice(Imf::FLOAT, const_cast<char*>(base), rgb_stride_bytes, row_bytes));
-    frame.insert("G", Imf::Slice(Imf::FLOAT, const_cast<char*>(base + sizeof(float)), rgb_stride_bytes, row_bytes));
-    frame.insert("B", Imf::Slice(Imf::FLOAT, const_cast<char*>(base + 2 * sizeof(float)), rgb_stride_bytes, row_bytes));
+    frame.insert("G", Imf::Slice(Imf::FLOAT, const_cast<char*>(base + sizeof(float)),
+                                 rgb_stride_bytes, row_bytes));
+    frame.insert("B", Imf::Slice(Imf::FLOAT, const_cast<char*>(base + 2 * sizeof(float)),
+                                 rgb_stride_bytes, row_bytes));
     Imf::OutputFile out(file.c_str(), header);
     out.setFrameBuffer(frame);
     out.writePixels(image.height);
@@ -100,7 +105,8 @@ RGBImage decode_exr(const std::string& path) {
         for (const char* name : choice.source) {
             const Imf::Channel* c = header.channels().findChannel(name);
             if (c->xSampling != 1 || c->ySampling != 1)
-                throw Error(ErrorKind::InputFile, path + ": EXR channel '" + name + "' is subsampled");
+                throw Error(ErrorKind::InputFile,
+                            path + ": EXR channel '" + name + "' is subsampled");
         }
         std::string space = string_attribute(header, "pyre:colour_space");
         if (space.empty()) space = string_attribute(header, "oiio:ColorSpace");
@@ -111,12 +117,15 @@ RGBImage decode_exr(const std::string& path) {
         Imf::FrameBuffer frame;
         const int slices = choice.grey ? 1 : 3;
         for (int c = 0; c < slices; ++c)
-            frame.insert(choice.source[c], Imf::Slice::Make(Imf::FLOAT, base + static_cast<std::size_t>(c) * sizeof(float),
-                                                            window, rgb_stride_bytes, row_bytes));
+            frame.insert(
+                choice.source[c],
+                Imf::Slice::Make(Imf::FLOAT, base + static_cast<std::size_t>(c) * sizeof(float),
+                                 window, rgb_stride_bytes, row_bytes));
         in.setFrameBuffer(frame);
         in.readPixels(window.min.y, window.max.y);
         if (choice.grey)
-            for (std::size_t p = 0; p < image.rgb.size(); p += 3) image.rgb[p + 1] = image.rgb[p + 2] = image.rgb[p];
+            for (std::size_t p = 0; p < image.rgb.size(); p += 3)
+                image.rgb[p + 1] = image.rgb[p + 2] = image.rgb[p];
         return image;
     } catch (const Error&) {
         throw;

@@ -21,7 +21,8 @@ namespace {
 
 void check_image(const std::string& path, const RGBImage& image) {
     if (image.width <= 0 || image.height <= 0 ||
-        image.rgb.size() != static_cast<size_t>(image.width) * static_cast<size_t>(image.height) * 3)
+        image.rgb.size() !=
+            static_cast<size_t>(image.width) * static_cast<size_t>(image.height) * 3)
         throw Error(ErrorKind::InvalidArgument,
                     path + ": image buffer does not hold width x height RGB pixels");
 }
@@ -52,15 +53,18 @@ enum class ImageFormat { OpenEXR, PNG, Other };
 // By content, not by name: the first bytes of the file.
 ImageFormat sniff_format(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(ErrorKind::InputFile, path + ": cannot open (" + std::strerror(errno) + ")");
+    if (!in)
+        throw Error(ErrorKind::InputFile, path + ": cannot open (" + std::strerror(errno) + ")");
     std::array<unsigned char, 8> head{};
     in.read(reinterpret_cast<char*>(head.data()), head.size());
     const auto n = static_cast<size_t>(in.gcount());
     static constexpr std::array<unsigned char, 4> exr_magic{0x76, 0x2f, 0x31, 0x01};
-    static constexpr std::array<unsigned char, 8> png_signature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    static constexpr std::array<unsigned char, 8> png_signature{0x89, 'P',  'N',  'G',
+                                                                '\r', '\n', 0x1a, '\n'};
     if (n >= exr_magic.size() && std::equal(exr_magic.begin(), exr_magic.end(), head.begin()))
         return ImageFormat::OpenEXR;
-    if (n == png_signature.size() && std::equal(png_signature.begin(), png_signature.end(), head.begin()))
+    if (n == png_signature.size() &&
+        std::equal(png_signature.begin(), png_signature.end(), head.begin()))
         return ImageFormat::PNG;
     return ImageFormat::Other;
 }
@@ -69,25 +73,32 @@ ImageFormat sniff_format(const std::string& path) {
 
 void write_exr(const std::string& path, const RGBImage& image, const ImageMetadata& metadata) {
     check_image(path, image);
-    ImageMetadata attributes{{"oiio:ColorSpace", image.colour_space}, {"pyre:colour_space", image.colour_space}};
+    ImageMetadata attributes{{"oiio:ColorSpace", image.colour_space},
+                             {"pyre:colour_space", image.colour_space}};
     attributes.insert(attributes.end(), metadata.begin(), metadata.end());
-    write_atomic(path, [&](const std::string& tmp) { codec::encode_exr_float_rgb(tmp, image, attributes); });
+    write_atomic(
+        path, [&](const std::string& tmp) { codec::encode_exr_float_rgb(tmp, image, attributes); });
 }
 
-void write_png_rgb8(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb,
-                    const ImageMetadata& metadata) {
-    if (width <= 0 || height <= 0 || rgb.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 3)
-        throw Error(ErrorKind::InvalidArgument, path + ": image buffer does not hold width x height RGB pixels");
-    write_atomic(path, [&](const std::string& tmp) { codec::encode_png_rgb8(tmp, width, height, rgb.data(), metadata); });
+void write_png_rgb8(const std::string& path, int width, int height,
+                    const std::vector<std::uint8_t>& rgb, const ImageMetadata& metadata) {
+    if (width <= 0 || height <= 0 ||
+        rgb.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 3)
+        throw Error(ErrorKind::InvalidArgument,
+                    path + ": image buffer does not hold width x height RGB pixels");
+    write_atomic(path, [&](const std::string& tmp) {
+        codec::encode_png_rgb8(tmp, width, height, rgb.data(), metadata);
+    });
 }
 
-void write_display_png(const std::string& path, const RGBImage& image, const ColourPipeline& pipeline,
-                       const std::string& display, const std::string& view, double exposure_EV,
-                       const ImageMetadata& metadata) {
+void write_display_png(const std::string& path, const RGBImage& image,
+                       const ColourPipeline& pipeline, const std::string& display,
+                       const std::string& view, double exposure_EV, const ImageMetadata& metadata) {
     check_image(path, image);
     const std::string d = display.empty() ? pipeline.default_display() : display;
     const std::string v = view.empty() ? pipeline.default_view(d) : view;
-    const ColourProcessor processor = pipeline.display_processor(image.colour_space, d, v, exposure_EV);
+    const ColourProcessor processor =
+        pipeline.display_processor(image.colour_space, d, v, exposure_EV);
     std::vector<float> shown = image.rgb;
     processor.apply(shown.data(), shown.size() / 3);
     std::vector<std::uint8_t> bytes(shown.size());
@@ -106,11 +117,15 @@ void write_display_png(const std::string& path, const RGBImage& image, const Col
 
 RGBImage read_rgb_image(const std::string& path) {
     switch (sniff_format(path)) {
-        case ImageFormat::OpenEXR: return codec::decode_exr(path);
-        case ImageFormat::PNG: return codec::decode_png(path);
-        case ImageFormat::Other: break;
+        case ImageFormat::OpenEXR:
+            return codec::decode_exr(path);
+        case ImageFormat::PNG:
+            return codec::decode_png(path);
+        case ImageFormat::Other:
+            break;
     }
-    throw Error(ErrorKind::InputFile, path + ": not an OpenEXR or PNG file (only EXR and PNG images are read)");
+    throw Error(ErrorKind::InputFile,
+                path + ": not an OpenEXR or PNG file (only EXR and PNG images are read)");
 }
 
 }  // namespace pyre

@@ -27,7 +27,8 @@ struct PngFailure {
 
 extern "C" void png_fail(png_structp png, png_const_charp message) {
     auto* failure = static_cast<PngFailure*>(png_get_error_ptr(png));
-    std::snprintf(failure->message, sizeof failure->message, "%s", message ? message : "libpng error");
+    std::snprintf(failure->message, sizeof failure->message, "%s",
+                  message ? message : "libpng error");
     png_longjmp(png, 1);
 }
 
@@ -42,7 +43,8 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
 bool png_write_rows(std::FILE* file, png_uint_32 width, png_uint_32 height, png_bytepp rows,
                     png_textp text, int text_count, PngFailure* failure) {
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, png_fail, png_ignore_warning);
+    png_structp png =
+        png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, png_fail, png_ignore_warning);
     if (!png) {
         std::snprintf(failure->message, sizeof failure->message, "libpng could not start");
         return false;
@@ -102,7 +104,8 @@ struct PngLayout {
 // Reads the header and sets the transforms: palette and 1/2/4-bit grey expanded to
 // 8 bits, alpha (and tRNS) dropped, no gamma correction.
 bool png_read_layout(PngReader* r, std::FILE* file, PngLayout* layout) {
-    r->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r->failure, png_fail, png_ignore_warning);
+    r->png =
+        png_create_read_struct(PNG_LIBPNG_VER_STRING, &r->failure, png_fail, png_ignore_warning);
     if (!r->png) {
         std::snprintf(r->failure.message, sizeof r->failure.message, "libpng could not start");
         return false;
@@ -163,33 +166,39 @@ void encode_png_rgb8(const std::string& file, int width, int height, const std::
     }
     std::vector<png_bytep> rows(static_cast<std::size_t>(height));
     for (int y = 0; y < height; ++y)
-        rows[static_cast<std::size_t>(y)] =
-            const_cast<png_bytep>(rgb + static_cast<std::size_t>(y) * static_cast<std::size_t>(width) * 3);
+        rows[static_cast<std::size_t>(y)] = const_cast<png_bytep>(
+            rgb + static_cast<std::size_t>(y) * static_cast<std::size_t>(width) * 3);
     FilePtr out(std::fopen(file.c_str(), "wb"));
     if (!out) throw std::runtime_error(std::strerror(errno));
     PngFailure failure;
-    if (!png_write_rows(out.get(), static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), rows.data(),
-                        chunks.data(), static_cast<int>(chunks.size()), &failure))
+    if (!png_write_rows(out.get(), static_cast<png_uint_32>(width),
+                        static_cast<png_uint_32>(height), rows.data(), chunks.data(),
+                        static_cast<int>(chunks.size()), &failure))
         throw std::runtime_error(failure.message);
     if (std::fclose(out.release()) != 0) throw std::runtime_error(std::strerror(errno));
 }
 
 RGBImage decode_png(const std::string& path) {
     FilePtr in(std::fopen(path.c_str(), "rb"));
-    if (!in) throw Error(ErrorKind::InputFile, path + ": cannot open (" + std::strerror(errno) + ")");
+    if (!in)
+        throw Error(ErrorKind::InputFile, path + ": cannot open (" + std::strerror(errno) + ")");
     PngReader reader;
     PngLayout layout;
     if (!png_read_layout(&reader, in.get(), &layout))
-        throw Error(ErrorKind::InputFile, path + ": cannot read PNG (" + reader.failure.message + ")");
-    if ((layout.channels != 1 && layout.channels != 3) || (layout.bit_depth != 8 && layout.bit_depth != 16) ||
+        throw Error(ErrorKind::InputFile,
+                    path + ": cannot read PNG (" + reader.failure.message + ")");
+    if ((layout.channels != 1 && layout.channels != 3) ||
+        (layout.bit_depth != 8 && layout.bit_depth != 16) ||
         static_cast<unsigned long long>(layout.width) * layout.height > (1ULL << 31))
-        throw Error(ErrorKind::InputFile, path + ": unsupported PNG layout (" + std::to_string(layout.channels) +
-                                              " channels of " + std::to_string(layout.bit_depth) + " bits)");
+        throw Error(ErrorKind::InputFile, path + ": unsupported PNG layout (" +
+                                              std::to_string(layout.channels) + " channels of " +
+                                              std::to_string(layout.bit_depth) + " bits)");
     std::vector<png_byte> bytes(layout.row_bytes * layout.height);
     std::vector<png_bytep> rows(layout.height);
     for (png_uint_32 y = 0; y < layout.height; ++y) rows[y] = bytes.data() + y * layout.row_bytes;
     if (!png_read_rows(&reader, rows.data()))
-        throw Error(ErrorKind::InputFile, path + ": cannot read PNG (" + reader.failure.message + ")");
+        throw Error(ErrorKind::InputFile,
+                    path + ": cannot read PNG (" + reader.failure.message + ")");
     std::string space = text_chunk(reader, "pyre:colour_space");
     if (space.empty()) space = text_chunk(reader, "oiio:ColorSpace");
     RGBImage image(static_cast<int>(layout.width), static_cast<int>(layout.height), space);
