@@ -28,10 +28,9 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
                      MacGrid& out) {
     const Dims cells = u_fuel.cells();
     if (!(out.cells() == cells)) out = MacGrid(cells, u_fuel.dx_m());
-    const float h = u_fuel.dx_m();
+    const float steps_per_m_s = dt_s / u_fuel.dx_m();  // displacement in cells per (m/s)
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
-        const Vec3f offset = u_fuel.component(axis).offset();
         const int b = (axis + 1) % 3, c = (axis + 2) % 3;
         Field3& dst = out.component(axis);
         const std::uint8_t* fuel = faces.fuel[axis].data();
@@ -48,9 +47,11 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
                     v0[std::size_t(axis)] = src.component(axis)[n];
                     v0[std::size_t(b)] = transverse_mean(src.component(b), axis, b, q);
                     v0[std::size_t(c)] = transverse_mean(src.component(c), axis, c, q);
-                    const float x = (float(i) + offset[0]) * h, y = (float(j) + offset[1]) * h,
-                                z = (float(k) + offset[2]) * h;
-                    dst[n] = src.component(axis).sample(x - dt_s * v0[0], y - dt_s * v0[1], z - dt_s * v0[2]);
+                    // The departure point in this component's index space (face (i, j, k) is
+                    // at index (i, j, k)).
+                    dst[n] = src.component(axis).sample_index(float(i) - steps_per_m_s * v0[0],
+                                                              float(j) - steps_per_m_s * v0[1],
+                                                              float(k) - steps_per_m_s * v0[2]);
                 }
     }
 }

@@ -11,17 +11,19 @@ void advect_level_set(const Field3& phi, const std::array<Field3, 3>& n, const M
                       float dt_s, Field3& phi_out) {
     const Dims d = phi.dims();
     const float h = phi.h_m();
+    const float steps_per_m_s = dt_s / h;  // displacement in cells per (m/s)
     if (!(phi_out.dims() == d)) phi_out = Field3(d, h, phi.offset());
 #pragma omp parallel for schedule(static) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
             for (int i = 0; i < d.nx; ++i) {
                 const std::size_t c = phi.index(i, j, k);
-                const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
                 const Vec3f u = u_fuel.cell_centred(i, j, k);
                 const float wx = u[0] + S_m_per_s * n[0][c], wy = u[1] + S_m_per_s * n[1][c],
                             wz = u[2] + S_m_per_s * n[2][c];
-                phi_out[c] = phi.sample(x - dt_s * wx, y - dt_s * wy, z - dt_s * wz);
+                // The departure point in cells (cell (i, j, k) is at index (i, j, k)).
+                phi_out[c] = phi.sample_index(float(i) - steps_per_m_s * wx, float(j) - steps_per_m_s * wy,
+                                              float(k) - steps_per_m_s * wz);
             }
 }
 
