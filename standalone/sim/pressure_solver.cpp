@@ -160,6 +160,7 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
     for (Level& L : levels_) {
         const Dims n = L.n;
         L.diag.resize(n.count());
+        L.inv_diag.resize(n.count());
 #pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
         for (int k = 0; k < n.nz; ++k)
             for (int j = 0; j < n.ny; ++j)
@@ -167,7 +168,9 @@ void PressureSolver::set_operator(Dims cells, float h_m, const std::array<std::v
                     const float d = L.beta[0][face_index(n, 0, i, j, k)] + L.beta[0][face_index(n, 0, i + 1, j, k)] +
                                     L.beta[1][face_index(n, 1, i, j, k)] + L.beta[1][face_index(n, 1, i, j + 1, k)] +
                                     L.beta[2][face_index(n, 2, i, j, k)] + L.beta[2][face_index(n, 2, i, j, k + 1)];
-                    L.diag[std::size_t(i) + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k))] = d;
+                    const std::size_t c = std::size_t(i) + std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+                    L.diag[c] = d;
+                    L.inv_diag[c] = d > 0.0f ? 1.0f / d : 0.0f;
                 }
         L.x.resize(n.count());  // every entry is written before it is read
         L.b.resize(n.count());
@@ -241,11 +244,11 @@ void PressureSolver::smooth_from_zero(Level& L) const {
     for (int k = 0; k < n.nz; ++k)
         for (int j = 0; j < n.ny; ++j) {
             const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-            const float* diag = L.diag.data() + c0;
+            const float* inv_diag = L.inv_diag.data() + c0;
             const float* b = L.b.data() + c0;
             float* x = L.x.data() + c0;
             const int red = (j + k) & 1;
-            for (int i = 0; i < n.nx; ++i) x[i] = ((i & 1) == red && diag[i] > 0.0f) ? h2 * b[i] / diag[i] : 0.0f;
+            for (int i = 0; i < n.nx; ++i) x[i] = (i & 1) == red ? h2 * b[i] * inv_diag[i] : 0.0f;
         }
 }
 
@@ -258,13 +261,11 @@ void PressureSolver::smooth(Level& L, int colour) const {
         for (int j = 0; j < n.ny; ++j) {
             const StencilRow<float> row(L.beta, n, L.x.data(), zeros, j, k);
             const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-            const float* diag = L.diag.data() + c0;
+            const float* inv_diag = L.inv_diag.data() + c0;
             const float* b = L.b.data() + c0;
             float* x = L.x.data() + c0;
-            for (int i = (j + k + colour) & 1; i < n.nx; i += 2) {
-                const float d = diag[i];
-                if (d > 0.0f) x[i] = (h2 * b[i] + row.sum(i)) / d;
-            }
+            // Cells outside the solve have inv_diag = 0 and stay at x = 0.
+            for (int i = (j + k + colour) & 1; i < n.nx; i += 2) x[i] = (h2 * b[i] + row.sum(i)) * inv_diag[i];
         }
 }
 

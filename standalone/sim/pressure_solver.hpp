@@ -42,7 +42,8 @@ private:
         Dims n;
         float h_m = 1.0f;
         std::array<std::vector<float>, 3> beta;
-        std::vector<float> diag;  // sum of beta over the six faces; 0: not in the solve
+        std::vector<float> diag;      // sum of beta over the six faces; 0: not in the solve
+        std::vector<float> inv_diag;  // 1 / diag (0 where diag is 0): the smoother multiplies
         std::vector<float> x, b, r;
     };
     template <typename T>
