@@ -1,7 +1,8 @@
 // pyre vs POV-Ray 3.7 on one RGB volume, in the same run, at equal accuracy: each
 // renderer at the cheapest settings whose mean relative error against a converged
 // reference (pyre's marcher at 1/16 voxel, float output) is <= --target-error:
-// pyre at its largest step, POV-Ray at its fewest intervals, then samples per interval.
+// pyre at its largest step (from 8 voxels down), POV-Ray at its fewest intervals (from
+// 16 up), then samples per interval.
 // Wall times include process start, loading the volume and writing the image:
 // POV-Ray as `povray` on the exported scene, pyre as `pyre render IN.vdb -o OUT.exr
 // --step S` (its default camera, which the exported scene reproduces).
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
         double pyre_step = 0.0;
         ErrorMetrics pyre_m;
         std::vector<double> pyre_times, pyre_cpu, pov_cpu;
-        for (double step : {4.0, 2.0, 1.0, 0.5, 0.25, 0.125}) {
+        for (double step : {8.0, 4.0, 2.0, 1.0, 0.5, 0.25, 0.125}) {
             pyre_cpu.clear();
             const double t = time_process(pyre_cmd(step), pyre_cpu);
             const ErrorMetrics m = compare_images(read_linear_rgb(out), reference);
@@ -145,8 +146,8 @@ int main(int argc, char** argv) {
         }
         if (pyre_step == 0.0) throw Error(ErrorKind::Numerical, "pyre did not reach the target at 1/8 voxel");
 
-        // POV-Ray: intervals, then samples per interval, raised until it meets the target
-        // (256 intervals is its limit).
+        // POV-Ray: intervals from its cheapest (16), then samples per interval, raised
+        // until it meets the target (256 intervals is its limit).
         const fs::path pov_dir = fs::path(a.work) / "povray";
         fs::create_directories(pov_dir);
         const DenseVolume dense = dense_volume_from(medium);
@@ -155,8 +156,8 @@ int main(int argc, char** argv) {
         ErrorMetrics pov_m;
         std::vector<double> pov_times;
         double export_s = 0.0;
-        const std::pair<int, int> pov_configs[] = {{64, 1}, {128, 1}, {256, 1}, {256, 2},
-                                                   {256, 3}, {256, 4}, {256, 6}, {256, 8}};
+        const std::pair<int, int> pov_configs[] = {{16, 1},  {32, 1},  {64, 1},  {128, 1}, {256, 1},
+                                                   {256, 2}, {256, 3}, {256, 4}, {256, 6}, {256, 8}};
         for (const auto& [intervals, samples] : pov_configs) {
             pov_settings.intervals = intervals;
             pov_settings.samples = samples;

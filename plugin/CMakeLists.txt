@@ -12,6 +12,8 @@ configure_file(src/version.cpp.in ${PYRE_GENERATED_DIR}/version.cpp @ONLY)
 # Grid I/O and shared infrastructure.
 set(PYRE_CORE_SOURCES
   src/grid_io.cpp
+  src/page_memory.cpp
+  src/vdb_reader.cpp
   ${PYRE_GENERATED_DIR}/version.cpp
 )
 # Colour science: Planck, CIE observer, temperature table, OCIO pipeline, baker.

@@ -237,7 +237,14 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     Plan plan = make_plan(o, g);
     std::optional<Camera> camera;
     for (const FramePaths& frame : plan.frames) {
-        const VdbFile file = read_vdb(frame.input);
+        // Only the grids the medium uses; a one-shot command, so the trees may go to
+        // huge-page heap memory (far fewer page faults while reading).
+        VdbReadOptions read;
+        read.select = [&](const std::vector<std::string>& names) {
+            return GridMedium::grids_needed(plan.medium, names);
+        };
+        read.huge_page_heap = true;
+        const VdbFile file = read_vdb(frame.input, read);
         const GridMedium medium = GridMedium::from_vdb(file, plan.medium);
         if (!camera) {
             // One camera for the whole sequence: given, or framing the first frame.

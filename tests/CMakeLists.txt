@@ -24,7 +24,7 @@ pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp test_
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)
 pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp LIBS pyre_test_main)
 pyre_add_test(test_render SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp
-              test_render_spectral.cpp
+              test_render_spectral.cpp test_grid_loading.cpp
               LIBS pyre_test_main)
 pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)
 pyre_add_test(test_simulate_cli SOURCES test_simulate_cli.cpp LIBS pyre_test_main pyre_simulate_io)

@@ -1,5 +1,7 @@
 #include "pyre/grid_io.hpp"
 
+#include "page_memory.hpp"
+#include "vdb_reader.hpp"
 #include "pyre/error.hpp"
 
 #include <atomic>
@@ -8,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include <unistd.h>
@@ -27,14 +30,24 @@ openvdb::GridBase::Ptr VdbFile::find(const std::string& name) const {
     return nullptr;
 }
 
+bool VdbFile::has_grid(const std::string& name) const {
+    if (listing.empty()) return find(name) != nullptr;
+    for (const auto& [grid_name, type] : listing)
+        if (grid_name == name) return true;
+    return false;
+}
+
 std::string VdbFile::describe_grids() const {
-    if (grids.empty()) return "no grids";
     std::string out;
-    for (const auto& grid : grids) {
+    const auto add = [&](const std::string& name, const std::string& type) {
         if (!out.empty()) out += ", ";
-        out += grid->getName() + " (" + grid->valueType() + ")";
-    }
-    return out;
+        out += name + " (" + type + ")";
+    };
+    if (listing.empty())
+        for (const auto& grid : grids) add(grid->getName(), grid->valueType());
+    else
+        for (const auto& [name, type] : listing) add(name, type);
+    return out.empty() ? "no grids" : out;
 }
 
 namespace {
@@ -98,7 +111,7 @@ void check_vdb_layout(const std::string& path) {
 }
 }  // namespace
 
-VdbFile read_vdb(const std::string& path) {
+VdbFile read_vdb(const std::string& path, const VdbReadOptions& options) {
     initialize_vdb();
     std::error_code ec;
     if (!fs::exists(path, ec))
@@ -119,12 +132,15 @@ VdbFile read_vdb(const std::string& path) {
     VdbFile result;
     result.path = path;
     try {
-        openvdb::io::File file(path);
-        file.setCopyMaxBytes(0);
-        file.open(/*delayLoad=*/false);
-        result.metadata = file.getMetadata();
-        result.grids = *file.getGrids();
-        file.close();
+        detail::VdbReadPlan plan;
+        plan.select = options.select;
+        std::optional<detail::HeapReservation> heap;
+        if (options.huge_page_heap)
+            plan.before_trees = [&](std::size_t tree_bytes) { heap.emplace(tree_bytes + tree_bytes / 8); };
+        detail::VdbContents contents = detail::read_vdb_mapped(path, plan);
+        result.metadata = std::move(contents.metadata);
+        result.grids = std::move(contents.grids);
+        result.listing = std::move(contents.listing);
     } catch (const std::exception& e) {
         throw Error(ErrorKind::InputFile,
                     path + ": truncated or corrupt VDB file (" + std::string(e.what()) + ")");

@@ -2,6 +2,7 @@
 
 #include "pyre/error.hpp"
 #include "pyre/grid_io.hpp"
+#include "page_memory.hpp"
 #include "pyre/temperature_table.hpp"
 #include "trilinear.hpp"
 
@@ -11,9 +12,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <utility>
 
 namespace pyre {
 
@@ -84,10 +87,12 @@ struct LatticePlan {
 // Writes grid values into channel `channel` (and the next ones for vectors) of the
 // lattice: background where the tree has nothing; all leaf values (active or not,
 // as OpenVDB's samplers read them) and tile values; resampled trilinearly when the
-// grid's transform differs from the lattice's.
+// grid's transform differs from the lattice's. The destination starts zeroed and
+// put(v, zero) must leave it so: a background of zero bits is then not written.
 template <typename GridT, typename Put>
 void fill_from_grid(const GridT& grid, const LatticePlan& plan, const DenseLattice& L, Put put) {
     using TreeT = typename GridT::TreeType;
+    using ValueT = typename GridT::ValueType;
     const Coord lo = plan.box.min();
     const auto inside = [&](const Coord& c) {
         return c.x() >= lo.x() && c.y() >= lo.y() && c.z() >= lo.z() && c.x() < lo.x() + L.nx &&
@@ -96,10 +101,13 @@ void fill_from_grid(const GridT& grid, const LatticePlan& plan, const DenseLatti
     const auto index = [&](const Coord& c) {
         return L.voxel_index(c.x() - lo.x(), c.y() - lo.y(), c.z() - lo.z());
     };
-    const auto background = grid.background();
-    const long n = static_cast<long>(L.nx) * L.ny * L.nz;
+    const ValueT background = grid.background();
+    const ValueT zero{};
+    if (std::memcmp(&background, &zero, sizeof(ValueT)) != 0) {
+        const long n = static_cast<long>(L.nx) * L.ny * L.nz;
 #pragma omp parallel for schedule(static)
-    for (long v = 0; v < n; ++v) put(static_cast<std::size_t>(v), background);
+        for (long v = 0; v < n; ++v) put(static_cast<std::size_t>(v), background);
+    }
 
     if (grid.transform() != *plan.reference) {
         // Different resolution or offset: trilinear resampling at the lattice's centres.
@@ -135,12 +143,27 @@ void fill_from_grid(const GridT& grid, const LatticePlan& plan, const DenseLatti
         }
     }
     // Leaves, in parallel: each leaf writes its own voxels.
+    using LeafT = typename TreeT::LeafNodeType;
+    constexpr int dim = static_cast<int>(LeafT::DIM);
     openvdb::tree::LeafManager<const TreeT> leaves(grid.tree());
     const long leaf_count = static_cast<long>(leaves.leafCount());
 #pragma omp parallel for schedule(dynamic, 16)
     for (long l = 0; l < leaf_count; ++l) {
-        const auto& leaf = leaves.leaf(static_cast<std::size_t>(l));
-        if (!plan.box.hasOverlap(leaf.getNodeBoundingBox())) continue;
+        const LeafT& leaf = leaves.leaf(static_cast<std::size_t>(l));
+        const CoordBBox node = leaf.getNodeBoundingBox();
+        if (!plan.box.hasOverlap(node)) continue;
+        if (plan.box.isInside(node)) {
+            // Whole leaf inside: straight from its buffer (offset = x·DIM² + y·DIM + z).
+            const ValueT* values = leaf.buffer().data();
+            const Coord o = node.min() - lo;
+            for (int z = 0; z < dim; ++z)
+                for (int y = 0; y < dim; ++y) {
+                    const std::size_t row = L.voxel_index(o.x(), o.y() + y, o.z() + z);
+                    for (int x = 0; x < dim; ++x)
+                        put(row + static_cast<std::size_t>(x), values[(x * dim + y) * dim + z]);
+                }
+            continue;
+        }
         for (auto v = leaf.cbeginValueAll(); v; ++v) {
             const Coord c = v.getCoord();
             if (inside(c)) put(index(c), *v);
@@ -159,6 +182,14 @@ CoordBBox active_box(const openvdb::GridBase& grid, const openvdb::math::Transfo
     return CoordBBox(Coord::round(a + openvdb::Vec3d(0.5)), Coord::round(b - openvdb::Vec3d(0.5)));
 }
 
+// `v` resized to `n` zeros, its pages huge and faulted in over all cores first.
+void allocate_zeroed(std::vector<float>& v, std::size_t n) {
+    std::vector<float>().swap(v);
+    v.reserve(n);
+    detail::prefault_huge_pages(v.data(), n * sizeof(float));
+    v.resize(n, 0.0f);
+}
+
 // The black-body band table for `bands`, built once per band set (frames of a
 // sequence share it; building it costs ~0.1 s per band).
 const TemperatureTable& band_table(const SpectralBands& bands) {
@@ -174,8 +205,33 @@ const TemperatureTable& band_table(const SpectralBands& bands) {
 
 }  // namespace
 
+std::vector<std::string> GridMedium::grids_needed(const MediumOptions& options,
+                                                  const std::vector<std::string>& names_in_file) {
+    const auto in_file = [&](const std::string& name) {
+        return std::find(names_in_file.begin(), names_in_file.end(), name) != names_in_file.end();
+    };
+    std::vector<std::string> names{options.density_grid};
+    if (options.mode == MediumMode::Rgb) {
+        names.push_back(options.emission_grid);
+        return names;
+    }
+    SpectralBands bands = options.bands;
+    if (bands.count == 0) bands.count = 16;
+    if (bands.count >= 1 && bands.lambda_max_nm > bands.lambda_min_nm) {
+        const auto band_names = bands.grid_names();
+        if (std::all_of(band_names.begin(), band_names.end(), in_file)) {
+            names.insert(names.end(), band_names.begin(), band_names.end());
+            return names;
+        }
+    }
+    names.push_back(options.temperature_grid);
+    return names;
+}
+
 GridMedium GridMedium::load(const std::string& path, const MediumOptions& options) {
-    return from_vdb(read_vdb(path), options);
+    VdbReadOptions read;
+    read.select = [&](const std::vector<std::string>& names) { return grids_needed(options, names); };
+    return from_vdb(read_vdb(path, read), options);
 }
 
 GridMedium GridMedium::from_vdb(const VdbFile& file, const MediumOptions& options) {
@@ -196,7 +252,7 @@ GridMedium GridMedium::from_vdb(const VdbFile& file, const MediumOptions& option
     if (options.mode == MediumMode::Rgb) {
         if (!file.find(options.emission_grid)) {
             std::string hint;
-            if (file.find(options.temperature_grid))
+            if (file.has_grid(options.temperature_grid))
                 hint = " (it has '" + options.temperature_grid +
                        "': bake it with `pyre bake`, or render with --mode spectral)";
             throw Error(ErrorKind::InputFile, file.path + ": no grid named '" +
@@ -281,7 +337,7 @@ GridMedium GridMedium::from_vdb(const VdbFile& file, const MediumOptions& option
     L.voxel_size_m = plan.reference->voxelSize()[0];
     const openvdb::Vec3d o = plan.reference->indexToWorld(plan.box.min().asVec3d());
     L.world_origin = Vec3(o.x(), o.y(), o.z());
-    L.data.assign(static_cast<std::size_t>(voxels) * L.channel_count, 0.0f);
+    allocate_zeroed(L.data, static_cast<std::size_t>(voxels) * L.channel_count);
     const int nc = L.channel_count;
     float* data = L.data.data();
     const float k_sigma = static_cast<float>(medium.sigma_a_per_density_);
@@ -307,7 +363,8 @@ GridMedium GridMedium::from_vdb(const VdbFile& file, const MediumOptions& option
         // Kelvin per grid unit (Blender's 0–1 = 0–1000 K grids carry 1000).
         const float kelvin_per_unit =
             static_cast<float>(numeric_meta(file_meta, "pyre:temperature_scale").value_or(1.0));
-        std::vector<float> T(static_cast<std::size_t>(voxels));
+        std::vector<float> T;
+        allocate_zeroed(T, static_cast<std::size_t>(voxels));
         fill_from_grid(*temperature, plan, L,
                        [&](std::size_t v, float t) { T[v] = t * kelvin_per_unit; });
         const long n = static_cast<long>(voxels);
@@ -358,29 +415,70 @@ void GridMedium::finish() {
     M.bx = (L.nx + B - 1) / B;
     M.by = (L.ny + B - 1) / B;
     M.bz = (L.nz + B - 1) / B;
-    const long bricks = static_cast<long>(M.bx) * M.by * M.bz;
-    M.max_sigma_a.assign(static_cast<std::size_t>(bricks), 0.0f);
-    M.emits.assign(static_cast<std::size_t>(bricks), 0);
+    const std::size_t bricks = static_cast<std::size_t>(M.bx) * M.by * M.bz;
+    M.max_sigma_a.assign(bricks, 0.0f);
+    M.emits.assign(bricks, 0);
+    // A sample in brick k's region touches voxels [kB − 1, kB + B] per axis: the brick's
+    // maxima over that box, one axis at a time (max and "any" are exact in any order).
+    const auto window = [](int k, int n) {
+        return std::pair<int, int>(std::max(0, k * B - 1), std::min(n - 1, k * B + B));
+    };
     const int nc = L.channel_count;
-#pragma omp parallel for schedule(dynamic, 4)
-    for (long b = 0; b < bricks; ++b) {
-        const int bx = static_cast<int>(b % M.bx), by = static_cast<int>((b / M.bx) % M.by),
-                  bz = static_cast<int>(b / (static_cast<long>(M.bx) * M.by));
-        // A sample in the brick's region touches voxels [kB − 1, kB + B] per axis.
-        const int x0 = std::max(0, bx * B - 1), x1 = std::min(L.nx - 1, bx * B + B);
-        const int y0 = std::max(0, by * B - 1), y1 = std::min(L.ny - 1, by * B + B);
-        const int z0 = std::max(0, bz * B - 1), z1 = std::min(L.nz - 1, bz * B + B);
-        float smax = 0.0f;
-        bool emits = false;
-        for (int z = z0; z <= z1; ++z)
-            for (int y = y0; y <= y1; ++y)
-                for (int x = x0; x <= x1; ++x) {
-                    const float* v = L.voxel(x, y, z);
-                    smax = std::max(smax, std::abs(v[0]));
-                    for (int c = 1; c < nc; ++c) emits = emits || v[c] != 0.0f;
+    // x: per row (y, z) and brick column kx.
+    const std::size_t row_count = static_cast<std::size_t>(L.ny) * L.nz;
+    std::vector<float> sx(row_count * M.bx);
+    std::vector<std::uint8_t> ex(row_count * M.bx);
+#pragma omp parallel for schedule(static)
+    for (long r = 0; r < static_cast<long>(row_count); ++r) {
+        const float* row = L.data.data() + static_cast<std::size_t>(r) * L.nx * nc;
+        for (int kx = 0; kx < M.bx; ++kx) {
+            const auto [x0, x1] = window(kx, L.nx);
+            float smax = 0.0f;
+            unsigned emits = 0;  // no early exit: the loop stays branch-free
+            for (int x = x0; x <= x1; ++x) {
+                const float* v = row + static_cast<std::size_t>(x) * nc;
+                smax = std::max(smax, std::abs(v[0]));
+                for (int c = 1; c < nc; ++c) emits |= v[c] != 0.0f ? 1u : 0u;
+            }
+            sx[static_cast<std::size_t>(r) * M.bx + kx] = smax;
+            ex[static_cast<std::size_t>(r) * M.bx + kx] = emits ? 1 : 0;
+        }
+    }
+    // y: per slice z, brick row ky and column kx.
+    std::vector<float> sy(static_cast<std::size_t>(L.nz) * M.by * M.bx);
+    std::vector<std::uint8_t> ey(sy.size());
+#pragma omp parallel for schedule(static)
+    for (int z = 0; z < L.nz; ++z)
+        for (int ky = 0; ky < M.by; ++ky) {
+            const auto [y0, y1] = window(ky, L.ny);
+            for (int kx = 0; kx < M.bx; ++kx) {
+                float smax = 0.0f;
+                std::uint8_t emits = 0;
+                for (int y = y0; y <= y1; ++y) {
+                    const std::size_t i = (static_cast<std::size_t>(z) * L.ny + y) * M.bx + kx;
+                    smax = std::max(smax, sx[i]);
+                    emits |= ex[i];
                 }
-        M.max_sigma_a[static_cast<std::size_t>(b)] = smax;
-        M.emits[static_cast<std::size_t>(b)] = emits ? 1 : 0;
+                sy[(static_cast<std::size_t>(z) * M.by + ky) * M.bx + kx] = smax;
+                ey[(static_cast<std::size_t>(z) * M.by + ky) * M.bx + kx] = emits;
+            }
+        }
+    // z: the bricks.
+#pragma omp parallel for schedule(static)
+    for (int kz = 0; kz < M.bz; ++kz) {
+        const auto [z0, z1] = window(kz, L.nz);
+        for (int ky = 0; ky < M.by; ++ky)
+            for (int kx = 0; kx < M.bx; ++kx) {
+                float smax = 0.0f;
+                std::uint8_t emits = 0;
+                for (int z = z0; z <= z1; ++z) {
+                    const std::size_t i = (static_cast<std::size_t>(z) * M.by + ky) * M.bx + kx;
+                    smax = std::max(smax, sy[i]);
+                    emits |= ey[i];
+                }
+                M.max_sigma_a[M.index(kx, ky, kz)] = smax;
+                M.emits[M.index(kx, ky, kz)] = emits;
+            }
     }
 }
 

@@ -2,7 +2,9 @@
 // Reading and writing OpenVDB files with clear errors and atomic output.
 #include <openvdb/openvdb.h>
 
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pyre {
@@ -10,21 +12,39 @@ namespace pyre {
 // Initialise OpenVDB once (idempotent, thread-safe).
 void initialize_vdb();
 
-// A VDB file read whole: its grids and file-level metadata.
+// A VDB file read whole or in part: the grids read and file-level metadata.
 struct VdbFile {
     std::string path;
-    openvdb::GridPtrVec grids;
+    openvdb::GridPtrVec grids;  // the grids read
     openvdb::MetaMap::Ptr metadata;
+    // (name, value type) of every grid in the file, read or not; empty when the grids
+    // did not come from a file (then `grids` stands for the file).
+    std::vector<std::pair<std::string, std::string>> listing;
 
-    // The grid called `name`, or nullptr.
+    // The grid called `name` among those read, or nullptr.
     openvdb::GridBase::Ptr find(const std::string& name) const;
-    // "name (type)" for every grid, comma separated: for error messages.
+    // Whether the file has a grid called `name` (read or not).
+    bool has_grid(const std::string& name) const;
+    // "name (type)" for every grid of the file, comma separated: for error messages.
     std::string describe_grids() const;
 };
 
-// Reads every grid of `path`. Throws pyre::Error(InputFile) naming the file and the
-// reason: missing, not a VDB, truncated or corrupt.
-VdbFile read_vdb(const std::string& path);
+// Which grids to read, given the names of the file's grids (in file order); names the
+// file lacks are ignored.
+using GridSelector = std::function<std::vector<std::string>(const std::vector<std::string>& names)>;
+
+struct VdbReadOptions {
+    GridSelector select;  // empty: every grid
+    // Process-wide, for command-line processes: read the trees into heap memory
+    // grown at once and advised as transparent huge pages (far fewer page faults),
+    // at the cost of changing malloc's tuning for the rest of the process.
+    bool huge_page_heap = false;
+};
+
+// Reads the grids of `path` (all, or those options.select names). Throws
+// pyre::Error(InputFile) naming the file and the reason: missing, not a VDB, truncated
+// or corrupt.
+VdbFile read_vdb(const std::string& path, const VdbReadOptions& options = {});
 
 // The float grid `name` of `file`; throws naming the file, the grid and the grids it
 // has when missing, or the value type when it is not float.

@@ -86,7 +86,13 @@ public:
     // naming the file and grid when a required grid is missing or mistyped, or when
     // the grids' transforms are not axis-aligned with uniform voxels.
     static GridMedium from_vdb(const VdbFile& file, const MediumOptions& options);
+    // Reads only the grids from_vdb needs (grids_needed), then from_vdb.
     static GridMedium load(const std::string& path, const MediumOptions& options);
+    // The grids from_vdb reads for `options`, out of the file's grid names: the density
+    // and the emission (rgb) or the band grids when all are there, else the temperature
+    // (spectral). A VdbReadOptions::select for read_vdb.
+    static std::vector<std::string> grids_needed(const MediumOptions& options,
+                                                 const std::vector<std::string>& names_in_file);
     // A medium from an already filled lattice (tests, procedural volumes).
     static GridMedium from_lattice(DenseLattice lattice, std::vector<std::string> channel_names,
                                    std::string colour_space = "");

@@ -1,0 +1,36 @@
+#pragma once
+// Fewer page faults when large buffers are first touched (Linux). Touching fresh memory
+// faults once per 4 KiB page, ~10 µs a fault on a virtual machine: a 128³ render cache
+// and the trees it is read from (~70 MB) cost ~0.2 s in faults alone. Transparent huge
+// pages (2 MiB) take 512 times fewer. Elsewhere, or where the kernel declines, these
+// are no-ops and memory behaves as usual.
+#include <cstddef>
+
+namespace pyre::detail {
+
+// Asks the kernel to back the 2 MiB-aligned part of [p, p + bytes) with huge pages when
+// it is first touched. A hint: contents and validity are unaffected.
+void advise_huge_pages(void* p, std::size_t bytes);
+
+// advise_huge_pages, then faults the pages of [p, p + bytes) in now, split over the
+// OpenMP threads (the kernel zeroes fresh pages; this spreads that work over the cores).
+// Contents are unaffected: pages already present keep theirs, fresh ones read as zero.
+void prefault_huge_pages(void* p, std::size_t bytes);
+
+// Process-wide, glibc only: while alive, the malloc heap holds `bytes` more, grown at
+// once and advised as huge pages, so a burst of small allocations (the leaf buffers of a
+// VDB tree being read) lands on huge pages, faulted in up front over all cores. On destruction malloc's top pad returns to
+// glibc's default (128 KiB); as with any mallopt call, glibc's dynamic mmap threshold
+// stays off for the rest of the process. For command-line processes.
+class HeapReservation {
+public:
+    explicit HeapReservation(std::size_t bytes);
+    ~HeapReservation();
+    HeapReservation(const HeapReservation&) = delete;
+    HeapReservation& operator=(const HeapReservation&) = delete;
+
+private:
+    bool active_ = false;
+};
+
+}  // namespace pyre::detail
