@@ -20,8 +20,10 @@ namespace {
 constexpr std::uintptr_t huge_page_bytes = std::uintptr_t(2) << 20;
 // Below this a buffer spans too few huge pages to be worth a system call.
 constexpr std::size_t min_advised_bytes = 4 * huge_page_bytes;
-// glibc's documented default M_TOP_PAD.
+// glibc's documented default M_TOP_PAD, and the ceiling of its dynamic mmap threshold
+// on 64-bit systems (DEFAULT_MMAP_THRESHOLD_MAX).
 constexpr int glibc_default_top_pad = 128 * 1024;
+constexpr int glibc_max_mmap_threshold = 32 * 1024 * 1024;
 }  // namespace
 
 void advise_huge_pages(void* p, std::size_t bytes) {
@@ -59,7 +61,7 @@ void prefault_huge_pages(void* p, std::size_t bytes) {
 #endif
 }
 
-HeapReservation::HeapReservation(std::size_t bytes) {
+HeapReservation::HeapReservation(std::size_t bytes, std::size_t prefault_bytes) {
 #if defined(__GLIBC__) && defined(__linux__)
     if (bytes < min_advised_bytes || bytes > std::size_t(std::numeric_limits<int>::max()) / 2)
         return;
@@ -80,16 +82,29 @@ HeapReservation::HeapReservation(std::size_t bytes) {
         blocks.push_back(block);
     }
     char* const after = static_cast<char*>(::sbrk(0));
-    if (after > before) prefault_huge_pages(before, std::min(bytes, static_cast<std::size_t>(after - before)));
+    if (after > before) {
+        const auto grown = static_cast<std::size_t>(after - before);
+        advise_huge_pages(before, grown);
+        prefault_huge_pages(before, std::min(prefault_bytes, grown));
+    }
     for (void* block : blocks) std::free(block);
 #else
     (void)bytes;
+    (void)prefault_bytes;
 #endif
 }
 
 HeapReservation::~HeapReservation() {
 #if defined(__GLIBC__) && defined(__linux__)
-    if (active_) mallopt(M_TOP_PAD, glibc_default_top_pad);
+    if (!active_) return;
+    mallopt(M_TOP_PAD, glibc_default_top_pad);
+    // mallopt switched off glibc's dynamic mmap threshold, which would otherwise rise to
+    // the largest block freed so far and keep buffers that are allocated and freed over
+    // and over (image encoders, zlib) on the heap instead of fresh mappings, faulted in
+    // anew each time. Set it, and the trim threshold that goes with it, to the values
+    // that adjustment tends to for large buffers.
+    mallopt(M_MMAP_THRESHOLD, glibc_max_mmap_threshold);
+    mallopt(M_TRIM_THRESHOLD, 2 * glibc_max_mmap_threshold);
 #endif
 }
 

@@ -18,13 +18,15 @@ void advise_huge_pages(void* p, std::size_t bytes);
 void prefault_huge_pages(void* p, std::size_t bytes);
 
 // Process-wide, glibc only: while alive, the malloc heap holds `bytes` more, grown at
-// once and advised as huge pages, so a burst of small allocations (the leaf buffers of a
-// VDB tree being read) lands on huge pages, faulted in up front over all cores. On destruction malloc's top pad returns to
-// glibc's default (128 KiB); as with any mallopt call, glibc's dynamic mmap threshold
-// stays off for the rest of the process. For command-line processes.
+// once and advised as huge pages, its first `prefault_bytes` faulted in up front over
+// all cores, so a burst of small allocations (the leaf buffers of a VDB tree being
+// read) lands on huge pages already there. On destruction malloc's top pad returns to
+// glibc's default (128 KiB); mallopt turns glibc's dynamic mmap threshold off for good,
+// so the mmap and trim thresholds are then fixed at the values it tends to for large
+// buffers (32 MiB, 64 MiB). For command-line processes.
 class HeapReservation {
 public:
-    explicit HeapReservation(std::size_t bytes);
+    HeapReservation(std::size_t bytes, std::size_t prefault_bytes);
     ~HeapReservation();
     HeapReservation(const HeapReservation&) = delete;
     HeapReservation& operator=(const HeapReservation&) = delete;
