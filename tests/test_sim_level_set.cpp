@@ -66,8 +66,8 @@ TEST_CASE("reinitialisation keeps |grad phi| = 1 in the band and the front in pl
                 const float p = phi(i, j, k);
                 // Inside the band, one cell clear of its clamped edge.
                 if (std::fabs(p) > band - 1.5f * h) continue;
-                const float gx = centred_derivative(phi, i, j, k, 0), gy = centred_derivative(phi, i, j, k, 1),
-                            gz = centred_derivative(phi, i, j, k, 2);
+                const float gx = phi.centred_derivative(i, j, k, 0), gy = phi.centred_derivative(i, j, k, 1),
+                            gz = phi.centred_derivative(i, j, k, 2);
                 const double g = std::sqrt(double(gx * gx + gy * gy + gz * gz));
                 sum += std::fabs(g - 1.0);
                 worst = std::max(worst, std::fabs(g - 1.0));

@@ -42,21 +42,13 @@ void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, fl
                 const Vec3f v = u.cell_centred(i, j, k);
                 for (int a = 0; a < 3; ++a) vel[a](i, j, k) = v[a];
             }
-    auto deriv = [&](const Field3& f, int i, int j, int k, int axis) {
-        int lo[3] = {i, j, k}, hi[3] = {i, j, k};
-        const int ext[3] = {c.nx, c.ny, c.nz};
-        lo[axis] = std::max(lo[axis] - 1, 0);
-        hi[axis] = std::min(hi[axis] + 1, ext[axis] - 1);
-        const int span = hi[axis] - lo[axis];
-        return span == 0 ? 0.0f : (f(hi[0], hi[1], hi[2]) - f(lo[0], lo[1], lo[2])) / (float(span) * h);
-    };
 #pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (int k = 0; k < c.nz; ++k)
         for (int j = 0; j < c.ny; ++j)
             for (int i = 0; i < c.nx; ++i) {
-                const float wx = deriv(vel[2], i, j, k, 1) - deriv(vel[1], i, j, k, 2);
-                const float wy = deriv(vel[0], i, j, k, 2) - deriv(vel[2], i, j, k, 0);
-                const float wz = deriv(vel[1], i, j, k, 0) - deriv(vel[0], i, j, k, 1);
+                const float wx = vel[2].centred_derivative(i, j, k, 1) - vel[1].centred_derivative(i, j, k, 2);
+                const float wy = vel[0].centred_derivative(i, j, k, 2) - vel[2].centred_derivative(i, j, k, 0);
+                const float wz = vel[1].centred_derivative(i, j, k, 0) - vel[0].centred_derivative(i, j, k, 1);
                 omega[0](i, j, k) = wx;
                 omega[1](i, j, k) = wy;
                 omega[2](i, j, k) = wz;
@@ -66,7 +58,8 @@ void add_vorticity_confinement(MacGrid& u, const Field3& phi, float eps_fuel, fl
     for (int k = 0; k < c.nz; ++k)
         for (int j = 0; j < c.ny; ++j)
             for (int i = 0; i < c.nx; ++i) {
-                float N[3] = {deriv(omega_len, i, j, k, 0), deriv(omega_len, i, j, k, 1), deriv(omega_len, i, j, k, 2)};
+                float N[3] = {omega_len.centred_derivative(i, j, k, 0), omega_len.centred_derivative(i, j, k, 1),
+                              omega_len.centred_derivative(i, j, k, 2)};
                 const float len = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
                 const float eps = phi(i, j, k) > 0.0f ? eps_fuel : eps_hot;
                 if (len < 1e-12f || eps == 0.0f) {

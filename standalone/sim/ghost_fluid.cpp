@@ -27,16 +27,6 @@ inline FaceCells face_cells(Dims cells, int axis, int i, int j, int k) {
 
 }  // namespace
 
-float centred_derivative(const Field3& f, int i, int j, int k, int axis) {
-    const Dims d = f.dims();
-    int lo[3] = {i, j, k}, hi[3] = {i, j, k};
-    lo[axis] = std::max(lo[axis] - 1, 0);
-    hi[axis] = std::min(hi[axis] + 1, d.extent(axis) - 1);
-    const int span = hi[axis] - lo[axis];
-    if (span == 0) return 0.0f;
-    return (f(hi[0], hi[1], hi[2]) - f(lo[0], lo[1], lo[2])) / (float(span) * f.h_m());
-}
-
 void level_set_normals(const Field3& phi, float band_m, NormalField& n) {
     const Dims d = phi.dims();
     for (Field3& f : n)
@@ -48,7 +38,7 @@ void level_set_normals(const Field3& phi, float band_m, NormalField& n) {
                 const std::size_t c = phi.index(i, j, k);
                 float g[3] = {0.0f, 0.0f, 0.0f};
                 if (std::fabs(phi[c]) < band_m) {
-                    for (int a = 0; a < 3; ++a) g[a] = centred_derivative(phi, i, j, k, a);
+                    for (int a = 0; a < 3; ++a) g[a] = phi.centred_derivative(i, j, k, a);
                     const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
                     const float inv = len > 1e-6f ? 1.0f / len : 0.0f;
                     for (float& v : g) v *= inv;

@@ -81,8 +81,4 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
                          const FrontProperties& front, float dt_s, double tolerance, PressureSolver& solver,
                          std::vector<double>& p_Pa, ProjectionWorkspace& workspace);
 
-// Derivative of a cell-centred field along `axis` at cell (i, j, k) (central, one
-// sided at the box edges), per metre.
-float centred_derivative(const Field3& f, int i, int j, int k, int axis);
-
 }  // namespace pyre::sim

@@ -1,6 +1,5 @@
 #include "sim/level_set.hpp"
 
-#include "sim/ghost_fluid.hpp"  // centred_derivative
 
 #include <cmath>
 #include <limits>
@@ -85,8 +84,8 @@ void reinitialise(Field3& phi, float band_m, ReinitialiseWorkspace& ws) {
                 dist[c] = big;
                 frozen[c] = 0;
                 if (!crossing) continue;
-                const float gx = centred_derivative(phi, i, j, k, 0), gy = centred_derivative(phi, i, j, k, 1),
-                            gz = centred_derivative(phi, i, j, k, 2);
+                const float gx = phi.centred_derivative(i, j, k, 0), gy = phi.centred_derivative(i, j, k, 1),
+                            gz = phi.centred_derivative(i, j, k, 2);
                 const float g = std::sqrt(gx * gx + gy * gy + gz * gz);
                 float d = g > 1e-6f ? std::fabs(p) / g : axis_distance;
                 dist[c] = std::min(d, axis_distance);

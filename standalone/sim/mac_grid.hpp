@@ -114,6 +114,17 @@ public:
         return c0 + fz * (c1 - c0);
     }
 
+    // Derivative along `axis` at point (i, j, k), per metre: central, one sided at the
+    // box's edges, 0 across a box one point wide.
+    float centred_derivative(int i, int j, int k, int axis) const {
+        const int q = axis == 0 ? i : axis == 1 ? j : k, n = dims_.extent(axis);
+        const std::size_t c = index(i, j, k), s = dims_.stride(axis);
+        const std::size_t lo = q > 0 ? c - s : c, hi = q < n - 1 ? c + s : c;
+        const int span = int(q > 0) + int(q < n - 1);
+        if (span == 0) return 0.0f;
+        return (data_[hi] - data_[lo]) / (float(span) * h_m_);
+    }
+
 private:
     // Lower index (so that index + 1 is valid when n > 1) and fraction, clamped.
     static void locate(float g, int n, int& i0, float& f) {
