@@ -1,9 +1,9 @@
 // Loading for rendering: reading only the grids a medium needs (straight from the
 // mapped file), and the dense lattice filled from them, checked voxel by voxel against
 // OpenVDB's own reader and accessor.
-#include "scratch_dir.hpp"
 #include "pyre/grid_io.hpp"
 #include "pyre/grid_medium.hpp"
+#include "scratch_dir.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -19,7 +19,9 @@ using namespace pyre;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path scratch(const std::string& name) { return test::scratch_dir("loading_" + name); }
+fs::path scratch(const std::string& name) {
+    return test::scratch_dir("loading_" + name);
+}
 
 openvdb::math::Transform::Ptr xform(double h) {
     return openvdb::math::Transform::createLinearTransform(h);
@@ -34,7 +36,8 @@ bool same_bits(const T& a, const T& b) {
 // Same tree structure and the same bits in every leaf value, tile and background.
 template <typename GridT>
 bool same_tree(const GridT& a, const GridT& b) {
-    if (!same_bits(a.background(), b.background()) || a.tree().leafCount() != b.tree().leafCount() ||
+    if (!same_bits(a.background(), b.background()) ||
+        a.tree().leafCount() != b.tree().leafCount() ||
         a.activeVoxelCount() != b.activeVoxelCount())
         return false;
     for (auto leaf = a.tree().cbeginLeaf(); leaf; ++leaf) {
@@ -69,7 +72,7 @@ FireFile write_fire_file(const fs::path& dir) {
     f.vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
     f.vel->setName("vel");
     for (auto* g : std::initializer_list<openvdb::GridBase*>{f.density.get(), f.temperature.get(),
-                                                           f.emission.get(), f.vel.get()})
+                                                             f.emission.get(), f.vel.get()})
         g->setTransform(xform(0.05));
     auto d = f.density->getAccessor();
     auto t = f.temperature->getAccessor();
@@ -79,7 +82,8 @@ FireFile write_fire_file(const fs::path& dir) {
         for (int y = 0; y < 30; ++y)
             for (int x = 3; x < 21; ++x) {
                 const openvdb::Coord c(x, y, z);
-                const float s = std::sin(0.3f * float(x)) * std::cos(0.2f * float(y)) + 0.01f * float(z);
+                const float s =
+                    std::sin(0.3f * float(x)) * std::cos(0.2f * float(y)) + 0.01f * float(z);
                 d.setValue(c, 1.0f + s);
                 t.setValue(c, 900.0f + 400.0f * s);
                 e.setValue(c, openvdb::Vec3s(2.0f + s, 1.0f + 0.5f * s, 0.25f));
@@ -88,7 +92,8 @@ FireFile write_fire_file(const fs::path& dir) {
     // An inactive leaf value inside the box (the samplers read inactive values too).
     d.setValueOff(openvdb::Coord(10, 10, 10), 7.0f);
     // A constant tile one level above the leaves.
-    f.density->tree().fill(openvdb::CoordBBox(openvdb::Coord(32, 0, 0), openvdb::Coord(39, 7, 7)), 0.5f);
+    f.density->tree().fill(openvdb::CoordBBox(openvdb::Coord(32, 0, 0), openvdb::Coord(39, 7, 7)),
+                           0.5f);
     f.emission->tree().fill(openvdb::CoordBBox(openvdb::Coord(32, 0, 0), openvdb::Coord(39, 7, 7)),
                             openvdb::Vec3s(0.125f, 0.25f, 0.5f));
     auto velocity = f.vel->copyGrid();  // shares vel's tree: written as an instance
@@ -141,7 +146,9 @@ TEST_CASE("selected grids read back bit for bit; every grid is still listed", "[
                     *openvdb::gridPtrCast<openvdb::FloatGrid>(reference.readGrid("temperature"))));
 
     // An instanced grid alone brings its parent's tree.
-    options.select = [](const std::vector<std::string>&) { return std::vector<std::string>{"velocity"}; };
+    options.select = [](const std::vector<std::string>&) {
+        return std::vector<std::string>{"velocity"};
+    };
     const VdbFile alias = read_vdb(f.path, options);
     REQUIRE(alias.grids.size() == 1);
     CHECK(same_tree(*require_vec3_grid(alias, "velocity"), *f.vel));
@@ -162,7 +169,8 @@ TEST_CASE("grids_needed names the density and the emission source", "[render][me
     MediumOptions spectral;
     spectral.mode = MediumMode::Spectral;
     spectral.bands.count = 2;
-    CHECK(GridMedium::grids_needed(spectral, file) == std::vector<std::string>{"density", "temperature"});
+    CHECK(GridMedium::grids_needed(spectral, file) ==
+          std::vector<std::string>{"density", "temperature"});
     std::vector<std::string> baked = file;
     for (const auto& band : spectral.bands.grid_names()) baked.push_back(band);
     std::vector<std::string> expected{"density"};
@@ -170,7 +178,8 @@ TEST_CASE("grids_needed names the density and the emission source", "[render][me
     CHECK(GridMedium::grids_needed(spectral, baked) == expected);
 }
 
-TEST_CASE("the dense lattice holds each grid's value at every voxel, bit for bit", "[render][medium]") {
+TEST_CASE("the dense lattice holds each grid's value at every voxel, bit for bit",
+          "[render][medium]") {
     initialize_vdb();
     const FireFile f = write_fire_file(scratch("lattice"));
     const GridMedium m = GridMedium::load(f.path, MediumOptions{});
@@ -191,12 +200,13 @@ TEST_CASE("the dense lattice holds each grid's value at every voxel, bit for bit
                 const openvdb::Coord c = lo + openvdb::Coord(x, y, z);
                 const float* v = L.voxel(x, y, z);
                 const openvdb::Vec3s emission = e.getValue(c);
-                const float expected[4] = {d.getValue(c) * k_sigma, emission.x(), emission.y(), emission.z()};
+                const float expected[4] = {d.getValue(c) * k_sigma, emission.x(), emission.y(),
+                                           emission.z()};
                 if (std::memcmp(v, expected, sizeof expected) != 0) ++mismatches;
             }
     CHECK(mismatches == 0);
     CHECK(L.voxel(10 - 3, 10, 10 + 5)[0] == 7.0f * k_sigma);  // the inactive leaf value
-    CHECK(L.voxel(35 - 3, 3, 3 + 5)[0] == 0.5f * k_sigma);     // the tile
+    CHECK(L.voxel(35 - 3, 3, 3 + 5)[0] == 0.5f * k_sigma);    // the tile
 
     // A non-zero background is written where the trees have nothing.
     MediumOptions spectral;
@@ -244,7 +254,8 @@ TEST_CASE("brick maxima cover each brick's trilinear support exactly", "[render]
     }
     L.data[L.voxel_index(5, 4, 3) * 4] = std::nanf("");
     const DenseLattice copy = L;
-    const GridMedium m = GridMedium::from_lattice(std::move(L), {"sigma_a", "emission.r", "emission.g", "emission.b"});
+    const GridMedium m = GridMedium::from_lattice(
+        std::move(L), {"sigma_a", "emission.r", "emission.g", "emission.b"});
     const BrickMap& M = m.bricks();
     constexpr int B = BrickMap::brick_voxels;
     REQUIRE(M.bx == 3);
@@ -256,8 +267,10 @@ TEST_CASE("brick maxima cover each brick's trilinear support exactly", "[render]
                 float smax = 0.0f;
                 bool emits = false;
                 for (int z = std::max(0, bz * B - 1); z <= std::min(copy.nz - 1, bz * B + B); ++z)
-                    for (int y = std::max(0, by * B - 1); y <= std::min(copy.ny - 1, by * B + B); ++y)
-                        for (int x = std::max(0, bx * B - 1); x <= std::min(copy.nx - 1, bx * B + B); ++x) {
+                    for (int y = std::max(0, by * B - 1); y <= std::min(copy.ny - 1, by * B + B);
+                         ++y)
+                        for (int x = std::max(0, bx * B - 1);
+                             x <= std::min(copy.nx - 1, bx * B + B); ++x) {
                             const float* v = copy.voxel(x, y, z);
                             smax = std::max(smax, std::abs(v[0]));
                             for (int c = 1; c < 4; ++c) emits = emits || v[c] != 0.0f;
@@ -268,7 +281,8 @@ TEST_CASE("brick maxima cover each brick's trilinear support exactly", "[render]
             }
 }
 
-TEST_CASE("files without grid offsets (written as a stream) are read and selected too", "[grid_io]") {
+TEST_CASE("files without grid offsets (written as a stream) are read and selected too",
+          "[grid_io]") {
     initialize_vdb();
     const fs::path dir = scratch("stream");
     auto t = openvdb::FloatGrid::create(0.0f);
@@ -283,7 +297,9 @@ TEST_CASE("files without grid offsets (written as a stream) are read and selecte
         openvdb::io::Stream(os).write({t, d});
     }
     VdbReadOptions options;
-    options.select = [](const std::vector<std::string>&) { return std::vector<std::string>{"density"}; };
+    options.select = [](const std::vector<std::string>&) {
+        return std::vector<std::string>{"density"};
+    };
     const VdbFile file = read_vdb(path, options);
     REQUIRE(file.grids.size() == 1);
     CHECK(require_float_grid(file, "density")->tree().getValue(openvdb::Coord(1, 2, 3)) == 0.5f);

@@ -136,7 +136,9 @@ VdbFile read_vdb(const std::string& path, const VdbReadOptions& options) {
         plan.select = options.select;
         std::optional<detail::HeapReservation> heap;
         if (options.huge_page_heap)
-            plan.before_trees = [&](std::size_t tree_bytes) { heap.emplace(tree_bytes + tree_bytes / 8, tree_bytes); };
+            plan.before_trees = [&](std::size_t tree_bytes) {
+                heap.emplace(tree_bytes + tree_bytes / 8, tree_bytes);
+            };
         detail::VdbContents contents = detail::read_vdb_mapped(path, plan);
         result.metadata = std::move(contents.metadata);
         result.grids = std::move(contents.grids);

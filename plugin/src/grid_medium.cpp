@@ -230,7 +230,9 @@ std::vector<std::string> GridMedium::grids_needed(const MediumOptions& options,
 
 GridMedium GridMedium::load(const std::string& path, const MediumOptions& options) {
     VdbReadOptions read;
-    read.select = [&](const std::vector<std::string>& names) { return grids_needed(options, names); };
+    read.select = [&](const std::vector<std::string>& names) {
+        return grids_needed(options, names);
+    };
     return from_vdb(read_vdb(path, read), options);
 }
 

@@ -25,13 +25,13 @@ void prefault_huge_pages(void* p, std::size_t bytes);
 // so the mmap and trim thresholds are then fixed at the values it tends to for large
 // buffers (32 MiB, 64 MiB). For command-line processes.
 class HeapReservation {
-public:
+  public:
     HeapReservation(std::size_t bytes, std::size_t prefault_bytes);
     ~HeapReservation();
     HeapReservation(const HeapReservation&) = delete;
     HeapReservation& operator=(const HeapReservation&) = delete;
 
-private:
+  private:
     bool active_ = false;
 };
 

@@ -24,7 +24,7 @@ using openvdb::io::GridDescriptor;
 
 // A read-only private mapping of a whole file.
 class MappedBytes {
-public:
+  public:
     explicit MappedBytes(const std::string& path) {
         const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
         if (fd < 0) throw std::runtime_error("cannot be opened for reading");
@@ -45,19 +45,21 @@ public:
     char* data() const { return data_; }
     std::size_t size() const { return size_; }
 
-private:
+  private:
     char* data_ = nullptr;
     std::size_t size_ = 0;
 };
 
 // An input stream buffer over bytes in memory: seeking and telling are pointer moves.
 class MemoryStreambuf : public std::streambuf {
-public:
+  public:
     MemoryStreambuf(char* data, std::size_t size) { setg(data, data, data + size); }
 
-protected:
+  protected:
     pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
-        char* base = dir == std::ios_base::beg ? eback() : dir == std::ios_base::cur ? gptr() : egptr();
+        char* base = dir == std::ios_base::beg   ? eback()
+                     : dir == std::ios_base::cur ? gptr()
+                                                 : egptr();
         const off_type target = (base - eback()) + off;
         if (target < 0 || target > egptr() - eback()) return pos_type(off_type(-1));
         setg(eback(), eback() + target, egptr());
@@ -70,7 +72,7 @@ protected:
 
 // The steps of io::File::open and io::File::readGrid, on any seekable stream.
 class ArchiveReader : public openvdb::io::Archive {
-public:
+  public:
     VdbContents read(std::istream& is, const VdbReadPlan& plan) {
         VdbContents out;
         readHeader(is);
@@ -105,11 +107,11 @@ public:
         // The first descriptor of each wanted name (as io::File::readGrid(name) picks).
         std::vector<const GridDescriptor*> chosen;
         for (const auto& gd : descriptors) {
-            const bool want = !plan.select ||
-                              std::find(wanted.begin(), wanted.end(), gd.gridName()) != wanted.end();
-            const bool seen = std::any_of(chosen.begin(), chosen.end(), [&](const GridDescriptor* c) {
-                return c->gridName() == gd.gridName();
-            });
+            const bool want = !plan.select || std::find(wanted.begin(), wanted.end(),
+                                                        gd.gridName()) != wanted.end();
+            const bool seen = std::any_of(
+                chosen.begin(), chosen.end(),
+                [&](const GridDescriptor* c) { return c->gridName() == gd.gridName(); });
             if (want && (!plan.select || !seen)) chosen.push_back(&gd);
         }
         if (plan.before_trees) {
@@ -130,13 +132,16 @@ public:
         for (const GridDescriptor* gd : chosen) {
             GridBase::Ptr grid = read_one(*gd);
             if (gd->isInstance()) {
-                const std::string parent_name = GridDescriptor::nameAsString(gd->instanceParentName());
-                const auto parent = std::find_if(descriptors.begin(), descriptors.end(), [&](const GridDescriptor& d) {
-                    return d.uniqueName() == gd->instanceParentName() || d.gridName() == parent_name;
-                });
+                const std::string parent_name =
+                    GridDescriptor::nameAsString(gd->instanceParentName());
+                const auto parent = std::find_if(
+                    descriptors.begin(), descriptors.end(), [&](const GridDescriptor& d) {
+                        return d.uniqueName() == gd->instanceParentName() ||
+                               d.gridName() == parent_name;
+                    });
                 if (parent == descriptors.end())
-                    throw std::runtime_error("missing instance parent '" + parent_name + "' of grid '" +
-                                             gd->gridName() + "'");
+                    throw std::runtime_error("missing instance parent '" + parent_name +
+                                             "' of grid '" + gd->gridName() + "'");
                 grid->setTree(read_one(*parent)->baseTreePtr());
             }
             out.grids.push_back(grid);
@@ -144,17 +149,19 @@ public:
         return out;
     }
 
-private:
+  private:
     static GridBase::Ptr create_grid(const GridDescriptor& gd) {
         if (!GridBase::isRegistered(gd.gridType()))
-            throw std::runtime_error("grid '" + gd.gridName() + "' has unknown type " + gd.gridType());
+            throw std::runtime_error("grid '" + gd.gridName() + "' has unknown type " +
+                                     gd.gridType());
         GridBase::Ptr grid = GridBase::createGrid(gd.gridType());
         grid->setSaveFloatAsHalf(gd.saveFloatAsHalf());
         return grid;
     }
     static std::string value_type(const GridDescriptor& gd) {
-        return GridBase::isRegistered(gd.gridType()) ? GridBase::createGrid(gd.gridType())->valueType()
-                                                     : gd.gridType();
+        return GridBase::isRegistered(gd.gridType())
+                   ? GridBase::createGrid(gd.gridType())->valueType()
+                   : gd.gridType();
     }
     // The in-memory size OpenVDB recorded when writing the grid (0 when absent).
     static std::size_t recorded_memory_bytes(const GridDescriptor& gd, std::istream& is) {
@@ -190,7 +197,8 @@ private:
         const std::vector<std::string> wanted = plan.select ? plan.select(names) : names;
         for (std::size_t i = 0; i < grids.size(); ++i) {
             const bool want = std::find(wanted.begin(), wanted.end(), names[i]) != wanted.end();
-            const bool seen = std::find(names.begin(), names.begin() + long(i), names[i]) != names.begin() + long(i);
+            const bool seen = std::find(names.begin(), names.begin() + long(i), names[i]) !=
+                              names.begin() + long(i);
             if (!plan.select || (want && !seen)) out.grids.push_back(grids[i]);
         }
         return out;
