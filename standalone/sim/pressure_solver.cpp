@@ -283,6 +283,10 @@ void restrict_axis(const std::vector<float>& src, Dims sd, std::vector<float>& d
             const float* in = src.data() + std::size_t(row) * std::size_t(nf);
             float* out = dst.data() + std::size_t(row) * std::size_t(nc);
             for (int I = 0; I < nc; ++I) {
+                if (I > 0 && I < nc - 1 && 2 * I + 2 < nf) {  // interior: weights 1/4 3/4 3/4 1/4
+                    out[I] = 0.25f * in[2 * I - 1] + 0.75f * in[2 * I] + 0.75f * in[2 * I + 1] + 0.25f * in[2 * I + 2];
+                    continue;
+                }
                 float sum = 0.0f;
                 for (int f = std::max(0, 2 * I - 1); f <= std::min(nf - 1, 2 * I + 2); ++f) sum += weight(f, I, nc) * in[f];
                 out[I] = sum;
