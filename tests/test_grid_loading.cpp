@@ -106,7 +106,7 @@ FireFile write_fire_file(const fs::path& dir) {
 }
 }  // namespace
 
-TEST_CASE("selected grids read back bit for bit; every grid is still listed", "[grid_io]") {
+TEST_CASE("selected grids read back bit for bit and every grid is still listed", "[grid_io]") {
     initialize_vdb();
     const FireFile f = write_fire_file(scratch("select"));
 
