@@ -62,6 +62,22 @@ namespace {
 void dilate_axis(const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, Dims c, int axis, int R) {
     const AxisView v = view_along(c, axis);
     dst.resize(src.size());
+    if (v.inner == 1) {  // along x: a sliding count of the set cells in [i - R, i + R]
+        const int n = v.along;
+#pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
+        for (long row = 0; row < long(v.outer); ++row) {
+            const std::uint8_t* in = src.data() + std::size_t(row) * std::size_t(n);
+            std::uint8_t* out = dst.data() + std::size_t(row) * std::size_t(n);
+            int count = 0;
+            for (int t = 0; t <= std::min(R, n - 1); ++t) count += in[t] != 0;
+            for (int i = 0; i < n; ++i) {
+                out[i] = count > 0;
+                if (i + R + 1 < n) count += in[i + R + 1] != 0;
+                if (i - R >= 0) count -= in[i - R] != 0;
+            }
+        }
+        return;
+    }
     const long lines = long(v.outer) * v.along;
 #pragma omp parallel for schedule(static) if (parallel_worth(c.count()))
     for (long line = 0; line < lines; ++line) {
@@ -85,6 +101,7 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
     if (fields.empty()) return;
     const Dims d = fields[0]->dims();
     const float h = fields[0]->h_m();
+    const float steps_per_m_s = dt_s / h;  // displacement in scalar cells per (m/s)
     const std::size_t count = fields.size(), size = d.count();
     // Which velocity cells can change: any non-ambient scalar within reach.
     const Dims c = u.cells();
@@ -130,12 +147,21 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
                     for (std::size_t f = 0; f < count; ++f) forward[f][n] = (*fields[f])[n];
                     continue;
                 }
-                const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
-                const Vec3f v = u.velocity_at(x, y, z);
-                const float bx = x - dt_s * v[0], by = y - dt_s * v[1], bz = z - dt_s * v[2];
+                // u at the cell centre: the mean of the velocity cell's faces when the
+                // grids coincide (what trilinear interpolation gives there).
+                Vec3f v;
+                if (r == 1) {
+                    v = u.cell_centred(i, j, k);
+                } else {
+                    const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
+                    v = u.velocity_at(x, y, z);
+                }
+                // The departure point in cells (cell (i, j, k) is at index (i, j, k)).
+                const float bx = float(i) - steps_per_m_s * v[0], by = float(j) - steps_per_m_s * v[1],
+                            bz = float(k) - steps_per_m_s * v[2];
                 for (int a = 0; a < 3; ++a) ws.velocity[std::size_t(a)][n] = v[std::size_t(a)];
                 for (std::size_t f = 0; f < count; ++f)
-                    forward[f][n] = fields[f]->sample_with_range(bx, by, bz, ws.lo[f][n], ws.hi[f][n]);
+                    forward[f][n] = fields[f]->sample_index_with_range(bx, by, bz, ws.lo[f][n], ws.hi[f][n]);
             }
     // Backward step, error correction, limiter (into a separate buffer: neighbours
     // still read the forward values).
@@ -148,11 +174,11 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
                     for (std::size_t f = 0; f < count; ++f) ws.result[f][n] = (*fields[f])[n];
                     continue;
                 }
-                const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
-                const float fx = x + dt_s * ws.velocity[0][n], fy = y + dt_s * ws.velocity[1][n],
-                            fz = z + dt_s * ws.velocity[2][n];
+                const float fx = float(i) + steps_per_m_s * ws.velocity[0][n],
+                            fy = float(j) + steps_per_m_s * ws.velocity[1][n],
+                            fz = float(k) + steps_per_m_s * ws.velocity[2][n];
                 for (std::size_t f = 0; f < count; ++f) {
-                    const float back = forward[f].sample(fx, fy, fz);
+                    const float back = forward[f].sample_index(fx, fy, fz);
                     const float value = forward[f][n] + 0.5f * ((*fields[f])[n] - back);
                     ws.result[f][n] = std::clamp(value, ws.lo[f][n], ws.hi[f][n]);
                 }

@@ -75,13 +75,12 @@ struct FireSolver::State {
 #pragma omp parallel for schedule(static) if (parallel_worth(size))
         for (std::size_t n = 0; n < size; ++n) level_set[n] = std::max(level_set[n], phi_source[n]);
     }
+    // The faces with prescribed velocity (walls, nozzles), listed once.
+    std::array<std::vector<std::size_t>, 3> fixed_faces;
     void apply_fixed_velocity(MacGrid& vel) const {
         for (int a = 0; a < 3; ++a) {
             std::vector<float>& d = vel.component(a).data();
-            const std::size_t size = d.size();
-#pragma omp parallel for schedule(static) if (parallel_worth(size))
-            for (std::size_t n = 0; n < size; ++n)
-                if (boundary.fixed[a][n]) d[n] = fixed_velocity[a][n];
+            for (const std::size_t n : fixed_faces[std::size_t(a)]) d[n] = fixed_velocity[a][n];
         }
     }
     void substep(float dt_s, StepStats& stats);
@@ -124,6 +123,9 @@ FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     s.boundary = std::move(geometry.boundary);
     s.fixed_velocity = std::move(geometry.fixed_velocity);
     s.max_source_speed = geometry.max_speed_m_per_s;
+    for (int a = 0; a < 3; ++a)
+        for (std::size_t n = 0; n < s.boundary.fixed[a].size(); ++n)
+            if (s.boundary.fixed[a][n]) s.fixed_faces[std::size_t(a)].push_back(n);
     for (int k = 0; k < s.cells.nz; ++k)
         for (int j = 0; j < s.cells.ny; ++j)
             for (int i = 0; i < s.cells.nx; ++i) {

@@ -67,7 +67,7 @@ void classify_faces(const Field3& phi, const NormalField& normals, const FrontPr
                     const std::size_t n = std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
                     fuel[n] = phi_face > 0.0f ? 1 : 0;
                     g[n] = 0.0f;
-                    if (KS == 0.0f || std::fabs(phi_face) > band_m) continue;
+                    if (KS == 0.0f || !(std::fabs(phi_face) < band_m)) continue;  // normals are 0 from |phi| = band on
                     float m[3];
                     for (int d = 0; d < 3; ++d) m[d] = normals[d][ca] + normals[d][cb];
                     const float len = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);

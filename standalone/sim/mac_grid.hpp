@@ -94,11 +94,16 @@ public:
     // Trilinear sample (metres) and the min and max of its 8 points in one pass.
     float sample_with_range(float x_m, float y_m, float z_m, float& lo, float& hi) const {
         const float inv_h = 1.0f / h_m_;
+        return sample_index_with_range(x_m * inv_h - offset_[0], y_m * inv_h - offset_[1], z_m * inv_h - offset_[2],
+                                       lo, hi);
+    }
+    // The same in index coordinates.
+    float sample_index_with_range(float gx, float gy, float gz, float& lo, float& hi) const {
         int i0, j0, k0;
         float fx, fy, fz;
-        locate(x_m * inv_h - offset_[0], dims_.nx, i0, fx);
-        locate(y_m * inv_h - offset_[1], dims_.ny, j0, fy);
-        locate(z_m * inv_h - offset_[2], dims_.nz, k0, fz);
+        locate(gx, dims_.nx, i0, fx);
+        locate(gy, dims_.ny, j0, fy);
+        locate(gz, dims_.nz, k0, fz);
         const int di = dims_.nx > 1 ? 1 : 0;
         const std::size_t sj = dims_.ny > 1 ? std::size_t(dims_.nx) : 0;
         const std::size_t sk = dims_.nz > 1 ? std::size_t(dims_.nx) * std::size_t(dims_.ny) : 0;
