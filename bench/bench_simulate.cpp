@@ -115,10 +115,12 @@ int main(int argc, char** argv) {
             std::ofstream(o.write_scene) << pyre::sim::scene_to_toml(scene);
             return 0;
         }
+        // Timed from the solver's construction (its grids' allocation), as the peer's
+        // first frame allocates its grids.
+        const auto t0 = std::chrono::steady_clock::now();
         pyre::sim::FireSolver solver(scene);
         std::vector<pyre::sim::StepStats> stats;
         std::vector<double> frame_wall_s;
-        const auto t0 = std::chrono::steady_clock::now();
         for (int f = 0; f < o.frames; ++f) {
             const auto tf = std::chrono::steady_clock::now();
             stats.push_back(solver.advance_frame());

@@ -1,6 +1,6 @@
 #include "pyre/grid_io.hpp"
 
-#include "page_memory.hpp"
+#include "pyre/page_memory.hpp"
 #include "vdb_reader.hpp"
 #include "pyre/error.hpp"
 

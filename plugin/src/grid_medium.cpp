@@ -2,7 +2,7 @@
 
 #include "pyre/error.hpp"
 #include "pyre/grid_io.hpp"
-#include "page_memory.hpp"
+#include "pyre/page_memory.hpp"
 #include "pyre/temperature_table.hpp"
 #include "trilinear.hpp"
 

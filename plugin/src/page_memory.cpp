@@ -1,4 +1,4 @@
-#include "page_memory.hpp"
+#include "pyre/page_memory.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -68,6 +68,9 @@ HeapReservation::HeapReservation(std::size_t bytes, std::size_t prefault_bytes) 
     // The next heap growth adds `bytes` beyond what it needs, and trimming keeps as much.
     if (mallopt(M_TOP_PAD, static_cast<int>(bytes)) != 1) return;
     active_ = true;
+    // Blocks up to glibc's mmap ceiling come from the heap too (mmap would fault them in
+    // afresh, page by page): the value the destructor leaves in place anyway.
+    mallopt(M_MMAP_THRESHOLD, glibc_max_mmap_threshold);
     // Force that growth now: small blocks (below the mmap threshold, so from the heap)
     // until the break moves, then advise the new region before anything touches it.
     char* const before = static_cast<char*>(::sbrk(0));

@@ -1,6 +1,7 @@
 #include "sim/fire_solver.hpp"
 
 #include "pyre/error.hpp"
+#include "pyre/page_memory.hpp"
 #include "sim/advection.hpp"
 #include "sim/combustion.hpp"
 #include "sim/forces.hpp"
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstring>
 #include <istream>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -36,6 +38,8 @@ std::string cell_name(Dims d, std::size_t n) {
 }  // namespace
 
 struct FireSolver::State {
+    // Declared first, released last: the grids below are carved from it.
+    std::optional<detail::HeapReservation> heap;
     Scene scene;
     Dims cells;
     float dx_m = 0;
@@ -103,6 +107,11 @@ FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     const int r = scene.scalar_upres;
     s.scalar_cells = Dims{s.cells.nx * r, s.cells.ny * r, s.cells.nz * r};
     s.scalar_h_m = s.dx_m / float(r);
+    // The solver's arrays, about 290 bytes per velocity cell (state, workspaces, the
+    // multigrid hierarchy) and 66 per scalar cell, taken from one heap reservation
+    // faulted in up front on all cores instead of page by page during the first step.
+    const std::size_t bytes = s.cells.count() * 290 + s.scalar_cells.count() * 66;
+    s.heap.emplace(bytes, bytes);
     s.band_m = float(std::max(6.0, scene.cfl + 4.0)) * s.dx_m;
 
     s.front.S_m_per_s = float(scene.flame_speed_m_per_s);

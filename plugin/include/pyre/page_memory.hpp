@@ -19,8 +19,9 @@ void prefault_huge_pages(void* p, std::size_t bytes);
 
 // Process-wide, glibc only: while alive, the malloc heap holds `bytes` more, grown at
 // once and advised as huge pages, its first `prefault_bytes` faulted in up front over
-// all cores, so a burst of small allocations (the leaf buffers of a VDB tree being
-// read) lands on huge pages already there. On destruction malloc's top pad returns to
+// all cores, so a burst of allocations (the leaf buffers of a VDB tree being read, the
+// simulator's grids) lands on huge pages already there; blocks up to 32 MiB are taken
+// from the heap rather than mapped one by one. On destruction malloc's top pad returns to
 // glibc's default (128 KiB); mallopt turns glibc's dynamic mmap threshold off for good,
 // so the mmap and trim thresholds are then fixed at the values it tends to for large
 // buffers (32 MiB, 64 MiB). For command-line processes.
