@@ -7,20 +7,43 @@ namespace pyre::sim {
 
 namespace {
 
-// Component b (b != axis a) at the centre of face q of axis a: the mean of its four
-// faces around it, which is what trilinear interpolation gives there, including the
-// clamping to the box of component b's points along a at the domain's faces.
-inline float transverse_mean(const Field3& ub, int a, int b, const int q[3]) {
-    const Dims d = ub.dims();
-    const int n_a = d.extent(a);
-    const int lo_a = std::clamp(q[a] - 1, 0, n_a - 1), hi_a = std::min(q[a], n_a - 1);
-    int p[3] = {q[0], q[1], q[2]};
-    p[a] = lo_a;
-    const std::size_t n00 = ub.index(p[0], p[1], p[2]);
-    const std::size_t n10 = n00 + std::size_t(hi_a - lo_a) * d.stride(a);
-    const std::size_t sb = d.stride(b);
-    return 0.25f * ((ub[n00] + ub[n10]) + (ub[n00 + sb] + ub[n10 + sb]));
-}
+// Component b (b != axis a) at the centres of the faces of axis a along one row
+// (j, k): the mean of its four faces around each, which is what trilinear
+// interpolation gives there, including the clamping to the box of component b's
+// points along a at the domain's faces.
+class TransverseRow {
+public:
+    TransverseRow(const Field3& ub, int a, int b, int j, int k) : along_x_(a == 0) {
+        const Dims d = ub.dims();
+        int q[3] = {0, j, k};
+        int span = 0;  // index distance from the low to the high point along a
+        if (!along_x_) {
+            const int n_a = d.extent(a);
+            const int lo = std::clamp(q[a] - 1, 0, n_a - 1), hi = std::min(q[a], n_a - 1);
+            q[a] = lo;
+            span = hi - lo;
+        }
+        n_x_ = d.nx;
+        lo_ = ub.data().data() + ub.index(q[0], q[1], q[2]);
+        hi_ = lo_ + std::size_t(span) * d.stride(a);
+        sb_ = d.stride(b);
+    }
+    float operator()(int i) const {
+        std::size_t l = std::size_t(i), h = std::size_t(i);
+        if (along_x_) {  // the face's x-neighbours of component b: i - 1 and i, clamped
+            l = std::size_t(std::max(i - 1, 0));
+            h = std::size_t(std::min(i, n_x_ - 1));
+        }
+        return 0.25f * ((lo_[l] + hi_[h]) + (lo_[l + sb_] + hi_[h + sb_]));
+    }
+
+private:
+    bool along_x_;
+    int n_x_ = 0;
+    const float* lo_ = nullptr;
+    const float* hi_ = nullptr;
+    std::size_t sb_ = 0;
+};
 
 }  // namespace
 
@@ -36,23 +59,29 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
         const std::uint8_t* fuel = faces.fuel[axis].data();
 #pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
-            for (int j = 0; j < fd.ny; ++j)
+            for (int j = 0; j < fd.ny; ++j) {
+                const MacGrid* grids[2] = {&u_hot, &u_fuel};
+                const TransverseRow mean_b[2] = {TransverseRow(u_hot.component(b), axis, b, j, k),
+                                                 TransverseRow(u_fuel.component(b), axis, b, j, k)};
+                const TransverseRow mean_c[2] = {TransverseRow(u_hot.component(c), axis, c, j, k),
+                                                 TransverseRow(u_fuel.component(c), axis, c, j, k)};
+                const std::size_t row = dst.index(0, j, k);
                 for (int i = 0; i < fd.nx; ++i) {
-                    const int q[3] = {i, j, k};
-                    const std::size_t n = dst.index(i, j, k);
-                    const MacGrid& src = fuel[n] ? u_fuel : u_hot;
+                    const std::size_t n = row + std::size_t(i);
+                    const int phase = fuel[n] ? 1 : 0;  // the face's own gas: ghost values across
+                    const Field3& own = grids[phase]->component(axis);
                     // Forward-Euler trace back from the face centre with the face's own
                     // component exact and the other two averaged onto the face.
                     Vec3f v0;
-                    v0[std::size_t(axis)] = src.component(axis)[n];
-                    v0[std::size_t(b)] = transverse_mean(src.component(b), axis, b, q);
-                    v0[std::size_t(c)] = transverse_mean(src.component(c), axis, c, q);
+                    v0[std::size_t(axis)] = own[n];
+                    v0[std::size_t(b)] = mean_b[phase](i);
+                    v0[std::size_t(c)] = mean_c[phase](i);
                     // The departure point in this component's index space (face (i, j, k) is
                     // at index (i, j, k)).
-                    dst[n] = src.component(axis).sample_index(float(i) - steps_per_m_s * v0[0],
-                                                              float(j) - steps_per_m_s * v0[1],
-                                                              float(k) - steps_per_m_s * v0[2]);
+                    dst[n] = own.sample_index(float(i) - steps_per_m_s * v0[0], float(j) - steps_per_m_s * v0[1],
+                                              float(k) - steps_per_m_s * v0[2]);
                 }
+            }
     }
 }
 
