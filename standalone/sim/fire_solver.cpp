@@ -69,6 +69,7 @@ struct FireSolver::State {
     Field3 phi_new, T_coarse;
     FacePhases faces_old, faces_new;
     NormalField normals;
+    bool faces_current = false;  // normals and faces_new hold phi's (set by a sub-step)
     ScalarWorkspace scalar_ws;
     VorticityWorkspace vorticity_ws;
     ReinitialiseWorkspace reinitialise_ws;
@@ -155,11 +156,16 @@ double FireSolver::time_s() const { return state_->time_s; }
 const Scene& FireSolver::scene() const { return state_->scene; }
 
 void FireSolver::State::substep(float dt_s, StepStats& stats) {
-    apply_sources(phi);
     apply_fixed_velocity(u);
-
-    level_set_normals(phi, band_m, normals);
-    classify_faces(phi, normals, front, band_m, faces_old);
+    // phi's normals and face phases: from the previous sub-step's end, where phi already
+    // holds the sources, or computed here on the first sub-step (and after a resume).
+    if (faces_current) {
+        std::swap(faces_old, faces_new);
+    } else {
+        apply_sources(phi);
+        level_set_normals(phi, band_m, normals);
+        classify_faces(phi, normals, front, band_m, faces_old);
+    }
     phase_velocity(u, faces_old, true, u_fuel);
     phase_velocity(u, faces_old, false, u_hot);
 
@@ -167,6 +173,7 @@ void FireSolver::State::substep(float dt_s, StepStats& stats) {
     advect_level_set(phi, normals, u_fuel, front.S_m_per_s, dt_s, phi_new);
     apply_sources(phi_new);
     reinitialise(phi_new, band_m, reinitialise_ws);
+    apply_sources(phi_new);  // the distances recomputed inside a source keep it fuel
 
     // Velocity and scalars.
     advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);
@@ -207,6 +214,7 @@ void FireSolver::State::substep(float dt_s, StepStats& stats) {
 
     std::swap(u, u_new);
     std::swap(phi, phi_new);
+    faces_current = true;  // normals and faces_new now describe phi
 }
 
 void FireSolver::State::check_finite() const {
@@ -407,6 +415,7 @@ void FireSolver::load_state(std::istream& in) {
     read_floats(in, s.soot.data(), "soot");
     read_floats(in, s.p_Pa, "pressure");
     s.frames_done = header[4];
+    s.faces_current = false;
 }
 
 }  // namespace pyre::sim
