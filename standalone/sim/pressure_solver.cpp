@@ -9,6 +9,7 @@ namespace pyre::sim {
 namespace {
 
 constexpr int kSmoothingSweeps = 2;   // red-black Gauss-Seidel sweeps before and after
+constexpr int kCoarseSmoothingSweeps = 4;  // the same below the finest level (an eighth the cost each)
 constexpr int kCoarsestSweeps = 24;   // symmetric sweeps on the coarsest level
 constexpr int kCoarsestMaxDim = 4;    // stop coarsening at this size
 
@@ -394,15 +395,16 @@ void PressureSolver::v_cycle(int level) {
         for (int s = 0; s < kCoarsestSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
         return;
     }
+    const int sweeps = level == 0 ? kSmoothingSweeps : kCoarseSmoothingSweeps;
     smooth_from_zero(L);
     smooth(L, 1);
-    for (int s = 1; s < kSmoothingSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
+    for (int s = 1; s < sweeps; ++s) { smooth(L, 0); smooth(L, 1); }
     residual(L, L.x, L.b, L.r);
     Level& C = levels_[std::size_t(level + 1)];
     restrict_to(L, C);
     v_cycle(level + 1);
     prolongate_add(C, L);
-    for (int s = 0; s < kSmoothingSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
+    for (int s = 0; s < sweeps; ++s) { smooth(L, 1); smooth(L, 0); }
 }
 
 double PressureSolver::precondition(const std::vector<double>& r, std::vector<double>& z) {
