@@ -253,21 +253,46 @@ void PressureSolver::smooth_from_zero(Level& L) const {
         }
 }
 
-void PressureSolver::smooth(Level& L, int colour) const {
+void PressureSolver::smooth_plane(Level& L, int k, int colour) const {
     const Dims n = L.n;
     const float h2 = L.h_m * L.h_m;
     const float* zeros = zero_row<float>();
-#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
-    for (int k = 0; k < n.nz; ++k)
-        for (int j = 0; j < n.ny; ++j) {
-            const StencilRow<float> row(L.beta, n, L.x.data(), zeros, j, k);
-            const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-            const float* inv_diag = L.inv_diag.data() + c0;
-            const float* b = L.b.data() + c0;
-            float* x = L.x.data() + c0;
-            // Cells outside the solve have inv_diag = 0 and stay at x = 0.
-            for (int i = (j + k + colour) & 1; i < n.nx; i += 2) x[i] = (h2 * b[i] + row.sum(i)) * inv_diag[i];
+    for (int j = 0; j < n.ny; ++j) {
+        const StencilRow<float> row(L.beta, n, L.x.data(), zeros, j, k);
+        const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+        const float* inv_diag = L.inv_diag.data() + c0;
+        const float* b = L.b.data() + c0;
+        float* x = L.x.data() + c0;
+        // Cells outside the solve have inv_diag = 0 and stay at x = 0.
+        for (int i = (j + k + colour) & 1; i < n.nx; i += 2) x[i] = (h2 * b[i] + row.sum(i)) * inv_diag[i];
+    }
+}
+
+void PressureSolver::smooth(Level& L, int colour) const {
+#pragma omp parallel for schedule(static) if (parallel_worth(L.n.count()))
+    for (int k = 0; k < L.n.nz; ++k) smooth_plane(L, k, colour);
+}
+
+void PressureSolver::smooth_pair(Level& L, int first) const {
+    // smooth(L, first) then smooth(L, 1 - first) in one pass over memory: plane k - 1's
+    // second half-sweep follows plane k's first, when all its neighbours of the first
+    // colour are final and the last reader of its old values has run. Each thread takes
+    // a block of planes; the planes at its block's ends wait for the neighbouring
+    // blocks (a barrier). The result equals the two separate half-sweeps bitwise.
+    const int second = 1 - first, nz = L.n.nz;
+    const int threads = parallel_worth(L.n.count()) ? omp_get_max_threads() : 1;
+#pragma omp parallel num_threads(threads)
+    {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+        const int k0 = nz * t / nt, k1 = nz * (t + 1) / nt;
+        for (int k = k0; k < k1; ++k) {
+            smooth_plane(L, k, first);
+            if (k - 1 > k0) smooth_plane(L, k - 1, second);
         }
+#pragma omp barrier
+        if (k1 > k0) smooth_plane(L, k0, second);
+        if (k1 - 1 > k0) smooth_plane(L, k1 - 1, second);
+    }
 }
 
 namespace {
@@ -398,13 +423,13 @@ void PressureSolver::v_cycle(int level) {
     const int sweeps = level == 0 ? kSmoothingSweeps : kCoarseSmoothingSweeps;
     smooth_from_zero(L);
     smooth(L, 1);
-    for (int s = 1; s < sweeps; ++s) { smooth(L, 0); smooth(L, 1); }
+    for (int s = 1; s < sweeps; ++s) smooth_pair(L, 0);
     residual(L, L.x, L.b, L.r);
     Level& C = levels_[std::size_t(level + 1)];
     restrict_to(L, C);
     v_cycle(level + 1);
     prolongate_add(C, L);
-    for (int s = 0; s < sweeps; ++s) { smooth(L, 1); smooth(L, 0); }
+    for (int s = 0; s < sweeps; ++s) smooth_pair(L, 1);
 }
 
 double PressureSolver::precondition(const std::vector<double>& r, std::vector<double>& z) {

@@ -50,7 +50,9 @@ private:
     void apply_level(const Level& L, const std::vector<T>& x, std::vector<T>& y) const;
     void residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
                   std::vector<float>& r) const;
-    void smooth(Level& L, int colour) const;
+    void smooth(Level& L, int colour) const;  // one red (0) or black (1) half-sweep
+    void smooth_plane(Level& L, int k, int colour) const;
+    void smooth_pair(Level& L, int first) const;  // smooth(first), smooth(1 - first), fused
     void smooth_from_zero(Level& L) const;  // x = 0, then smooth(L, 0), in one pass
     void restrict_to(const Level& fine, Level& coarse);
     void prolongate_add(const Level& coarse, Level& fine);
