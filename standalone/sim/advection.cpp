@@ -159,14 +159,25 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
     };
     std::vector<Field3>& forward = ws.forward;
     forward.resize(count);
-    for (auto* v : {&ws.result, &ws.lo, &ws.hi}) {
-        v->resize(count);
-        for (std::vector<float>& a : *v) a.resize(size);
-    }
-    for (std::vector<float>& a : ws.velocity) a.resize(size);
+    ws.result.resize(count);
+    for (std::vector<float>& a : ws.result) a.resize(size);
     for (std::size_t f = 0; f < count; ++f)
         if (!(forward[f].dims() == d)) forward[f] = Field3(d, h, fields[f]->offset());
-    // Forward semi-Lagrangian step; the limiter's bounds come from the same 8 points.
+    // u at a scalar cell's centre: the mean of the velocity cell's faces when the grids
+    // coincide (what trilinear interpolation gives there), in scalar cells per step.
+    const auto displacement = [&](int i, int j, int k) {
+        Vec3f v;
+        if (r == 1) {
+            v = u.cell_centred(i, j, k);
+        } else {
+            const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
+            v = u.velocity_at(x, y, z);
+        }
+        for (float& c : v) c *= steps_per_m_s;
+        return v;
+    };
+    // Forward semi-Lagrangian step (departure point in cells: cell (i, j, k) is at
+    // index (i, j, k)).
 #pragma omp parallel for schedule(static) if (parallel_worth(size))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
@@ -176,24 +187,13 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
                     for (std::size_t f = 0; f < count; ++f) forward[f][n] = (*fields[f])[n];
                     continue;
                 }
-                // u at the cell centre: the mean of the velocity cell's faces when the
-                // grids coincide (what trilinear interpolation gives there).
-                Vec3f v;
-                if (r == 1) {
-                    v = u.cell_centred(i, j, k);
-                } else {
-                    const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
-                    v = u.velocity_at(x, y, z);
-                }
-                // The departure point in cells (cell (i, j, k) is at index (i, j, k)).
-                const float bx = float(i) - steps_per_m_s * v[0], by = float(j) - steps_per_m_s * v[1],
-                            bz = float(k) - steps_per_m_s * v[2];
-                for (int a = 0; a < 3; ++a) ws.velocity[std::size_t(a)][n] = v[std::size_t(a)];
+                const Vec3f s = displacement(i, j, k);
                 for (std::size_t f = 0; f < count; ++f)
-                    forward[f][n] = fields[f]->sample_index_with_range(bx, by, bz, ws.lo[f][n], ws.hi[f][n]);
+                    forward[f][n] = fields[f]->sample_index(float(i) - s[0], float(j) - s[1], float(k) - s[2]);
             }
-    // Backward step, error correction, limiter (into a separate buffer: neighbours
-    // still read the forward values).
+    // Backward step, error correction, and the limiter's bounds from the 8 points the
+    // forward step interpolated (into a separate buffer: neighbours still read the
+    // forward values).
 #pragma omp parallel for schedule(static) if (parallel_worth(size))
     for (int k = 0; k < d.nz; ++k)
         for (int j = 0; j < d.ny; ++j)
@@ -203,13 +203,13 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
                     for (std::size_t f = 0; f < count; ++f) ws.result[f][n] = (*fields[f])[n];
                     continue;
                 }
-                const float fx = float(i) + steps_per_m_s * ws.velocity[0][n],
-                            fy = float(j) + steps_per_m_s * ws.velocity[1][n],
-                            fz = float(k) + steps_per_m_s * ws.velocity[2][n];
+                const Vec3f s = displacement(i, j, k);
                 for (std::size_t f = 0; f < count; ++f) {
-                    const float back = forward[f].sample_index(fx, fy, fz);
+                    float lo, hi;
+                    fields[f]->range_index(float(i) - s[0], float(j) - s[1], float(k) - s[2], lo, hi);
+                    const float back = forward[f].sample_index(float(i) + s[0], float(j) + s[1], float(k) + s[2]);
                     const float value = forward[f][n] + 0.5f * ((*fields[f])[n] - back);
-                    ws.result[f][n] = std::clamp(value, ws.lo[f][n], ws.hi[f][n]);
+                    ws.result[f][n] = std::clamp(value, lo, hi);
                 }
             }
     for (std::size_t f = 0; f < count; ++f) fields[f]->data().swap(ws.result[f]);

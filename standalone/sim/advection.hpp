@@ -21,8 +21,7 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
 struct ScalarWorkspace {
     std::vector<std::uint8_t> active, dilated;  // per velocity cell
     std::vector<Field3> forward;
-    std::vector<std::vector<float>> result, lo, hi;
-    std::array<std::vector<float>, 3> velocity;  // u at the scalar cell centres
+    std::vector<std::vector<float>> result;
 };
 // ambient[f]: the value field f takes in untouched air. Velocity cells whose
 // neighbourhood (the step's largest displacement plus a cell) holds only ambient

@@ -109,9 +109,9 @@ FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     s.scalar_cells = Dims{s.cells.nx * r, s.cells.ny * r, s.cells.nz * r};
     s.scalar_h_m = s.dx_m / float(r);
     // The solver's arrays, about 290 bytes per velocity cell (state, workspaces, the
-    // multigrid hierarchy) and 66 per scalar cell, taken from one heap reservation
+    // multigrid hierarchy) and 36 per scalar cell, taken from one heap reservation
     // faulted in up front on all cores instead of page by page during the first step.
-    const std::size_t bytes = s.cells.count() * 290 + s.scalar_cells.count() * 66;
+    const std::size_t bytes = s.cells.count() * 290 + s.scalar_cells.count() * 36;
     s.heap.emplace(bytes, bytes);
     s.band_m = float(std::max(6.0, scene.cfl + 4.0)) * s.dx_m;
 

@@ -97,6 +97,23 @@ public:
         return sample_index_with_range(x_m * inv_h - offset_[0], y_m * inv_h - offset_[1], z_m * inv_h - offset_[2],
                                        lo, hi);
     }
+    // The min and max of the 8 points sample_index(gx, gy, gz) interpolates between.
+    void range_index(float gx, float gy, float gz, float& lo, float& hi) const {
+        int i0, j0, k0;
+        float fx, fy, fz;
+        locate(gx, dims_.nx, i0, fx);
+        locate(gy, dims_.ny, j0, fy);
+        locate(gz, dims_.nz, k0, fz);
+        const int di = dims_.nx > 1 ? 1 : 0;
+        const std::size_t sj = dims_.ny > 1 ? std::size_t(dims_.nx) : 0;
+        const std::size_t sk = dims_.nz > 1 ? std::size_t(dims_.nx) * std::size_t(dims_.ny) : 0;
+        const std::size_t n = index(i0, j0, k0);
+        const float* p = data_.data();
+        lo = std::min({p[n], p[n + di], p[n + sj], p[n + sj + di], p[n + sk], p[n + sk + di], p[n + sj + sk],
+                       p[n + sj + sk + di]});
+        hi = std::max({p[n], p[n + di], p[n + sj], p[n + sj + di], p[n + sk], p[n + sk + di], p[n + sj + sk],
+                       p[n + sj + sk + di]});
+    }
     // The same in index coordinates.
     float sample_index_with_range(float gx, float gy, float gz, float& lo, float& hi) const {
         int i0, j0, k0;
