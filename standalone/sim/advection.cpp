@@ -188,8 +188,8 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
                     continue;
                 }
                 const Vec3f s = displacement(i, j, k);
-                for (std::size_t f = 0; f < count; ++f)
-                    forward[f][n] = fields[f]->sample_index(float(i) - s[0], float(j) - s[1], float(k) - s[2]);
+                const Field3::Stencil from = fields[0]->stencil(float(i) - s[0], float(j) - s[1], float(k) - s[2]);
+                for (std::size_t f = 0; f < count; ++f) forward[f][n] = fields[f]->interpolate(from);
             }
     // Backward step, error correction, and the limiter's bounds from the 8 points the
     // forward step interpolated (into a separate buffer: neighbours still read the
@@ -204,10 +204,12 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
                     continue;
                 }
                 const Vec3f s = displacement(i, j, k);
+                const Field3::Stencil from = fields[0]->stencil(float(i) - s[0], float(j) - s[1], float(k) - s[2]);
+                const Field3::Stencil to = fields[0]->stencil(float(i) + s[0], float(j) + s[1], float(k) + s[2]);
                 for (std::size_t f = 0; f < count; ++f) {
                     float lo, hi;
-                    fields[f]->range_index(float(i) - s[0], float(j) - s[1], float(k) - s[2], lo, hi);
-                    const float back = forward[f].sample_index(float(i) + s[0], float(j) + s[1], float(k) + s[2]);
+                    fields[f]->range(from, lo, hi);
+                    const float back = forward[f].interpolate(to);
                     const float value = forward[f][n] + 0.5f * ((*fields[f])[n] - back);
                     ws.result[f][n] = std::clamp(value, lo, hi);
                 }

@@ -65,75 +65,51 @@ public:
     const std::vector<float>& data() const { return data_; }
     void fill(float value) { std::fill(data_.begin(), data_.end(), value); }
 
-    // Trilinear sample at a position in metres from the domain origin, clamped to
-    // the box of sample points.
+    // The 8 points and weights of a trilinear sample at index coordinates (gx, gy, gz)
+    // (gx = i is the point of index i), clamped to the box; the same for every field of
+    // these dims, so several fields can share one.
+    struct Stencil {
+        std::size_t n;          // index of the lowest corner
+        std::size_t di, sj, sk;  // offsets to the corners above it along x, y, z
+        float fx, fy, fz;
+    };
+    Stencil stencil(float gx, float gy, float gz) const {
+        Stencil t;
+        int i0, j0, k0;
+        locate(gx, dims_.nx, i0, t.fx);
+        locate(gy, dims_.ny, j0, t.fy);
+        locate(gz, dims_.nz, k0, t.fz);
+        t.di = dims_.nx > 1 ? 1 : 0;
+        t.sj = dims_.ny > 1 ? std::size_t(dims_.nx) : 0;
+        t.sk = dims_.nz > 1 ? std::size_t(dims_.nx) * std::size_t(dims_.ny) : 0;
+        t.n = index(i0, j0, k0);
+        return t;
+    }
+    float interpolate(const Stencil& t) const {
+        const float* p = data_.data() + t.n;
+        const float c00 = p[0] + t.fx * (p[t.di] - p[0]);
+        const float c10 = p[t.sj] + t.fx * (p[t.sj + t.di] - p[t.sj]);
+        const float c01 = p[t.sk] + t.fx * (p[t.sk + t.di] - p[t.sk]);
+        const float c11 = p[t.sj + t.sk] + t.fx * (p[t.sj + t.sk + t.di] - p[t.sj + t.sk]);
+        const float c0 = c00 + t.fy * (c10 - c00);
+        const float c1 = c01 + t.fy * (c11 - c01);
+        return c0 + t.fz * (c1 - c0);
+    }
+    // The min and max of the 8 points interpolate(t) weighs.
+    void range(const Stencil& t, float& lo, float& hi) const {
+        const float* p = data_.data() + t.n;
+        const float v[8] = {p[0],    p[t.di],        p[t.sj],        p[t.sj + t.di],
+                            p[t.sk], p[t.sk + t.di], p[t.sj + t.sk], p[t.sj + t.sk + t.di]};
+        lo = *std::min_element(v, v + 8);
+        hi = *std::max_element(v, v + 8);
+    }
+    // Trilinear sample in index coordinates.
+    float sample_index(float gx, float gy, float gz) const { return interpolate(stencil(gx, gy, gz)); }
+    // Trilinear sample at a position in metres from the domain origin, clamped to the
+    // box of sample points.
     float sample(float x_m, float y_m, float z_m) const {
         const float inv_h = 1.0f / h_m_;
         return sample_index(x_m * inv_h - offset_[0], y_m * inv_h - offset_[1], z_m * inv_h - offset_[2]);
-    }
-    // Trilinear sample in index coordinates (gx = i is the point of index i).
-    float sample_index(float gx, float gy, float gz) const {
-        int i0, j0, k0;
-        float fx, fy, fz;
-        locate(gx, dims_.nx, i0, fx);
-        locate(gy, dims_.ny, j0, fy);
-        locate(gz, dims_.nz, k0, fz);
-        const int di = dims_.nx > 1 ? 1 : 0;
-        const std::size_t sj = dims_.ny > 1 ? std::size_t(dims_.nx) : 0;
-        const std::size_t sk = dims_.nz > 1 ? std::size_t(dims_.nx) * std::size_t(dims_.ny) : 0;
-        const std::size_t n = index(i0, j0, k0);
-        const float* p = data_.data();
-        const float c00 = p[n] + fx * (p[n + di] - p[n]);
-        const float c10 = p[n + sj] + fx * (p[n + sj + di] - p[n + sj]);
-        const float c01 = p[n + sk] + fx * (p[n + sk + di] - p[n + sk]);
-        const float c11 = p[n + sj + sk] + fx * (p[n + sj + sk + di] - p[n + sj + sk]);
-        const float c0 = c00 + fy * (c10 - c00);
-        const float c1 = c01 + fy * (c11 - c01);
-        return c0 + fz * (c1 - c0);
-    }
-    // Trilinear sample (metres) and the min and max of its 8 points in one pass.
-    float sample_with_range(float x_m, float y_m, float z_m, float& lo, float& hi) const {
-        const float inv_h = 1.0f / h_m_;
-        return sample_index_with_range(x_m * inv_h - offset_[0], y_m * inv_h - offset_[1], z_m * inv_h - offset_[2],
-                                       lo, hi);
-    }
-    // The min and max of the 8 points sample_index(gx, gy, gz) interpolates between.
-    void range_index(float gx, float gy, float gz, float& lo, float& hi) const {
-        int i0, j0, k0;
-        float fx, fy, fz;
-        locate(gx, dims_.nx, i0, fx);
-        locate(gy, dims_.ny, j0, fy);
-        locate(gz, dims_.nz, k0, fz);
-        const int di = dims_.nx > 1 ? 1 : 0;
-        const std::size_t sj = dims_.ny > 1 ? std::size_t(dims_.nx) : 0;
-        const std::size_t sk = dims_.nz > 1 ? std::size_t(dims_.nx) * std::size_t(dims_.ny) : 0;
-        const std::size_t n = index(i0, j0, k0);
-        const float* p = data_.data();
-        lo = std::min({p[n], p[n + di], p[n + sj], p[n + sj + di], p[n + sk], p[n + sk + di], p[n + sj + sk],
-                       p[n + sj + sk + di]});
-        hi = std::max({p[n], p[n + di], p[n + sj], p[n + sj + di], p[n + sk], p[n + sk + di], p[n + sj + sk],
-                       p[n + sj + sk + di]});
-    }
-    // The same in index coordinates.
-    float sample_index_with_range(float gx, float gy, float gz, float& lo, float& hi) const {
-        int i0, j0, k0;
-        float fx, fy, fz;
-        locate(gx, dims_.nx, i0, fx);
-        locate(gy, dims_.ny, j0, fy);
-        locate(gz, dims_.nz, k0, fz);
-        const int di = dims_.nx > 1 ? 1 : 0;
-        const std::size_t sj = dims_.ny > 1 ? std::size_t(dims_.nx) : 0;
-        const std::size_t sk = dims_.nz > 1 ? std::size_t(dims_.nx) * std::size_t(dims_.ny) : 0;
-        const std::size_t n = index(i0, j0, k0);
-        const float* p = data_.data();
-        const float v000 = p[n], v100 = p[n + di], v010 = p[n + sj], v110 = p[n + sj + di];
-        const float v001 = p[n + sk], v101 = p[n + sk + di], v011 = p[n + sj + sk], v111 = p[n + sj + sk + di];
-        lo = std::min({v000, v100, v010, v110, v001, v101, v011, v111});
-        hi = std::max({v000, v100, v010, v110, v001, v101, v011, v111});
-        const float c00 = v000 + fx * (v100 - v000), c10 = v010 + fx * (v110 - v010);
-        const float c01 = v001 + fx * (v101 - v001), c11 = v011 + fx * (v111 - v011);
-        const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-        return c0 + fz * (c1 - c0);
     }
 
     // Derivative along `axis` at point (i, j, k), per metre: central, one sided at the
