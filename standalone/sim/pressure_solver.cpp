@@ -237,20 +237,18 @@ void PressureSolver::residual(const Level& L, const std::vector<float>& x, const
     for (std::size_t c = 0; c < size; ++c) r[c] = L.diag[c] > 0.0f ? b[c] - r[c] : 0.0f;
 }
 
-void PressureSolver::smooth_from_zero(Level& L) const {
-    // smooth(L, 0) on x = 0: the red cells' neighbours are all black, i.e. zero.
+void PressureSolver::smooth_plane_from_zero(Level& L, int k) const {
+    // smooth_plane(L, k, 0) on x = 0: the red cells' neighbours are all black, i.e. zero.
     const Dims n = L.n;
     const float h2 = L.h_m * L.h_m;
-#pragma omp parallel for schedule(static) if (parallel_worth(n.count()))
-    for (int k = 0; k < n.nz; ++k)
-        for (int j = 0; j < n.ny; ++j) {
-            const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
-            const float* inv_diag = L.inv_diag.data() + c0;
-            const float* b = L.b.data() + c0;
-            float* x = L.x.data() + c0;
-            const int red = (j + k) & 1;
-            for (int i = 0; i < n.nx; ++i) x[i] = (i & 1) == red ? h2 * b[i] * inv_diag[i] : 0.0f;
-        }
+    for (int j = 0; j < n.ny; ++j) {
+        const std::size_t c0 = std::size_t(n.nx) * (std::size_t(j) + std::size_t(n.ny) * std::size_t(k));
+        const float* inv_diag = L.inv_diag.data() + c0;
+        const float* b = L.b.data() + c0;
+        float* x = L.x.data() + c0;
+        const int red = (j + k) & 1;
+        for (int i = 0; i < n.nx; ++i) x[i] = (i & 1) == red ? h2 * b[i] * inv_diag[i] : 0.0f;
+    }
 }
 
 void PressureSolver::smooth_plane(Level& L, int k, int colour) const {
@@ -273,7 +271,7 @@ void PressureSolver::smooth(Level& L, int colour) const {
     for (int k = 0; k < L.n.nz; ++k) smooth_plane(L, k, colour);
 }
 
-void PressureSolver::smooth_pair(Level& L, int first) const {
+void PressureSolver::smooth_pair(Level& L, int first, bool from_zero) const {
     // smooth(L, first) then smooth(L, 1 - first) in one pass over memory: plane k - 1's
     // second half-sweep follows plane k's first, when all its neighbours of the first
     // colour are final and the last reader of its old values has run. Each thread takes
@@ -286,7 +284,10 @@ void PressureSolver::smooth_pair(Level& L, int first) const {
         const int t = omp_get_thread_num(), nt = omp_get_num_threads();
         const int k0 = nz * t / nt, k1 = nz * (t + 1) / nt;
         for (int k = k0; k < k1; ++k) {
-            smooth_plane(L, k, first);
+            if (from_zero)
+                smooth_plane_from_zero(L, k);
+            else
+                smooth_plane(L, k, first);
             if (k - 1 > k0) smooth_plane(L, k - 1, second);
         }
 #pragma omp barrier
@@ -412,17 +413,15 @@ void PressureSolver::prolongate_add(const Level& coarse, Level& fine) {
 // preconditioner is a symmetric positive definite operator (required by CG).
 void PressureSolver::v_cycle(int level) {
     Level& L = levels_[std::size_t(level)];
-    // The cycle starts from x = 0: its first red half-sweep is smooth_from_zero.
+    // The cycle starts from x = 0: its first red half-sweep sets x without reading it.
     if (level + 1 == int(levels_.size())) {
-        smooth_from_zero(L);
-        smooth(L, 1);
+        smooth_pair(L, 0, true);
         for (int s = 1; s < kCoarsestSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
         for (int s = 0; s < kCoarsestSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
         return;
     }
     const int sweeps = level == 0 ? kSmoothingSweeps : kCoarseSmoothingSweeps;
-    smooth_from_zero(L);
-    smooth(L, 1);
+    smooth_pair(L, 0, true);
     for (int s = 1; s < sweeps; ++s) smooth_pair(L, 0);
     residual(L, L.x, L.b, L.r);
     Level& C = levels_[std::size_t(level + 1)];

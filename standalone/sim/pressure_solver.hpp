@@ -52,8 +52,9 @@ private:
                   std::vector<float>& r) const;
     void smooth(Level& L, int colour) const;  // one red (0) or black (1) half-sweep
     void smooth_plane(Level& L, int k, int colour) const;
-    void smooth_pair(Level& L, int first) const;  // smooth(first), smooth(1 - first), fused
-    void smooth_from_zero(Level& L) const;  // x = 0, then smooth(L, 0), in one pass
+    // smooth(first), smooth(1 - first), fused; from_zero: x = 0 first (first must be 0).
+    void smooth_pair(Level& L, int first, bool from_zero = false) const;
+    void smooth_plane_from_zero(Level& L, int k) const;  // x = 0, then smooth_plane(L, k, 0)
     void restrict_to(const Level& fine, Level& coarse);
     void prolongate_add(const Level& coarse, Level& fine);
     void v_cycle(int level);
