@@ -4,6 +4,14 @@ include(Catch)
 # registered with CTest.
 function(pyre_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  # CTest splits a discovered test's name at ';' and then runs no test case at all
+  # (Catch2: "No test cases matched"), which passes: refuse such names here.
+  foreach(source IN LISTS ARG_SOURCES)
+    file(STRINGS ${source} bad REGEX "TEST_CASE\\(\"[^\"]*;")
+    if(bad)
+      message(FATAL_ERROR "${source}: a TEST_CASE name contains ';' (CTest would split it and run nothing)")
+    endif()
+  endforeach()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE Catch2::Catch2 pyre_core pyre_warnings ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

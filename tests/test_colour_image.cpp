@@ -270,7 +270,7 @@ TEST_CASE("read_rgb_image: OpenImageIO's half RGBA EXR with an offset data windo
             }
 }
 
-TEST_CASE("read_rgb_image: a float single-channel EXR is grey; pyre:colour_space is read",
+TEST_CASE("read_rgb_image: a float single-channel EXR is grey, and pyre:colour_space is read",
           "[colour][image][crosscheck]") {
     const fs::path dir = scratch("read_grey_exr");
     const float values[4] = {-1.5f, 0.1f, 3.0e7f, 0.333333343f};
@@ -336,7 +336,7 @@ TEST_CASE("read_rgb_image: OpenImageIO's 16-bit RGB and 8-bit grey / grey+alpha 
     }
 }
 
-TEST_CASE("read_rgb_image: only EXR and PNG; missing, foreign and truncated files name the path",
+TEST_CASE("read_rgb_image: only EXR and PNG, and missing, foreign or truncated files name the path",
           "[colour][image][crosscheck]") {
     const fs::path dir = scratch("read_bad");
     const std::string txt = (dir / "notes.txt").string();
