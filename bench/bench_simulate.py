@@ -100,7 +100,7 @@ def main():
                    help="pyre's CFL number (default 4, the peer's: Blender's domain default)")
     p.add_argument("--pressure-tolerance", type=float, default=1e-4,
                    help="pyre's MGPCG relative residual (default 1e-4; the peer stops at 1e-3 absolute)")
-    p.add_argument("--repeat", type=int, default=1, help="runs per side; medians are reported")
+    p.add_argument("--repeat", type=int, default=3, help="runs per side, interleaved; medians are reported (default 3)")
     p.add_argument("--threads", type=int, default=os.cpu_count())
     p.add_argument("--skip-peer", action="store_true")
     args = p.parse_args()
