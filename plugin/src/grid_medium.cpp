@@ -417,9 +417,6 @@ void GridMedium::finish() {
     M.bx = (L.nx + B - 1) / B;
     M.by = (L.ny + B - 1) / B;
     M.bz = (L.nz + B - 1) / B;
-    const std::size_t bricks = static_cast<std::size_t>(M.bx) * M.by * M.bz;
-    M.max_sigma_a.assign(bricks, 0.0f);
-    M.emits.assign(bricks, 0);
     // A sample in brick k's region touches voxels [kB − 1, kB + B] per axis: the brick's
     // maxima over that box, one axis at a time (max and "any" are exact in any order).
     const auto window = [](int k, int n) {
@@ -446,42 +443,35 @@ void GridMedium::finish() {
             ex[static_cast<std::size_t>(r) * M.bx + kx] = emits ? 1 : 0;
         }
     }
-    // y: per slice z, brick row ky and column kx.
-    std::vector<float> sy(static_cast<std::size_t>(L.nz) * M.by * M.bx);
-    std::vector<std::uint8_t> ey(sy.size());
+    // y, then z: the same window maxima over the per-column results. The input is
+    // [outer][n along the axis][inner], the output [outer][bricks along it][inner].
+    const auto reduce_axis = [&](const std::vector<float>& s_in, const std::vector<std::uint8_t>& e_in,
+                                 std::size_t outer, int n, int bricks, std::size_t inner,
+                                 std::vector<float>& s_out, std::vector<std::uint8_t>& e_out) {
+        s_out.resize(outer * bricks * inner);
+        e_out.resize(s_out.size());
 #pragma omp parallel for schedule(static)
-    for (int z = 0; z < L.nz; ++z)
-        for (int ky = 0; ky < M.by; ++ky) {
-            const auto [y0, y1] = window(ky, L.ny);
-            for (int kx = 0; kx < M.bx; ++kx) {
+        for (long ok = 0; ok < static_cast<long>(outer) * bricks; ++ok) {
+            const std::size_t o = static_cast<std::size_t>(ok) / bricks;
+            const auto [t0, t1] = window(static_cast<int>(ok % bricks), n);
+            for (std::size_t in = 0; in < inner; ++in) {
                 float smax = 0.0f;
                 std::uint8_t emits = 0;
-                for (int y = y0; y <= y1; ++y) {
-                    const std::size_t i = (static_cast<std::size_t>(z) * L.ny + y) * M.bx + kx;
-                    smax = std::max(smax, sx[i]);
-                    emits |= ex[i];
+                for (int t = t0; t <= t1; ++t) {
+                    const std::size_t i = (o * n + t) * inner + in;
+                    smax = std::max(smax, s_in[i]);
+                    emits |= e_in[i];
                 }
-                sy[(static_cast<std::size_t>(z) * M.by + ky) * M.bx + kx] = smax;
-                ey[(static_cast<std::size_t>(z) * M.by + ky) * M.bx + kx] = emits;
+                s_out[static_cast<std::size_t>(ok) * inner + in] = smax;
+                e_out[static_cast<std::size_t>(ok) * inner + in] = emits;
             }
         }
-    // z: the bricks.
-#pragma omp parallel for schedule(static)
-    for (int kz = 0; kz < M.bz; ++kz) {
-        const auto [z0, z1] = window(kz, L.nz);
-        for (int ky = 0; ky < M.by; ++ky)
-            for (int kx = 0; kx < M.bx; ++kx) {
-                float smax = 0.0f;
-                std::uint8_t emits = 0;
-                for (int z = z0; z <= z1; ++z) {
-                    const std::size_t i = (static_cast<std::size_t>(z) * M.by + ky) * M.bx + kx;
-                    smax = std::max(smax, sy[i]);
-                    emits |= ey[i];
-                }
-                M.max_sigma_a[M.index(kx, ky, kz)] = smax;
-                M.emits[M.index(kx, ky, kz)] = emits;
-            }
-    }
+    };
+    std::vector<float> sy;
+    std::vector<std::uint8_t> ey;
+    reduce_axis(sx, ex, L.nz, L.ny, M.by, M.bx, sy, ey);
+    // z: the bricks, in BrickMap::index order ([kz][ky][kx]).
+    reduce_axis(sy, ey, 1, L.nz, M.bz, static_cast<std::size_t>(M.by) * M.bx, M.max_sigma_a, M.emits);
 }
 
 int GridMedium::channel_index(const std::string& name) const {
