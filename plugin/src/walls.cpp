@@ -158,9 +158,10 @@ void WallLighting::Impl::exact_attenuated(const GridMedium& medium, double step_
                                           const float p[3], const float n[3], double* E) const {
     std::vector<float> sample(static_cast<std::size_t>(medium.channel_count()));
     for (std::size_t k = 0; k < x.size(); ++k) {
-        const double dx = x[k] - p[0], dy = y[k] - p[1], dz = z[k] - p[2];
+        const double px = p[0], py = p[1], pz = p[2];
+        const double dx = double(x[k]) - px, dy = double(y[k]) - py, dz = double(z[k]) - pz;
         const double r2 = dx * dx + dy * dy + dz * dz;
-        const double cosr = n[0] * dx + n[1] * dy + n[2] * dz;
+        const double cosr = double(n[0]) * dx + double(n[1]) * dy + double(n[2]) * dz;
         if (!(cosr > 0.0)) continue;
         const double r = std::sqrt(r2);
         // Optical depth τ = ∫σa ds from the wall point to the emitter (midpoint rule).
@@ -169,7 +170,7 @@ void WallLighting::Impl::exact_attenuated(const GridMedium& medium, double step_
         double tau = 0.0;
         for (int s = 0; s < steps; ++s) {
             const double f = (s + 0.5) / steps;
-            medium.sample(Vec3(p[0] + f * dx, p[1] + f * dy, p[2] + f * dz), sample.data());
+            medium.sample(Vec3(px + f * dx, py + f * dy, pz + f * dz), sample.data());
             tau += static_cast<double>(sample[0]) * ds;
         }
         const double w = std::exp(-tau) * cosr / (r2 * r);

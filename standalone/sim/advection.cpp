@@ -173,7 +173,7 @@ void advect_scalars(const std::vector<Field3*>& fields, const std::vector<float>
             const float x = (float(i) + 0.5f) * h, y = (float(j) + 0.5f) * h, z = (float(k) + 0.5f) * h;
             v = u.velocity_at(x, y, z);
         }
-        for (float& c : v) c *= steps_per_m_s;
+        for (float& component : v) component *= steps_per_m_s;
         return v;
     };
     // Forward semi-Lagrangian step (departure point in cells: cell (i, j, k) is at

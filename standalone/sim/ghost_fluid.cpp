@@ -114,11 +114,6 @@ inline float own_phase(const MacGrid& u, const FacePhases& faces, int axis, std:
     return cell_fuel ? value + faces.g_m_per_s[axis][f] : value - faces.g_m_per_s[axis][f];
 }
 
-inline std::size_t face_at(Dims cells, int axis, int i, int j, int k) {
-    const Dims fd = face_dims(cells, axis);
-    return std::size_t(i) + std::size_t(fd.nx) * (std::size_t(j) + std::size_t(fd.ny) * std::size_t(k));
-}
-
 // The faces of cell (i, j, k): per axis the low face's index into that axis's face
 // array and the distance to the high face.
 struct CellFaces {
@@ -172,7 +167,7 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
-                    const std::size_t f = face_at(cells, axis, i, j, k);
+                    const std::size_t f = face_index(cells, axis, i, j, k);
                     beta[axis][f] = 0.0f;
                     if (boundary.fixed[axis][f]) continue;
                     const FaceCells fc = face_cells(cells, axis, i, j, k);
@@ -232,7 +227,7 @@ ProjectionResult project(MacGrid& u, const Field3& phi, const FacePhases& faces,
         for (int k = 0; k < fd.nz; ++k)
             for (int j = 0; j < fd.ny; ++j)
                 for (int i = 0; i < fd.nx; ++i) {
-                    const std::size_t f = face_at(cells, axis, i, j, k);
+                    const std::size_t f = face_index(cells, axis, i, j, k);
                     const float bf = beta[axis][f];
                     if (bf == 0.0f) continue;
                     const FaceCells fc = face_cells(cells, axis, i, j, k);

@@ -173,4 +173,10 @@ inline Dims face_dims(Dims cells, int axis) {
     return d;
 }
 
+// Index of face (i, j, k) normal to `axis` in that axis's face array.
+inline std::size_t face_index(Dims cells, int axis, int i, int j, int k) {
+    const Dims f = face_dims(cells, axis);
+    return std::size_t(i) + std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
+}
+
 }  // namespace pyre::sim

@@ -13,11 +13,6 @@ constexpr int kCoarseSmoothingSweeps = 4;  // the same below the finest level (a
 constexpr int kCoarsestSweeps = 24;   // symmetric sweeps on the coarsest level
 constexpr int kCoarsestMaxDim = 4;    // stop coarsening at this size
 
-std::size_t face_index(Dims n, int axis, int i, int j, int k) {
-    const Dims f = face_dims(n, axis);
-    return std::size_t(i) + std::size_t(f.nx) * (std::size_t(j) + std::size_t(f.ny) * std::size_t(k));
-}
-
 // One row (j, k) of a level's 7-point stencil: its x values, those of the four
 // neighbouring rows (a row of zeros where the neighbour lies outside the box: p = 0
 // there) and the face coefficients. sum(i) is sum over the six faces of beta x_neighbour.
