@@ -261,13 +261,8 @@ void PressureSolver::smooth_plane(Level& L, int k, int colour) const {
     }
 }
 
-void PressureSolver::smooth(Level& L, int colour) const {
-#pragma omp parallel for schedule(static) if (parallel_worth(L.n.count()))
-    for (int k = 0; k < L.n.nz; ++k) smooth_plane(L, k, colour);
-}
-
 void PressureSolver::smooth_pair(Level& L, int first, bool from_zero) const {
-    // smooth(L, first) then smooth(L, 1 - first) in one pass over memory: plane k - 1's
+    // The half-sweeps of `first` then of 1 - first in one pass over memory: plane k - 1's
     // second half-sweep follows plane k's first, when all its neighbours of the first
     // colour are final and the last reader of its old values has run. Each thread takes
     // a block of planes; the planes at its block's ends wait for the neighbouring
@@ -411,8 +406,8 @@ void PressureSolver::v_cycle(int level) {
     // The cycle starts from x = 0: its first red half-sweep sets x without reading it.
     if (level + 1 == int(levels_.size())) {
         smooth_pair(L, 0, true);
-        for (int s = 1; s < kCoarsestSweeps; ++s) { smooth(L, 0); smooth(L, 1); }
-        for (int s = 0; s < kCoarsestSweeps; ++s) { smooth(L, 1); smooth(L, 0); }
+        for (int s = 1; s < kCoarsestSweeps; ++s) smooth_pair(L, 0);
+        for (int s = 0; s < kCoarsestSweeps; ++s) smooth_pair(L, 1);
         return;
     }
     const int sweeps = level == 0 ? kSmoothingSweeps : kCoarseSmoothingSweeps;

@@ -50,9 +50,10 @@ private:
     void apply_level(const Level& L, const std::vector<T>& x, std::vector<T>& y) const;
     void residual(const Level& L, const std::vector<float>& x, const std::vector<float>& b,
                   std::vector<float>& r) const;
-    void smooth(Level& L, int colour) const;  // one red (0) or black (1) half-sweep
+    // Red (0) or black (1) Gauss-Seidel half-sweep of plane k.
     void smooth_plane(Level& L, int k, int colour) const;
-    // smooth(first), smooth(1 - first), fused; from_zero: x = 0 first (first must be 0).
+    // A sweep: the half-sweeps of `first`, then of 1 - first, fused; from_zero: from
+    // x = 0 (first must be 0).
     void smooth_pair(Level& L, int first, bool from_zero = false) const;
     void smooth_plane_from_zero(Level& L, int k) const;  // x = 0, then smooth_plane(L, k, 0)
     void restrict_to(const Level& fine, Level& coarse);
