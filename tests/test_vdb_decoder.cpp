@@ -2,6 +2,7 @@
 // compression setting and half floats, every active box and voxel compared with what
 // OpenVDB itself reads back from the same file; truncated, corrupt and foreign files.
 #include "vdb_decoder_fixtures.hpp"
+#include "mapped_file.hpp"
 #include "vdb_tree.hpp"
 
 #include <openvdb/io/Stream.h>
@@ -244,4 +245,29 @@ TEST_CASE("vdb decoder: non-VDB and stream-written files", "[vdb_decoder]") {
         openvdb::io::Stream(os).write(openvdb::GridCPtrVec{make_float_grid(0.0f)});
     }
     CHECK_THROWS_AS(VdbDecoder(streamed.string()), VdbUnsupported);
+}
+
+TEST_CASE("vdb decoder: the file window reads ranges across refills and stops at its limit",
+          "[vdb_decoder]") {
+    const auto dir = scratch("window");
+    const auto path = dir / "bytes.bin";
+    std::string bytes(10000, '\0');
+    for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = char((i * 7 + 3) & 0xff);
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
+    const pyre::detail::MappedBytes file(path.string());
+    // A small read-ahead, so that ranges straddle refills and some reach past one.
+    pyre::detail::FileWindow window(file.fd(), 9000, 64);
+    std::mt19937 rng(5);
+    for (int trial = 0; trial < 2000; ++trial) {
+        const std::size_t pos = rng() % 8900, n = 1 + rng() % 100;
+        INFO("bytes " << pos << " + " << n);
+        const unsigned char* p = window.bytes(pos, n);
+        CHECK(std::memcmp(p, bytes.data() + pos, n) == 0);
+    }
+    CHECK(std::memcmp(window.bytes(8990, 10), bytes.data() + 8990, 10) == 0);
+    CHECK_THROWS_WITH(window.bytes(8995, 10), Catch::Contains("run past byte 9000"));
+    // A limit beyond the file's end: the short read is an error, not stale bytes.
+    window.set_limit(20000);
+    CHECK(std::memcmp(window.bytes(9990, 10), bytes.data() + 9990, 10) == 0);
+    CHECK_THROWS_WITH(window.bytes(9995, 10), Catch::Contains("the file ends before byte 10005"));
 }

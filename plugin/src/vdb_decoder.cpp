@@ -208,8 +208,7 @@ void write_leaf(const DenseTarget& t, const VdbLeaf& leaf, const float* values,
 }
 
 template <int NC>
-void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& grid,
-               const unsigned char* bytes, std::size_t size) {
+void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& grid, int fd) {
     std::array<std::int64_t, 3> b0{}, b1{};
     const auto& bg = tree.coding.background;
     const auto is_background = [&](const std::array<float, 3>& v) {
@@ -229,17 +228,29 @@ void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& gri
         if (t.clip(leaf.origin, 8, b0, b1)) hits.push_back(&leaf);
     const std::string where = "grid '" + grid + "' leaf buffers";
     std::string error;
+    // Tasks of consecutive leaves, whose records lie one after another in the file: each
+    // is one read, into its thread's window.
+    constexpr std::size_t leaves_per_task = 16;
+    const long tasks = static_cast<long>((hits.size() + leaves_per_task - 1) / leaves_per_task);
 #pragma omp parallel
     {
+        FileWindow file(fd, 0);
         VdbScratch scratch;
         std::vector<float> values(512 * NC);
         std::array<std::int64_t, 3> c0{}, c1{};
-#pragma omp for schedule(dynamic, 16)
-        for (std::size_t i = 0; i < hits.size(); ++i) {
+#pragma omp for schedule(dynamic, 1)
+        for (long k = 0; k < tasks; ++k) {
+            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
+            const std::size_t i1 = std::min(hits.size(), i0 + leaves_per_task);
+            file.set_limit(hits[i1 - 1]->buffer_pos + hits[i1 - 1]->buffer_size);
             try {
-                decode_vdb_leaf(bytes, size, tree, *hits[i], values.data(), scratch, where);
-                t.clip(hits[i]->origin, 8, c0, c1);
-                write_leaf<NC>(t, *hits[i], values.data(), c0, c1);
+                for (std::size_t i = i0; i < i1; ++i) {
+                    const VdbLeaf& leaf = *hits[i];
+                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size,
+                                    tree.coding, leaf, values.data(), scratch, where);
+                    t.clip(leaf.origin, 8, c0, c1);
+                    write_leaf<NC>(t, leaf, values.data(), c0, c1);
+                }
             } catch (const std::exception& e) {
 #pragma omp critical(pyre_vdb_fill_error)
                 if (error.empty()) error = e.what();
@@ -251,12 +262,9 @@ void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& gri
 
 }  // namespace
 
-// A grid's tree, parsed from its bytes [tree_pos, end_pos) in the mapped file
-// (positions relative to `data`). The mapping's pages are the page cache's own: no
-// memory new to the process, which costs more to fault in here than mapping them.
+// A grid's tree: its topology parsed from the mapped file, its leaf buffers located by
+// reading them (FileWindow). Positions are the file's.
 struct ParsedGrid {
-    const unsigned char* data = nullptr;
-    std::size_t size = 0;
     VdbTree tree;
 };
 
@@ -386,9 +394,8 @@ const ParsedGrid& VdbDecoder::Impl::tree(const VdbGridInfo& grid) const {
         coding.half = o.info.half;
         coding.compression = o.compression;
         auto parsed = std::make_unique<ParsedGrid>();
-        parsed->size = o.end_pos - o.tree_pos;
-        parsed->data = bytes() + o.tree_pos;
-        parsed->tree = read_vdb_tree(parsed->data, parsed->size, 0, coding, o.info.name);
+        FileWindow window(file.fd(), o.end_pos);
+        parsed->tree = read_vdb_tree(bytes(), o.end_pos, o.tree_pos, coding, o.info.name, window);
         trees[owner] = std::move(parsed);
     }
     return *trees[owner];
@@ -467,9 +474,9 @@ void VdbDecoder::fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array
     if (n[0] <= 0 || n[1] <= 0 || n[2] <= 0) return;
     const DenseTarget t{lo, n, dst, stride, offset, scale};
     if (parsed.tree.coding.components == 1)
-        fill_tree<1>(parsed.tree, t, grid.name, parsed.data, parsed.size);
+        fill_tree<1>(parsed.tree, t, grid.name, impl_->file.fd());
     else
-        fill_tree<3>(parsed.tree, t, grid.name, parsed.data, parsed.size);
+        fill_tree<3>(parsed.tree, t, grid.name, impl_->file.fd());
 }
 
 const VdbMetaValue* find_meta(const VdbMetadata& metadata, const std::string& key) {

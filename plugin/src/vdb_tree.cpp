@@ -72,23 +72,26 @@ int count_on(const std::uint64_t* words, int word_count) {
     return n;
 }
 
+std::string uncompressed_size_mismatch(std::uint64_t raw, std::size_t nbytes) {
+    return "an uncompressed chunk of " + std::to_string(raw) + " bytes where " +
+           std::to_string(nbytes) + " were expected";
+}
+
 // io::readData's zip/blosc chunk or raw bytes: `nbytes` bytes of values. Returns where
-// they lie (in the file or in scratch), or nullptr when skipping (scratch == nullptr).
+// they lie (in the file or in scratch).
 const unsigned char* read_block(ByteCursor& c, std::uint32_t compression, std::size_t nbytes,
-                                std::vector<unsigned char>* scratch) {
+                                std::vector<unsigned char>& scratch) {
     if (!(compression & (kVdbCompressBlosc | kVdbCompressZip))) return c.take(nbytes);
     const auto stored = c.read<std::int64_t>();
     if (stored <= 0) {  // the chunk was left uncompressed; -stored is its size
         const std::uint64_t raw = std::uint64_t(0) - std::uint64_t(stored);
-        if (raw != nbytes)
-            c.corrupt("an uncompressed chunk of " + std::to_string(raw) + " bytes where " +
-                      std::to_string(nbytes) + " were expected");
+        if (raw != nbytes) c.corrupt(uncompressed_size_mismatch(raw, nbytes));
         return c.take(nbytes);
     }
     const unsigned char* src = c.take(static_cast<std::size_t>(stored));
-    if (!scratch || nbytes == 0) return src;
-    scratch->resize(nbytes);
-    unsigned char* dst = scratch->data();
+    if (nbytes == 0) return src;
+    scratch.resize(nbytes);
+    unsigned char* dst = scratch.data();
     if (compression & kVdbCompressBlosc) {  // blosc wins when both flags are set
         std::size_t header_nbytes = 0;
         if (stored < BLOSC_MIN_HEADER_LENGTH ||
@@ -105,43 +108,69 @@ const unsigned char* read_block(ByteCursor& c, std::uint32_t compression, std::s
     return dst;
 }
 
-}  // namespace
+// What io::readCompressedValues reads before the value block.
+struct ValuesHeader {
+    std::array<float, 3> inactive0, inactive1;
+    const unsigned char* selection = nullptr;  // bit i: inactive value 1, else 0
+    int stored = 0;                            // values in the block
+    std::size_t nbytes = 0;                    // their bytes, decompressed
+};
 
-void read_compressed_values(ByteCursor& c, const VdbValueCoding& coding,
-                            const std::uint64_t* value_mask, int count, float* out,
-                            VdbScratch& scratch) {
+ValuesHeader read_values_header(ByteCursor& c, const VdbValueCoding& coding,
+                                const std::uint64_t* value_mask, int count) {
     const int nc = coding.components;
     const auto meta = c.read<std::int8_t>();
     if (meta < kNoMaskOrInactiveVals || meta > kNoMaskAndAllVals)
         c.corrupt("node metadata byte " + std::to_string(int(meta)));
 
-    std::array<float, 3> inactive0 = coding.background, inactive1 = coding.background;
+    ValuesHeader h;
+    h.inactive0 = h.inactive1 = coding.background;
     if (meta != kNoMaskOrInactiveVals)
-        for (int a = 0; a < nc; ++a) inactive0[a] = -coding.background[a];
+        for (int a = 0; a < nc; ++a) h.inactive0[a] = -coding.background[a];
     if (meta == kNoMaskAndOneInactiveVal || meta == kMaskAndOneInactiveVal ||
         meta == kMaskAndTwoInactiveVals) {
         // Inactive values are full floats even in half-float grids.
-        for (int a = 0; a < nc; ++a) inactive0[a] = c.read<float>();
+        for (int a = 0; a < nc; ++a) h.inactive0[a] = c.read<float>();
         if (meta == kMaskAndTwoInactiveVals)
-            for (int a = 0; a < nc; ++a) inactive1[a] = c.read<float>();
+            for (int a = 0; a < nc; ++a) h.inactive1[a] = c.read<float>();
     }
-    const unsigned char* selection = nullptr;  // bit i: inactive value 1, else 0
     if (meta == kMaskAndNoInactiveVals || meta == kMaskAndOneInactiveVal ||
         meta == kMaskAndTwoInactiveVals)
-        selection = c.take(static_cast<std::size_t>(count) / 8);
+        h.selection = c.take(static_cast<std::size_t>(count) / 8);
 
     // With active-mask compression only the active values are stored.
-    int stored = count;
+    h.stored = count;
     if ((coding.compression & kVdbCompressActiveMask) && meta != kNoMaskAndAllVals)
-        stored = count_on(value_mask, count / 64);
+        h.stored = count_on(value_mask, count / 64);
+    h.nbytes = static_cast<std::size_t>(h.stored) * nc * (coding.half ? 2 : 4);
+    return h;
+}
 
+}  // namespace
+
+std::size_t skip_compressed_values(ByteCursor& c, const VdbValueCoding& coding,
+                                   const std::uint64_t* value_mask, int count) {
+    const ValuesHeader h = read_values_header(c, coding, value_mask, count);
+    // HalfReader reads nothing at all for zero values (no chunk header either).
+    if (coding.half && h.stored == 0) return 0;
+    if (!(coding.compression & (kVdbCompressBlosc | kVdbCompressZip))) return h.nbytes;
+    const auto stored = c.read<std::int64_t>();
+    if (stored > 0) return static_cast<std::size_t>(stored);
+    if (std::uint64_t(0) - std::uint64_t(stored) != h.nbytes)
+        c.corrupt(uncompressed_size_mismatch(std::uint64_t(0) - std::uint64_t(stored), h.nbytes));
+    return h.nbytes;
+}
+
+void read_compressed_values(ByteCursor& c, const VdbValueCoding& coding,
+                            const std::uint64_t* value_mask, int count, float* out,
+                            VdbScratch& scratch) {
+    const int nc = coding.components;
+    const ValuesHeader h = read_values_header(c, coding, value_mask, count);
+    const int stored = h.stored;
     const std::size_t scalars = static_cast<std::size_t>(stored) * nc;
-    const std::size_t nbytes = scalars * (coding.half ? 2 : 4);
     // HalfReader reads nothing at all for zero values (no chunk header either).
     const unsigned char* raw = nullptr;
-    if (!(coding.half && stored == 0))
-        raw = read_block(c, coding.compression, nbytes, out ? &scratch.bytes : nullptr);
-    if (!out) return;
+    if (!(coding.half && stored == 0)) raw = read_block(c, coding.compression, h.nbytes, scratch.bytes);
 
     float* values = out;
     if (stored != count) {
@@ -150,9 +179,9 @@ void read_compressed_values(ByteCursor& c, const VdbValueCoding& coding,
     }
     if (coding.half) {
         for (std::size_t i = 0; i < scalars; ++i) {
-            std::uint16_t h;
-            std::memcpy(&h, raw + 2 * i, 2);
-            values[i] = half_to_float(h);
+            std::uint16_t bits;
+            std::memcpy(&bits, raw + 2 * i, 2);
+            values[i] = half_to_float(bits);
         }
     } else if (scalars > 0) {
         std::memcpy(values, raw, scalars * 4);
@@ -166,8 +195,8 @@ void read_compressed_values(ByteCursor& c, const VdbValueCoding& coding,
             for (int a = 0; a < nc; ++a) o[a] = values[static_cast<std::size_t>(t) * nc + a];
             ++t;
         } else {
-            const bool one = selection && ((selection[i >> 3] >> (i & 7)) & 1u);
-            const auto& v = one ? inactive1 : inactive0;
+            const bool one = h.selection && ((h.selection[i >> 3] >> (i & 7)) & 1u);
+            const auto& v = one ? h.inactive1 : h.inactive0;
             for (int a = 0; a < nc; ++a) o[a] = v[a];
         }
     }
@@ -225,7 +254,7 @@ class TopologyReader {
                 if (log2 == 5) {
                     internal_node(child, 4, leaves);
                 } else {  // LeafNode::readTopology: its value mask
-                    VdbLeaf leaf{child, {}, 0};
+                    VdbLeaf leaf{child, {}, 0, 0};
                     std::memcpy(leaf.value_mask.data(), c_.take(64), 64);
                     leaves.push_back(leaf);
                 }
@@ -253,7 +282,7 @@ Coord read_root_key(ByteCursor& c) {
 }  // namespace
 
 VdbTree read_vdb_tree(const unsigned char* data, std::size_t size, std::size_t tree_pos,
-                      VdbValueCoding coding, const std::string& grid) {
+                      VdbValueCoding coding, const std::string& grid, FileWindow& file) {
     const std::string topology_where = "grid '" + grid + "' topology";
     const std::string buffers_where = "grid '" + grid + "' leaf buffers";
     ByteCursor c(data, size, tree_pos, topology_where);
@@ -299,22 +328,28 @@ VdbTree read_vdb_tree(const unsigned char* data, std::size_t size, std::size_t t
         tree.leaves.insert(tree.leaves.end(), child.leaves.begin(), child.leaves.end());
 
     // LeafNode::readBuffers: the value mask again (io::File seeks past it and keeps the
-    // topology's), then the values.
-    ByteCursor b(data, size, c.pos(), buffers_where);
-    VdbScratch scratch;
+    // topology's), then the values. Only each leaf's header is parsed, read through
+    // `file`, to find where its values end and the next leaf begins.
+    const std::size_t max_header = 64 + 1 + 2 * 4 * static_cast<std::size_t>(nc) + 512 / 8 + 8;
+    std::size_t pos = c.pos();
     for (VdbLeaf& leaf : tree.leaves) {
-        b.take(64);
-        leaf.buffer_pos = b.pos();
-        read_compressed_values(b, tree.coding, leaf.value_mask.data(), 512, nullptr, scratch);
+        const std::size_t n = std::min(max_header, size - pos);
+        ByteCursor h(file.bytes(pos, n), n, 0, buffers_where);
+        h.take(64);
+        const std::size_t block = skip_compressed_values(h, tree.coding, leaf.value_mask.data(), 512);
+        if (block > size - pos - h.pos()) h.truncated();
+        leaf.buffer_pos = pos + 64;
+        leaf.buffer_size = h.pos() - 64 + block;
+        pos += h.pos() + block;
     }
     return tree;
 }
 
-void decode_vdb_leaf(const unsigned char* data, std::size_t size, const VdbTree& tree,
-                     const VdbLeaf& leaf, float* out, VdbScratch& scratch,
-                     const std::string& where) {
-    ByteCursor c(data, size, leaf.buffer_pos, where);
-    read_compressed_values(c, tree.coding, leaf.value_mask.data(), 512, out, scratch);
+void decode_vdb_leaf(const unsigned char* record, std::size_t record_size,
+                     const VdbValueCoding& coding, const VdbLeaf& leaf, float* out,
+                     VdbScratch& scratch, const std::string& where) {
+    ByteCursor c(record, record_size, 0, where);
+    read_compressed_values(c, coding, leaf.value_mask.data(), 512, out, scratch);
 }
 
 }  // namespace pyre::detail

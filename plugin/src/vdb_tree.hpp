@@ -2,6 +2,8 @@
 // The trees of OpenVDB files read in place, for vdb_decoder.cpp: a bounds-checked
 // cursor over a grid's bytes, OpenVDB's compressed node values
 // (io::readCompressedValues) and the topology of a 5-4-3 tree. No OpenVDB header.
+#include "file_window.hpp"
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -71,11 +73,14 @@ struct VdbScratch {
 
 // io::readCompressedValues: the node's metadata byte, inactive values, selection mask
 // and value block for `count` values with value mask `value_mask` (count/64 words),
-// decoded into out[count·components]; with out == nullptr the cursor only moves past
-// them (blocks are not decompressed).
+// decoded into out[count·components].
 void read_compressed_values(ByteCursor& c, const VdbValueCoding& coding,
                             const std::uint64_t* value_mask, int count, float* out,
                             VdbScratch& scratch);
+// The same values' header only: moves the cursor past it and returns the bytes of the
+// value block that follow (not read, not decompressed).
+std::size_t skip_compressed_values(ByteCursor& c, const VdbValueCoding& coding,
+                                   const std::uint64_t* value_mask, int count);
 
 // A constant region: a tile of an internal node (log2_dim 3 or 7) or of the root (12).
 struct VdbTile {
@@ -89,6 +94,7 @@ struct VdbLeaf {
     std::array<int, 3> origin;
     std::array<std::uint64_t, 8> value_mask;  // bit (x << 6) | (y << 3) | z
     std::size_t buffer_pos;                   // its values' metadata byte in the file
+    std::size_t buffer_size;                  // the bytes of its values, from there
 };
 
 struct VdbTree {
@@ -97,16 +103,19 @@ struct VdbTree {
     std::vector<VdbLeaf> leaves;  // in the order of the file's leaf buffers
 };
 
-// Reads a Tree_<float|vec3s>_5_4_3 whose topology starts at `tree_pos` (the int32
-// buffer count), then walks its leaf buffers to record where each leaf's values lie.
+// Reads a Tree_<float|vec3s>_5_4_3 whose topology starts at data[tree_pos] (the int32
+// buffer count; `data` holds the file's bytes up to `size`, the grid's end), then walks
+// its leaf buffers to record where each leaf's values lie, reading the same bytes
+// through `file`: once over the grid, so faster than touching its mapping.
 // `coding.background` is read from the file. Throws std::runtime_error naming `grid`.
 VdbTree read_vdb_tree(const unsigned char* data, std::size_t size, std::size_t tree_pos,
-                      VdbValueCoding coding, const std::string& grid);
+                      VdbValueCoding coding, const std::string& grid, FileWindow& file);
 
-// The 512 values of `leaf` (x-major, as stored) into out[512·components].
-void decode_vdb_leaf(const unsigned char* data, std::size_t size, const VdbTree& tree,
-                     const VdbLeaf& leaf, float* out, VdbScratch& scratch,
-                     const std::string& where);
+// The 512 values of `leaf` (x-major, as stored) into out[512·components], from its
+// record: the leaf.buffer_size bytes at its buffer_pos.
+void decode_vdb_leaf(const unsigned char* record, std::size_t record_size,
+                     const VdbValueCoding& coding, const VdbLeaf& leaf, float* out,
+                     VdbScratch& scratch, const std::string& where);
 
 // An IEEE 754 binary16 value as float (exact: every half is a float).
 float half_to_float(std::uint16_t h);
