@@ -19,15 +19,14 @@ namespace pyre {
 
 namespace {
 
-// `v` resized to `n` zeros: huge pages, first touched and zeroed on all cores (a
-// serial zero fill of a 128³ four-channel lattice alone takes 4 ms).
+// `v` resized to `n` zeros: huge pages (LatticeData's allocator), first touched and
+// zeroed on all cores, a huge page at a time (a serial zero fill of a 128³ four-channel
+// lattice alone takes 4 ms).
 void allocate_zeroed(LatticeData& v, std::size_t n) {
     LatticeData().swap(v);
-    v.reserve(n);
-    detail::advise_huge_pages(v.data(), n * sizeof(float));
     v.resize(n);  // uninitialised
     float* p = v.data();
-    constexpr long chunk = 1L << 18;  // floats (1 MiB)
+    constexpr long chunk = 1L << 19;  // floats (2 MiB)
     const long chunks = (static_cast<long>(n) + chunk - 1) / chunk;
 #pragma omp parallel for schedule(static)
     for (long c = 0; c < chunks; ++c) {

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <new>
 #include <vector>
 
 #if defined(__linux__)
@@ -39,6 +40,19 @@ void advise_huge_pages(void* p, std::size_t bytes) {
 #endif
 }
 
+void* allocate_huge_page_aligned(std::size_t bytes) {
+    void* p = nullptr;
+    if (bytes >= min_advised_bytes) {
+        const std::size_t rounded = (bytes + huge_page_bytes - 1) & ~std::size_t(huge_page_bytes - 1);
+        if (::posix_memalign(&p, huge_page_bytes, rounded) != 0) throw std::bad_alloc();
+        advise_huge_pages(p, rounded);
+        return p;
+    }
+    p = std::malloc(bytes == 0 ? 1 : bytes);
+    if (!p) throw std::bad_alloc();
+    return p;
+}
+
 void prefault_huge_pages(void* p, std::size_t bytes) {
     advise_huge_pages(p, bytes);
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
@@ -68,6 +82,7 @@ HeapReservation::HeapReservation(std::size_t bytes, std::size_t prefault_bytes) 
     // The next heap growth adds `bytes` beyond what it needs, and trimming keeps as much.
     if (mallopt(M_TOP_PAD, static_cast<int>(bytes)) != 1) return;
     active_ = true;
+    mallopt(M_ARENA_MAX, 1);
     // Blocks up to glibc's mmap ceiling come from the heap too (mmap would fault them in
     // afresh, page by page): the value the destructor leaves in place anyway.
     mallopt(M_MMAP_THRESHOLD, glibc_max_mmap_threshold);

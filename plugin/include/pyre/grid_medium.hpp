@@ -6,11 +6,13 @@
 // the box and zero outside. For speed the active region is cached densely, all
 // channels of a voxel side by side, with a brick map of per-brick maxima for
 // empty-space skipping and majorants.
+#include "pyre/page_memory.hpp"
 #include "pyre/ray.hpp"
 #include "pyre/spectrum.hpp"
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <new>
 #include <optional>
@@ -50,7 +52,8 @@ struct MediumOptions {
 };
 
 // An allocator whose resize() leaves new floats uninitialised, for buffers that are
-// filled whole right after (the lattice is zeroed on all cores, not in one thread).
+// filled whole right after (the lattice is zeroed on all cores, not in one thread), and
+// whose large blocks lie on whole huge pages (detail::allocate_huge_page_aligned).
 template <class T>
 struct UninitialisedAllocator : std::allocator<T> {
     template <class U>
@@ -60,6 +63,11 @@ struct UninitialisedAllocator : std::allocator<T> {
     UninitialisedAllocator() = default;
     template <class U>
     UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+    T* allocate(std::size_t n) {
+        if (n > std::size_t(-1) / sizeof(T)) throw std::bad_alloc();
+        return static_cast<T*>(detail::allocate_huge_page_aligned(n * sizeof(T)));
+    }
+    void deallocate(T* p, std::size_t) noexcept { std::free(p); }
     template <class U>
     void construct(U* p) noexcept {
         ::new (static_cast<void*>(p)) U;

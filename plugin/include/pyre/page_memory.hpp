@@ -12,6 +12,11 @@ namespace pyre::detail {
 // it is first touched. A hint: contents and validity are unaffected.
 void advise_huge_pages(void* p, std::size_t bytes);
 
+// `bytes` of uninitialised memory, released with std::free. From min_advised_bytes
+// (8 MiB) up it is aligned to 2 MiB, rounded up to whole huge pages and advised as them,
+// so that no part of it faults in 4 KiB at a time. Throws std::bad_alloc.
+void* allocate_huge_page_aligned(std::size_t bytes);
+
 // advise_huge_pages, then faults the pages of [p, p + bytes) in now, split over the
 // OpenMP threads (the kernel zeroes fresh pages; this spreads that work over the cores).
 // Contents are unaffected: pages already present keep theirs, fresh ones read as zero.
@@ -22,7 +27,8 @@ void prefault_huge_pages(void* p, std::size_t bytes);
 // all cores, so a burst of allocations (the leaf buffers of a VDB tree being read, the
 // simulator's grids) lands on huge pages already there; blocks up to 32 MiB are taken
 // from the heap rather than mapped one by one. On destruction malloc's top pad returns to
-// glibc's default (128 KiB); mallopt turns glibc's dynamic mmap threshold off for good,
+// glibc's default (128 KiB). All threads allocate from that heap from then on (one
+// malloc arena: worker threads' own arenas would grow in fresh 4 KiB pages); mallopt turns glibc's dynamic mmap threshold off for good,
 // so the mmap and trim thresholds are then fixed at the values it tends to for large
 // buffers (32 MiB, 64 MiB). For command-line processes.
 class HeapReservation {
