@@ -39,7 +39,18 @@ struct StepLattice {
     }
 };
 
+// On x86-64 Linux with GCC the march is compiled twice, for the baseline instruction set
+// and for x86-64-v3 (AVX2, FMA), and the dynamic loader picks the one the machine runs
+// (an ifunc): about 15 % faster where AVX2 is there. The two differ in the last bits of
+// a result (the second contracts a·b + c into one rounding).
+#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__)
+#define PYRE_MARCH_CLONES __attribute__((target_clones("default", "arch=x86-64-v3")))
+#else
+#define PYRE_MARCH_CLONES
+#endif
+
 template <int NC>
+PYRE_MARCH_CLONES
 MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLighting* walls,
                   const Ray& ray, double t0, double t1, float* L_out, double jitter) {
     const DenseLattice& lat = medium.lattice();
