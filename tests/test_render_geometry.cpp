@@ -247,6 +247,12 @@ TEST_CASE("ray extents cover every non-zero sample, with majorants", "[render][m
     }
     // Extents are far shorter than the chord.
     CHECK(ex[0].t1 - ex[0].t0 + ex[1].t1 - ex[1].t0 < 0.6 * 6.4);
+    CHECK_FALSE(m.bricks().none_empty);
+    // Data in every brick: nothing to skip, and the brick map says so.
+    const GridMedium dense = test::rgb_medium(64, 4, 4, 0.1, Vec3(0, 0, 0), [](int x, int, int) {
+        return test::Voxel{x % 8 == 3 ? 1.0f : 0.0f, 0.0f, 0.0f, 0.0f};
+    });
+    CHECK(dense.bricks().none_empty);
 }
 
 TEST_CASE("camera from view options: --look-at and --up count without --eye", "[render][camera]") {

@@ -323,6 +323,8 @@ void GridMedium::finish() {
     reduce_axis(sx, ex, L.nz, L.ny, M.by, M.bx, sy, ey);
     // z: the bricks, in BrickMap::index order ([kz][ky][kx]).
     reduce_axis(sy, ey, 1, L.nz, M.bz, static_cast<std::size_t>(M.by) * M.bx, M.max_sigma_a, M.emits);
+    M.none_empty = true;
+    for (std::size_t b = 0; b < M.max_sigma_a.size() && M.none_empty; ++b) M.none_empty = !M.empty(b);
 }
 
 int GridMedium::channel_index(const std::string& name) const {

@@ -77,7 +77,7 @@ MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLi
     if (has_wall) walls->radiance(hit.exit_face, ray.at(hit.t_exit), L_wall);
 
     thread_local std::vector<RayExtent> extents;
-    if (s.skip_empty) {
+    if (s.skip_empty && !medium.bricks().none_empty) {
         medium.ray_extents(ray, hit.t_enter, hit.t_exit, extents);
     } else {
         extents.assign(1, RayExtent{hit.t_enter, hit.t_exit, 0.0f});

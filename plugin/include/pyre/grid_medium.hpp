@@ -108,6 +108,7 @@ struct BrickMap {
         return (static_cast<std::size_t>(z) * by + y) * bx + x;
     }
     bool empty(std::size_t b) const { return max_sigma_a[b] == 0.0f && emits[b] == 0; }
+    bool none_empty = false;  // no brick is empty: no empty space to skip
 };
 
 // One interval of a ray where the medium has data, with its majorant (maximum σa).
