@@ -234,8 +234,9 @@ std::string vec_str(const Vec3& v) { return fmt::format("{:.9g},{:.9g},{:.9g}", 
 int run_render(const RenderOptions& o, const GlobalOptions& g) {
     Plan plan = make_plan(o, g);
     // The image, its encoding and the decoder's node buffers, on huge pages already
-    // faulted in: here a fresh 4 KiB page costs 5-13 µs the first time it is touched,
-    // and these buffers alone span ~3000 of them at 512x512.
+    // faulted in, for the worker threads too: here a fresh 4 KiB page costs 5-13 µs the
+    // first time it is touched, and these buffers alone span ~3000 of them at 512x512.
+    detail::share_one_malloc_arena();
     const std::size_t pixels = std::size_t(o.width) * std::size_t(o.height);
     const detail::HeapReservation heap(pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20),
                                        pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20));

@@ -75,6 +75,12 @@ void prefault_huge_pages(void* p, std::size_t bytes) {
 #endif
 }
 
+void share_one_malloc_arena() {
+#if defined(__GLIBC__)
+    mallopt(M_ARENA_MAX, 1);
+#endif
+}
+
 HeapReservation::HeapReservation(std::size_t bytes, std::size_t prefault_bytes) {
 #if defined(__GLIBC__) && defined(__linux__)
     if (bytes < min_advised_bytes || bytes > std::size_t(std::numeric_limits<int>::max()) / 2)
@@ -82,7 +88,6 @@ HeapReservation::HeapReservation(std::size_t bytes, std::size_t prefault_bytes) 
     // The next heap growth adds `bytes` beyond what it needs, and trimming keeps as much.
     if (mallopt(M_TOP_PAD, static_cast<int>(bytes)) != 1) return;
     active_ = true;
-    mallopt(M_ARENA_MAX, 1);
     // Blocks up to glibc's mmap ceiling come from the heap too (mmap would fault them in
     // afresh, page by page): the value the destructor leaves in place anyway.
     mallopt(M_MMAP_THRESHOLD, glibc_max_mmap_threshold);

@@ -22,13 +22,18 @@ void* allocate_huge_page_aligned(std::size_t bytes);
 // Contents are unaffected: pages already present keep theirs, fresh ones read as zero.
 void prefault_huge_pages(void* p, std::size_t bytes);
 
+// Process-wide, glibc only: from now on every thread allocates from the main heap (one
+// malloc arena), so that a HeapReservation serves worker threads too; their own arenas
+// would grow in fresh 4 KiB pages. For command-line processes whose threads allocate
+// little (one lock for all).
+void share_one_malloc_arena();
+
 // Process-wide, glibc only: while alive, the malloc heap holds `bytes` more, grown at
 // once and advised as huge pages, its first `prefault_bytes` faulted in up front over
 // all cores, so a burst of allocations (the leaf buffers of a VDB tree being read, the
 // simulator's grids) lands on huge pages already there; blocks up to 32 MiB are taken
 // from the heap rather than mapped one by one. On destruction malloc's top pad returns to
-// glibc's default (128 KiB). All threads allocate from that heap from then on (one
-// malloc arena: worker threads' own arenas would grow in fresh 4 KiB pages); mallopt turns glibc's dynamic mmap threshold off for good,
+// glibc's default (128 KiB); mallopt turns glibc's dynamic mmap threshold off for good,
 // so the mmap and trim thresholds are then fixed at the values it tends to for large
 // buffers (32 MiB, 64 MiB). For command-line processes.
 class HeapReservation {
