@@ -21,7 +21,7 @@ struct BlackbodyStrip {
 };
 
 // The strip in `pipeline`'s scene_linear space, ready for write_display_png.
-RGBImage blackbody_strip(const ColourPipeline& pipeline, std::optional<double> adapting_K,
+Image blackbody_strip(const ColourPipeline& pipeline, std::optional<double> adapting_K,
                          const BlackbodyStrip& layout = {});
 
 }  // namespace pyre

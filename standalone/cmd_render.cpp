@@ -273,17 +273,11 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
         Image image = render(medium, *camera, settings, &stats, [&](long, long) { progress.advance(1); });
         progress.finish();
 
-        // The rendered pixels themselves become the output image (fresh memory is slow
-        // to fault in: no copy).
-        RGBImage out;
-        out.width = image.width;
-        out.height = image.height;
-        out.colour_space = space;
-        out.rgb = std::move(image.pixels);
+        image.colour_space = space;
         const float gain = o.exposure_given && output_kind(frame.output) == OutputKind::Exr
                                ? static_cast<float>(std::exp2(o.exposure_EV)) : 1.0f;
         if (gain != 1.0f)
-            for (float& v : out.rgb) v *= gain;
+            for (float& v : image.pixels) v *= gain;
         const ImageMetadata meta{
             {"pyre:version", version_string()},
             {"pyre:source", frame.input},
@@ -306,9 +300,9 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
         };
         const auto write_start = std::chrono::steady_clock::now();
         if (output_kind(frame.output) == OutputKind::Exr)
-            write_exr(frame.output, out, meta, o.half ? ExrPixel::Half : ExrPixel::Float);
+            write_exr(frame.output, image, meta, o.half ? ExrPixel::Half : ExrPixel::Float);
         else
-            write_display_png(frame.output, out, *plan.pipeline, o.display, o.view, o.exposure_EV, meta);
+            write_display_png(frame.output, image, *plan.pipeline, o.display, o.view, o.exposure_EV, meta);
         if (!g.quiet)
             std::fprintf(stderr,
                          "pyre render: %s (%dx%d, %s, step %.4g m, %.3g M samples; load %.3f s, "

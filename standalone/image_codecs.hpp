@@ -12,12 +12,12 @@ namespace pyre::codec {
 
 // R, G, B channels of 32-bit floats (or 16-bit halves, rounded to nearest), ZIP
 // compression, `attributes` as string attributes.
-void encode_exr_rgb(const std::string& file, const RGBImage& image,
+void encode_exr_rgb(const std::string& file, const Image& image,
                     const ImageMetadata& attributes, bool half);
 
 // R, G, B (or Y, or a single channel as grey; A ignored), half or float; pixel (0, 0)
 // is the data window's minimum. Colour space from pyre:colour_space, else oiio:ColorSpace.
-RGBImage decode_exr(const std::string& path);
+Image decode_exr(const std::string& path);
 
 // 8-bit RGB, rows top to bottom, `text` as tEXt chunks (iTXt where a value is not ASCII).
 void encode_png_rgb8(const std::string& file, int width, int height, const std::uint8_t* rgb,
@@ -25,6 +25,6 @@ void encode_png_rgb8(const std::string& file, int width, int height, const std::
 
 // 1–16-bit grey, grey + alpha, RGB, RGBA or palette, to float RGB as code value / (2^bits − 1),
 // alpha ignored, no transfer function undone. Colour space from the text chunks as for EXR.
-RGBImage decode_png(const std::string& path);
+Image decode_png(const std::string& path);
 
 }  // namespace pyre::codec

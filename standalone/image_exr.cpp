@@ -72,7 +72,7 @@ ChannelChoice choose_channels(const std::string& path, const Imf::ChannelList& c
 
 }  // namespace
 
-void encode_exr_rgb(const std::string& file, const RGBImage& image,
+void encode_exr_rgb(const std::string& file, const Image& image,
                     const ImageMetadata& attributes, bool half) {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
@@ -88,17 +88,17 @@ void encode_exr_rgb(const std::string& file, const RGBImage& image,
     // Halves are rounded to nearest here (OpenEXR converts only on reading).
     std::unique_ptr<Imath::half[]> halves;
     if (half) {
-        halves.reset(new Imath::half[image.rgb.size()]);
-        const long n = static_cast<long>(image.rgb.size());
+        halves.reset(new Imath::half[image.pixels.size()]);
+        const long n = static_cast<long>(image.pixels.size());
 #pragma omp parallel for schedule(static)
-        for (long k = 0; k < n; ++k) halves[std::size_t(k)] = Imath::half(image.rgb[std::size_t(k)]);
+        for (long k = 0; k < n; ++k) halves[std::size_t(k)] = Imath::half(image.pixels[std::size_t(k)]);
     }
     const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
     const std::size_t value_bytes = half ? sizeof(Imath::half) : sizeof(float);
     const std::size_t pixel_bytes = 3 * value_bytes;
     const std::size_t row_bytes = pixel_bytes * static_cast<std::size_t>(image.width);
     char* base = half ? reinterpret_cast<char*>(halves.get())
-                      : const_cast<char*>(reinterpret_cast<const char*>(image.rgb.data()));
+                      : const_cast<char*>(reinterpret_cast<const char*>(image.pixels.data()));
     Imf::FrameBuffer frame;
     const char* names[3] = {"R", "G", "B"};
     for (int c = 0; c < 3; ++c)
@@ -111,7 +111,7 @@ void encode_exr_rgb(const std::string& file, const RGBImage& image,
     out.writePixels(image.height);
 }
 
-RGBImage decode_exr(const std::string& path) {
+Image decode_exr(const std::string& path) {
     try {
         Imf::InputFile in(path.c_str());
         const Imf::Header& header = in.header();
@@ -129,10 +129,10 @@ RGBImage decode_exr(const std::string& path) {
         }
         std::string space = string_attribute(header, "pyre:colour_space");
         if (space.empty()) space = string_attribute(header, "oiio:ColorSpace");
-        RGBImage image(static_cast<int>(width), static_cast<int>(height), space);
+        Image image(static_cast<int>(width), static_cast<int>(height), 3, space);
         // Slice::Make offsets the buffer so that the data window's minimum lands on rgb[0].
         const std::size_t row_bytes = rgb_stride_bytes * static_cast<std::size_t>(width);
-        char* base = reinterpret_cast<char*>(image.rgb.data());
+        char* base = reinterpret_cast<char*>(image.pixels.data());
         Imf::FrameBuffer frame;
         const int slices = choice.grey ? 1 : 3;
         for (int c = 0; c < slices; ++c)
@@ -143,8 +143,8 @@ RGBImage decode_exr(const std::string& path) {
         in.setFrameBuffer(frame);
         in.readPixels(window.min.y, window.max.y);
         if (choice.grey)
-            for (std::size_t p = 0; p < image.rgb.size(); p += 3)
-                image.rgb[p + 1] = image.rgb[p + 2] = image.rgb[p];
+            for (std::size_t p = 0; p < image.pixels.size(); p += 3)
+                image.pixels[p + 1] = image.pixels[p + 2] = image.pixels[p];
         return image;
     } catch (const Error&) {
         throw;

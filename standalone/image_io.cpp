@@ -19,9 +19,9 @@ namespace fs = std::filesystem;
 namespace pyre {
 namespace {
 
-void check_image(const std::string& path, const RGBImage& image) {
-    if (image.width <= 0 || image.height <= 0 ||
-        image.rgb.size() !=
+void check_image(const std::string& path, const Image& image) {
+    if (image.width <= 0 || image.height <= 0 || image.channels != 3 ||
+        image.pixels.size() !=
             static_cast<size_t>(image.width) * static_cast<size_t>(image.height) * 3)
         throw Error(ErrorKind::InvalidArgument,
                     path + ": image buffer does not hold width x height RGB pixels");
@@ -71,7 +71,7 @@ ImageFormat sniff_format(const std::string& path) {
 
 }  // namespace
 
-void write_exr(const std::string& path, const RGBImage& image, const ImageMetadata& metadata,
+void write_exr(const std::string& path, const Image& image, const ImageMetadata& metadata,
                ExrPixel pixel) {
     check_image(path, image);
     ImageMetadata attributes{{"oiio:ColorSpace", image.colour_space},
@@ -94,7 +94,7 @@ void write_png_rgb8(const std::string& path, int width, int height,
     });
 }
 
-void write_display_png(const std::string& path, const RGBImage& image,
+void write_display_png(const std::string& path, const Image& image,
                        const ColourPipeline& pipeline, const std::string& display,
                        const std::string& view, double exposure_EV, const ImageMetadata& metadata) {
     check_image(path, image);
@@ -102,7 +102,7 @@ void write_display_png(const std::string& path, const RGBImage& image,
     const std::string v = view.empty() ? pipeline.default_view(d) : view;
     const ColourProcessor processor =
         pipeline.display_processor(image.colour_space, d, v, exposure_EV);
-    std::vector<float> shown = image.rgb;
+    std::vector<float> shown = image.pixels;
     processor.apply(shown.data(), shown.size() / 3);
     std::vector<std::uint8_t> bytes(shown.size());
     for (size_t i = 0; i < shown.size(); ++i) {
@@ -118,7 +118,7 @@ void write_display_png(const std::string& path, const RGBImage& image,
     write_png_rgb8(path, image.width, image.height, bytes, text);
 }
 
-RGBImage read_rgb_image(const std::string& path) {
+Image read_rgb_image(const std::string& path) {
     switch (sniff_format(path)) {
         case ImageFormat::OpenEXR:
             return codec::decode_exr(path);

@@ -4,6 +4,7 @@
 // OpenEXR and libpng directly. Writes are atomic (temporary file beside the target,
 // renamed when complete).
 #include "pyre/colour_pipeline.hpp"
+#include "pyre/render.hpp"
 
 #include <cstdint>
 #include <string>
@@ -12,21 +13,9 @@
 
 namespace pyre {
 
-// A float RGB image, row-major, top row first, pixels in the OCIO colour space
-// `colour_space` (scene-linear for renders: unclamped, negatives allowed).
-struct RGBImage {
-    int width = 0;
-    int height = 0;
-    std::vector<float> rgb;  // width × height × 3
-    std::string colour_space;
-
-    RGBImage() = default;
-    RGBImage(int w, int h, std::string space)
-        : width(w), height(h), rgb(static_cast<size_t>(w) * static_cast<size_t>(h) * 3, 0.0f),
-          colour_space(std::move(space)) {}
-    float* pixel(int x, int y) { return rgb.data() + (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3; }
-    const float* pixel(int x, int y) const { return rgb.data() + (static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)) * 3; }
-};
+// The images read and written here are pyre::Image (pyre/render.hpp) with 3 channels:
+// float RGB, row-major, top row first, in the OCIO colour space `colour_space`
+// (scene-linear for renders: unclamped, negatives allowed).
 
 // String attributes written into image headers (EXR attributes, PNG text chunks).
 using ImageMetadata = std::vector<std::pair<std::string, std::string>>;
@@ -38,14 +27,14 @@ enum class ExrPixel { Float, Half };
 // Writes `image` as an RGB OpenEXR (ZIP compression) with the colour space in the
 // `oiio:ColorSpace` and `pyre:colour_space` attributes plus `metadata`.
 // Throws pyre::Error(OutputFile) naming `path` on failure; no partial file remains.
-void write_exr(const std::string& path, const RGBImage& image, const ImageMetadata& metadata = {},
+void write_exr(const std::string& path, const Image& image, const ImageMetadata& metadata = {},
                ExrPixel pixel = ExrPixel::Float);
 
 // Writes `image` as an 8-bit PNG through `pipeline`'s display/view (empty: the config's
 // defaults) after a scene-linear gain of 2^exposure_EV. Display values are clamped to
 // [0, 1] only here, after the view transform (the gamut policy: baked and rendered
 // linear data are never clamped). Throws pyre::Error naming the path or the view.
-void write_display_png(const std::string& path, const RGBImage& image, const ColourPipeline& pipeline,
+void write_display_png(const std::string& path, const Image& image, const ColourPipeline& pipeline,
                        const std::string& display = "", const std::string& view = "",
                        double exposure_EV = 0.0, const ImageMetadata& metadata = {});
 
@@ -61,6 +50,6 @@ void write_png_rgb8(const std::string& path, int width, int height, const std::v
 // divided by 2^bits − 1 (no transfer function undone). `colour_space` is taken from
 // the pyre:colour_space attribute (EXR) or text chunk (PNG), else oiio:ColorSpace.
 // Throws pyre::Error(InputFile) naming the file for anything else.
-RGBImage read_rgb_image(const std::string& path);
+Image read_rgb_image(const std::string& path);
 
 }  // namespace pyre

@@ -178,7 +178,7 @@ void encode_png_rgb8(const std::string& file, int width, int height, const std::
     if (std::fclose(out.release()) != 0) throw std::runtime_error(std::strerror(errno));
 }
 
-RGBImage decode_png(const std::string& path) {
+Image decode_png(const std::string& path) {
     FilePtr in(std::fopen(path.c_str(), "rb"));
     if (!in)
         throw Error(ErrorKind::InputFile, path + ": cannot open (" + std::strerror(errno) + ")");
@@ -201,7 +201,7 @@ RGBImage decode_png(const std::string& path) {
                     path + ": cannot read PNG (" + reader.failure.message + ")");
     std::string space = text_chunk(reader, "pyre:colour_space");
     if (space.empty()) space = text_chunk(reader, "oiio:ColorSpace");
-    RGBImage image(static_cast<int>(layout.width), static_cast<int>(layout.height), space);
+    Image image(static_cast<int>(layout.width), static_cast<int>(layout.height), 3, space);
     const std::size_t pixels = static_cast<std::size_t>(layout.width) * layout.height;
     const std::size_t channels = static_cast<std::size_t>(layout.channels);
     const bool wide = layout.bit_depth == 16;
@@ -213,7 +213,7 @@ RGBImage decode_png(const std::string& path) {
             const std::size_t k = channels == 1 ? 0 : c;
             // 16-bit samples are big-endian in PNG.
             const unsigned v = wide ? (unsigned(px[2 * k]) << 8 | px[2 * k + 1]) : px[k];
-            image.rgb[p * 3 + c] = float(v) / max_code;  // correctly rounded v / (2^bits − 1)
+            image.pixels[p * 3 + c] = float(v) / max_code;  // correctly rounded v / (2^bits − 1)
         }
     }
     return image;

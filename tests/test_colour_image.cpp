@@ -40,14 +40,14 @@ int srgb_byte(double linear) {
 
 TEST_CASE("EXR: float RGB, colour space and metadata survive a round trip", "[colour][image]") {
     const fs::path dir = scratch("exr");
-    RGBImage img(5, 3, "Linear Rec.709 (sRGB)");
-    for (size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = float(i) * 0.37f - 2.0f;  // negatives kept
+    Image img(5, 3, 3, "Linear Rec.709 (sRGB)");
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i) * 0.37f - 2.0f;  // negatives kept
     const std::string path = (dir / "a.exr").string();
     write_exr(path, img, {{"pyre:camera", "default"}, {"pyre:frame", "12"}});
-    const RGBImage back = read_rgb_image(path);
+    const Image back = read_rgb_image(path);
     CHECK(back.width == 5);
     CHECK(back.height == 3);
-    CHECK(back.rgb == img.rgb);
+    CHECK(back.pixels == img.pixels);
     CHECK(back.colour_space == "Linear Rec.709 (sRGB)");
     auto in = OIIO::ImageInput::open(path);
     REQUIRE(in);
@@ -59,17 +59,17 @@ TEST_CASE("EXR: float RGB, colour space and metadata survive a round trip", "[co
     // Only the file itself: no temporary left.
     CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
     CHECK_THROWS_WITH(write_exr((dir / "missing" / "b.exr").string(), img), Catch::Contains("does not exist"));
-    RGBImage bad(4, 4, "Raw");
-    bad.rgb.resize(5);
+    Image bad(4, 4, 3, "Raw");
+    bad.pixels.resize(5);
     CHECK_THROWS_AS(write_exr((dir / "c.exr").string(), bad), Error);
 }
 
 TEST_CASE("PNG: exposure, the Standard view's sRGB curve, clamping only here", "[colour][image]") {
     const fs::path dir = scratch("png");
     const ColourPipeline p = ColourPipeline::embedded_default();
-    RGBImage img(4, 1, "scene_linear");
+    Image img(4, 1, 3, "scene_linear");
     const float values[4] = {0.09f, 0.5f, -0.3f, 3.0f};
-    for (int x = 0; x < 4; ++x) std::fill(img.pixel(x, 0), img.pixel(x, 0) + 3, values[x]);
+    for (int x = 0; x < 4; ++x) std::fill(img.at(x, 0), img.at(x, 0) + 3, values[x]);
     const std::string path = (dir / "a.png").string();
     write_display_png(path, img, p, "", "", 1.0, {{"pyre:note", "test"}});
     auto in = OIIO::ImageInput::open(path);
@@ -99,17 +99,17 @@ TEST_CASE("PNG: exposure, the Standard view's sRGB curve, clamping only here", "
 TEST_CASE("black-body strip: unadapted top row, adapted bottom row", "[colour][image]") {
     const ColourPipeline p = ColourPipeline::embedded_default();
     BlackbodyStrip layout;
-    const RGBImage strip = blackbody_strip(p, 2000.0, layout);
+    const Image strip = blackbody_strip(p, 2000.0, layout);
     CHECK(strip.width == 1101);  // 800..3000 K in 2 K steps
     CHECK(strip.height == 2 * layout.row_height_px + layout.gap_px);
     const int x2000 = int((2000.0 - 800.0) / 2.0);
-    const float* adapted = strip.pixel(x2000, strip.height - 1);
+    const float* adapted = strip.at(x2000, strip.height - 1);
     for (int c = 0; c < 3; ++c) CHECK(std::abs(adapted[c] - 1.0f) < 1e-5f);  // the white
-    const float* plain = strip.pixel(x2000, 0);
+    const float* plain = strip.at(x2000, 0);
     CHECK(plain[0] == Approx(1.0f));     // red is the largest component
     CHECK(plain[2] < 0.25f);
     // 800 K lies outside sRGB: its linear blue stays negative in the strip.
-    CHECK(strip.pixel(0, 0)[2] < 0.0f);
+    CHECK(strip.at(0, 0)[2] < 0.0f);
 }
 
 // ---- cross-checks against OpenImageIO ---------------------------------------------------
@@ -146,14 +146,14 @@ void check_error(const std::function<void()>& f, ErrorKind kind, const std::stri
 TEST_CASE("write_exr read by OpenImageIO: float R, G, B bitwise, ZIP, colour-space and metadata attributes",
           "[colour][image][crosscheck]") {
     const fs::path dir = scratch("exr_oiio");
-    RGBImage img(7, 4, "ACEScg");
-    for (size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = std::ldexp(float(i) - 40.0f, int(i % 9) - 5) / 3.0f;
+    Image img(7, 4, 3, "ACEScg");
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::ldexp(float(i) - 40.0f, int(i % 9) - 5) / 3.0f;
     // Values an 8- or 16-bit path or a half conversion would not keep.
-    img.pixel(0, 0)[0] = -0.0f;
-    img.pixel(1, 0)[1] = std::numeric_limits<float>::denorm_min();
-    img.pixel(2, 0)[2] = 1.0e30f;
-    img.pixel(3, 0)[0] = std::numeric_limits<float>::infinity();
-    img.pixel(6, 3)[2] = 65504.5f;
+    img.at(0, 0)[0] = -0.0f;
+    img.at(1, 0)[1] = std::numeric_limits<float>::denorm_min();
+    img.at(2, 0)[2] = 1.0e30f;
+    img.at(3, 0)[0] = std::numeric_limits<float>::infinity();
+    img.at(6, 3)[2] = 65504.5f;
     const std::string path = (dir / "render.exr").string();
     write_exr(path, img, {{"pyre:camera", "main"}, {"pyre:step_voxels", "0.5"}});
 
@@ -171,10 +171,10 @@ TEST_CASE("write_exr read by OpenImageIO: float R, G, B bitwise, ZIP, colour-spa
     CHECK(spec.get_string_attribute("pyre:colour_space") == "ACEScg");
     CHECK(spec.get_string_attribute("pyre:camera") == "main");
     CHECK(spec.get_string_attribute("pyre:step_voxels") == "0.5");
-    std::vector<float> px(img.rgb.size());
+    std::vector<float> px(img.pixels.size());
     REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data()));
     in->close();
-    CHECK(std::memcmp(px.data(), img.rgb.data(), px.size() * sizeof(float)) == 0);
+    CHECK(std::memcmp(px.data(), img.pixels.data(), px.size() * sizeof(float)) == 0);
     // OIIO reports its own name for oiio:ColorSpace; the header holds pyre's.
     Imf::InputFile header_only(path.c_str());
     const auto* space = header_only.header().findTypedAttribute<Imf::StringAttribute>("oiio:ColorSpace");
@@ -188,18 +188,18 @@ TEST_CASE("write_display_png read by OpenImageIO: 8-bit RGB bytes, row and chann
     const fs::path dir = scratch("png_oiio");
     const ColourPipeline p = ColourPipeline::embedded_default();
     // Top row: black, a mid colour; bottom row: far over white, a distinct colour.
-    RGBImage img(2, 2, "scene_linear");
+    Image img(2, 2, 3, "scene_linear");
     const float mid[3] = {0.18f, 0.05f, 0.6f};
     const float other[3] = {0.02f, 0.4f, 0.001f};
-    std::copy(mid, mid + 3, img.pixel(1, 0));
-    std::fill(img.pixel(0, 1), img.pixel(0, 1) + 3, 100.0f);
-    std::copy(other, other + 3, img.pixel(1, 1));
+    std::copy(mid, mid + 3, img.at(1, 0));
+    std::fill(img.at(0, 1), img.at(0, 1) + 3, 100.0f);
+    std::copy(other, other + 3, img.at(1, 1));
     const double exposure_EV = -0.5;
     const std::string path = (dir / "preview.png").string();
     write_display_png(path, img, p, "", "", exposure_EV, {{"pyre:frame", "3"}});
 
     // The same OCIO processor applied by hand, then clamp and round to a code value.
-    std::vector<float> expected_linear = img.rgb;
+    std::vector<float> expected_linear = img.pixels;
     p.display_processor("scene_linear", p.default_display(), p.default_view(p.default_display()), exposure_EV)
         .apply(expected_linear.data(), 4);
     std::vector<int> expected(12);
@@ -233,9 +233,9 @@ TEST_CASE("write_display_png read by OpenImageIO: 8-bit RGB bytes, row and chann
     CHECK(spec.get_string_attribute("pyre:frame") == "3");
     in->close();
     // pyre reads its own PNG back as code value / 255.
-    const RGBImage back = read_rgb_image(path);
+    const Image back = read_rgb_image(path);
     CHECK(back.colour_space == "sRGB / Standard");
-    for (size_t i = 0; i < 12; ++i) CHECK(back.rgb[i] == float(px[i]) / 255.0f);
+    for (size_t i = 0; i < 12; ++i) CHECK(back.pixels[i] == float(px[i]) / 255.0f);
     CHECK(entries(dir) == 1);
 }
 
@@ -258,7 +258,7 @@ TEST_CASE("read_rgb_image: OpenImageIO's half RGBA EXR with an offset data windo
     const std::string path = (dir / "povray.exr").string();
     oiio_write(path, spec, OIIO::TypeDesc::FLOAT, rgba.data());
 
-    const RGBImage img = read_rgb_image(path);
+    const Image img = read_rgb_image(path);
     REQUIRE(img.width == w);
     REQUIRE(img.height == h);
     CHECK(img.colour_space.empty());  // no colour-space attribute in the file
@@ -266,7 +266,7 @@ TEST_CASE("read_rgb_image: OpenImageIO's half RGBA EXR with an offset data windo
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c) {
                 INFO("pixel " << x << "," << y << " channel " << c);
-                CHECK(img.pixel(x, y)[c] == rgba[size_t(4 * (y * w + x) + c)]);
+                CHECK(img.at(x, y)[c] == rgba[size_t(4 * (y * w + x) + c)]);
             }
 }
 
@@ -280,13 +280,13 @@ TEST_CASE("read_rgb_image: a float single-channel EXR is grey, and pyre:colour_s
         spec.attribute("pyre:colour_space", "Raw");
         const std::string path = (dir / (std::string(name) + ".exr")).string();
         oiio_write(path, spec, OIIO::TypeDesc::FLOAT, values);
-        const RGBImage img = read_rgb_image(path);
+        const Image img = read_rgb_image(path);
         INFO("channel " << name);
         REQUIRE(img.width == 2);
         REQUIRE(img.height == 2);
         CHECK(img.colour_space == "Raw");
         for (int p = 0; p < 4; ++p)
-            for (int c = 0; c < 3; ++c) CHECK(img.rgb[size_t(3 * p + c)] == values[p]);
+            for (int c = 0; c < 3; ++c) CHECK(img.pixels[size_t(3 * p + c)] == values[p]);
     }
     // Two channels that are neither RGB nor a single grey: refused, naming them.
     OIIO::ImageSpec spec(2, 2, 2, OIIO::TypeDesc::FLOAT);
@@ -305,21 +305,21 @@ TEST_CASE("read_rgb_image: OpenImageIO's 16-bit RGB and 8-bit grey / grey+alpha 
     spec16.attribute("pyre:colour_space", "Linear Rec.709 (sRGB)");
     const std::string p16 = (dir / "rgb16.png").string();
     oiio_write(p16, spec16, OIIO::TypeDesc::UINT16, wide);
-    const RGBImage img16 = read_rgb_image(p16);
+    const Image img16 = read_rgb_image(p16);
     REQUIRE(img16.width == 2);
     REQUIRE(img16.height == 1);
     CHECK(img16.colour_space == "Linear Rec.709 (sRGB)");
-    for (size_t i = 0; i < 6; ++i) CHECK(img16.rgb[i] == float(wide[i]) / 65535.0f);
+    for (size_t i = 0; i < 6; ++i) CHECK(img16.pixels[i] == float(wide[i]) / 65535.0f);
 
     const std::uint8_t grey[6] = {0, 128, 255, 1, 254, 64};  // 3 × 2
     OIIO::ImageSpec spec8(3, 2, 1, OIIO::TypeDesc::UINT8);
     const std::string p8 = (dir / "grey8.png").string();
     oiio_write(p8, spec8, OIIO::TypeDesc::UINT8, grey);
-    const RGBImage img8 = read_rgb_image(p8);
+    const Image img8 = read_rgb_image(p8);
     REQUIRE(img8.width == 3);
     REQUIRE(img8.height == 2);
     for (size_t p = 0; p < 6; ++p)
-        for (size_t c = 0; c < 3; ++c) CHECK(img8.rgb[3 * p + c] == float(grey[p]) / 255.0f);
+        for (size_t c = 0; c < 3; ++c) CHECK(img8.pixels[3 * p + c] == float(grey[p]) / 255.0f);
 
     // Grey + alpha, stored unassociated so that OIIO keeps the grey values: alpha ignored.
     const std::uint8_t grey_alpha[4] = {200, 0, 17, 90};
@@ -328,11 +328,11 @@ TEST_CASE("read_rgb_image: OpenImageIO's 16-bit RGB and 8-bit grey / grey+alpha 
     spec_ga.attribute("oiio:UnassociatedAlpha", 1);
     const std::string pga = (dir / "grey_alpha.png").string();
     oiio_write(pga, spec_ga, OIIO::TypeDesc::UINT8, grey_alpha);
-    const RGBImage img_ga = read_rgb_image(pga);
+    const Image img_ga = read_rgb_image(pga);
     REQUIRE(img_ga.width == 2);
     for (size_t c = 0; c < 3; ++c) {
-        CHECK(img_ga.rgb[c] == 200.0f / 255.0f);
-        CHECK(img_ga.rgb[3 + c] == 17.0f / 255.0f);
+        CHECK(img_ga.pixels[c] == 200.0f / 255.0f);
+        CHECK(img_ga.pixels[3 + c] == 17.0f / 255.0f);
     }
 }
 
@@ -352,8 +352,8 @@ TEST_CASE("read_rgb_image: only EXR and PNG, and missing, foreign or truncated f
     check_error([&] { read_rgb_image(missing); }, ErrorKind::InputFile, missing, "cannot open");
 
     // Files cut short after their headers: the decoders' errors, not a crash.
-    RGBImage img(64, 64, "Raw");
-    for (size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = float(i % 251) / 7.0f;
+    Image img(64, 64, 3, "Raw");
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float(i % 251) / 7.0f;
     const ColourPipeline p = ColourPipeline::embedded_default();
     const std::string exr = (dir / "cut.exr").string(), png = (dir / "cut.png").string();
     write_exr(exr, img);
@@ -367,8 +367,8 @@ TEST_CASE("read_rgb_image: only EXR and PNG, and missing, foreign or truncated f
 TEST_CASE("failed writes throw OutputFile naming the path and leave no file", "[colour][image]") {
     const fs::path dir = scratch("write_fail");
     const ColourPipeline p = ColourPipeline::embedded_default();
-    RGBImage img(8, 8, "scene_linear");
-    std::fill(img.rgb.begin(), img.rgb.end(), 0.5f);
+    Image img(8, 8, 3, "scene_linear");
+    std::fill(img.pixels.begin(), img.pixels.end(), 0.5f);
     const auto write_both = [&](const std::string& exr, const std::string& png) {
         check_error([&] { write_exr(exr, img); }, ErrorKind::OutputFile, exr);
         check_error([&] { write_display_png(png, img, p); }, ErrorKind::OutputFile, png);
@@ -426,14 +426,14 @@ TEST_CASE("read_rgb_image reads POV-Ray's +FE half EXRs (RGB and RGBA) as OpenIm
         std::vector<float> oiio_rgb(size_t(spec.width * spec.height * 3));
         REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, oiio_rgb.data()));
         in->close();
-        const RGBImage img = read_rgb_image(out);
+        const Image img = read_rgb_image(out);
         REQUIRE(img.width == 17);
         REQUIRE(img.height == 11);
-        CHECK(img.rgb == oiio_rgb);
+        CHECK(img.pixels == oiio_rgb);
         // An orange sphere (red > blue) in front of a bluish background (opaque without
         // +UA; transparent, so zero in associated alpha, with it).
-        CHECK(img.pixel(8, 5)[0] > 2.0f * img.pixel(8, 5)[2]);
-        if (alpha[0] == '-') CHECK(img.pixel(0, 0)[2] > 2.0f * img.pixel(0, 0)[0]);
-        else CHECK(img.pixel(0, 0)[2] == 0.0f);
+        CHECK(img.at(8, 5)[0] > 2.0f * img.at(8, 5)[2]);
+        if (alpha[0] == '-') CHECK(img.at(0, 0)[2] > 2.0f * img.at(0, 0)[0]);
+        else CHECK(img.at(0, 0)[2] == 0.0f);
     }
 }

@@ -98,7 +98,7 @@ TEST_CASE("POV-Ray media equal the analytic integral: constant box, oblique came
     const Camera cam = oblique_camera(96, 64);
     const Image pov = render_povray(v, cam, "pov_constant");
 
-    Image exact{96, 64, 3, std::vector<float>(96 * 64 * 3, 0.0f), ""};
+    Image exact(96, 64, 3, "");
     for (int j = 0; j < 64; ++j)
         for (int i = 0; i < 96; ++i) {
             const test_util::Chord c = test_util::chord(cam, i, j, v.world_min, v.world_max());
@@ -141,7 +141,7 @@ TEST_CASE("POV-Ray media equal the analytic integral: linear gradients locate vo
     const Image pov = render_povray(v, cam, "pov_gradient", &dir);
     CHECK(test_util::exists(dir / "emission_r_negative.df3"));
 
-    Image exact{96, 64, 3, std::vector<float>(96 * 64 * 3, 0.0f), ""};
+    Image exact(96, 64, 3, "");
     for (int j = 0; j < 64; ++j)
         for (int i = 0; i < 96; ++i) {
             const test_util::Chord c = test_util::chord(cam, i, j, v.world_min, v.world_max());

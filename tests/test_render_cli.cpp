@@ -90,13 +90,13 @@ TEST_CASE("pyre render writes the raw integral to EXR and a PNG view", "[render]
                          dir);
     INFO(r.err);
     REQUIRE(r.code == 0);
-    const RGBImage img = read_rgb_image(exr);
+    const Image img = read_rgb_image(exr);
     REQUIRE(img.width == 40);
     REQUIRE(img.height == 30);
     const GridMedium m = GridMedium::load(vdb, MediumOptions{});
     const Image ref = render(m, Camera(Vec3(1.5, 0.6, 2.0), Vec3(0.27, 0.37, 0.27), Vec3(0, 1, 0), 35, 40, 30),
                              RenderSettings{});
-    const auto [worst, peak] = max_difference_and_peak(img.rgb, ref.pixels);
+    const auto [worst, peak] = max_difference_and_peak(img.pixels, ref.pixels);
     CHECK(peak > 0.0);
     CHECK(worst <= 1e-6 * peak);  // float EXR: the same numbers
 
@@ -184,10 +184,10 @@ TEST_CASE("pyre render reads what its own decoder does not through the OpenVDB m
     const Result r = run("render '" + vdb + "' -o '" + exr + "' --width 24 --height 20", dir);
     INFO(r.err);
     REQUIRE(r.code == 0);
-    const RGBImage img = read_rgb_image(exr);
+    const Image img = read_rgb_image(exr);
     const GridMedium m = GridMedium::from_vdb(read_vdb(vdb), MediumOptions{});
     const Image ref = render(m, default_camera(m.bounds(), 24, 20), RenderSettings{});
-    const auto [worst, peak] = max_difference_and_peak(img.rgb, ref.pixels);
+    const auto [worst, peak] = max_difference_and_peak(img.pixels, ref.pixels);
     CHECK(peak > 0.0);
     CHECK(worst <= 1e-6 * peak);
 }
@@ -235,13 +235,13 @@ TEST_CASE("pyre render --half writes 16-bit EXR channels, each value the float r
             CHECK(c->type == Imf::HALF);
         }
     }
-    const RGBImage f = read_rgb_image(full), h = read_rgb_image(half);
-    REQUIRE(f.rgb.size() == h.rgb.size());
+    const Image f = read_rgb_image(full), h = read_rgb_image(half);
+    REQUIRE(f.pixels.size() == h.pixels.size());
     long mismatches = 0;
     double peak = 0.0;
-    for (std::size_t k = 0; k < f.rgb.size(); ++k) {
-        mismatches += float(Imath::half(f.rgb[k])) != h.rgb[k];
-        peak = std::max(peak, double(f.rgb[k]));
+    for (std::size_t k = 0; k < f.pixels.size(); ++k) {
+        mismatches += float(Imath::half(f.pixels[k])) != h.pixels[k];
+        peak = std::max(peak, double(f.pixels[k]));
     }
     CHECK(peak > 0.0);
     CHECK(mismatches == 0);

@@ -87,22 +87,13 @@ Rgb8Image false_colour_error(const Image& test, const Image& reference, double f
 
 // Linear float images go through the project's image I/O (standalone/image_io.hpp).
 Image read_linear_rgb(const std::string& path) {
-    const RGBImage rgb = read_rgb_image(path);
-    Image image;
-    image.width = rgb.width;
-    image.height = rgb.height;
-    image.channels = 3;
-    image.colour_space = rgb.colour_space;
-    image.pixels = rgb.rgb;
-    return image;
+    return read_rgb_image(path);
 }
 
 void write_linear_exr(const std::string& path, const Image& image) {
     if (image.channels != 3)
         throw Error(ErrorKind::InvalidArgument, path + ": only RGB images are written here");
-    RGBImage rgb(image.width, image.height, image.colour_space);
-    rgb.rgb = image.pixels;
-    write_exr(path, rgb);
+    write_exr(path, image);
 }
 
 void write_png(const std::string& path, const Rgb8Image& image) {

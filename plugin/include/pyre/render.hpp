@@ -38,6 +38,13 @@ struct Image {
     int width = 0, height = 0, channels = 0;
     std::vector<float> pixels;
     std::string colour_space;  // rgb: the emission's space; "" when unknown
+
+    Image() = default;
+    // width × height pixels of `channels` zeros.
+    Image(int w, int h, int c, std::string space)
+        : width(w), height(h), channels(c),
+          pixels(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(c), 0.0f),
+          colour_space(std::move(space)) {}
     float* at(int i, int j) {
         return pixels.data() + (static_cast<std::size_t>(j) * width + i) * channels;
     }
