@@ -62,6 +62,10 @@ TEST_CASE("EXR: float RGB, colour space and metadata survive a round trip", "[co
     Image bad(4, 4, 3, "Raw");
     bad.pixels.resize(5);
     CHECK_THROWS_AS(write_exr((dir / "c.exr").string(), bad), Error);
+    // Four channels (a spectral render's bands, say) are not RGB.
+    const Image four(4, 4, 4, "Raw");
+    CHECK_THROWS_WITH(write_exr((dir / "d.exr").string(), four), Catch::Contains("RGB pixels"));
+    CHECK_FALSE(fs::exists(dir / "d.exr"));
 }
 
 TEST_CASE("PNG: exposure, the Standard view's sRGB curve, clamping only here", "[colour][image]") {
