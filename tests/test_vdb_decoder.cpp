@@ -2,7 +2,7 @@
 // compression setting and half floats, every active box and voxel compared with what
 // OpenVDB itself reads back from the same file; truncated, corrupt and foreign files.
 #include "vdb_decoder_fixtures.hpp"
-#include "mapped_file.hpp"
+#include "file_window.hpp"
 #include "vdb_tree.hpp"
 
 #include <openvdb/io/Stream.h>
@@ -39,9 +39,8 @@ void check_float_and_vec3_file(const fs::path& path, const std::string& compress
     compare_float_box(decoder, *f, *flame, box_of(Coord(-4106, -5, 4090), Coord(-4090, 5, 4100)));
 }
 
-// Decodes every grid of `path` completely.
-void decode_all(const fs::path& path) {
-    const VdbDecoder decoder(path.string());
+// Decodes every grid of `decoder` completely.
+void decode_all_of(const VdbDecoder& decoder) {
     for (const auto& g : decoder.grids()) {
         // At most 64^3 voxels (a corrupt mask or origin can make the box huge).
         const VdbIndexBox b = widened(decoder.active_box(g), 1);
@@ -51,6 +50,11 @@ void decode_all(const fs::path& path) {
         std::vector<float> dst(static_cast<std::size_t>(n[0]) * n[1] * n[2] * 3);
         decoder.fill(g, b.min, n, dst.data(), 3, 0, 1.0f);
     }
+}
+
+// Decodes every grid of `path` completely.
+void decode_all(const fs::path& path) {
+    decode_all_of(VdbDecoder(path.string()));
 }
 
 }  // namespace
@@ -254,7 +258,7 @@ TEST_CASE("vdb decoder: the file window reads ranges across refills and stops at
     std::string bytes(10000, '\0');
     for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = char((i * 7 + 3) & 0xff);
     std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
-    const pyre::detail::MappedBytes file(path.string());
+    const pyre::detail::ReadableFile file(path.string());
     // A small read-ahead, so that ranges straddle refills and some reach past one.
     pyre::detail::FileWindow window(file.fd(), 9000, 64);
     std::mt19937 rng(5);
@@ -270,4 +274,35 @@ TEST_CASE("vdb decoder: the file window reads ranges across refills and stops at
     window.set_limit(20000);
     CHECK(std::memcmp(window.bytes(9990, 10), bytes.data() + 9990, 10) == 0);
     CHECK_THROWS_WITH(window.bytes(9995, 10), Catch::Contains("the file ends before byte 10005"));
+}
+
+TEST_CASE("vdb decoder: a file cut short after it was opened gives an error, not SIGBUS",
+          "[vdb_decoder]") {
+    const auto dir = scratch("shrinking");
+    const auto path = dir / "shrinking.vdb";
+    openvdb::MetaMap meta;
+    add_meta(meta, "file");
+    const auto write = [&] {
+        write_vdb(path, {make_float_grid(2.0f), make_vec3_grid(openvdb::Vec3s(0.5f, -1.0f, 0.0f))},
+                  openvdb::io::COMPRESS_NONE, meta);
+    };
+    write();
+    const auto whole = fs::file_size(path);
+    for (const bool trees_read : {false, true}) {
+        for (const double keep : {0.99, 0.5}) {
+            INFO("cut to " << keep << " of the file, " << (trees_read ? "after" : "before")
+                           << " the trees were read");
+            const VdbDecoder decoder(path.string());  // header and descriptors read
+            if (trees_read)
+                for (const auto& g : decoder.grids()) (void)decoder.active_box(g);
+            fs::resize_file(path, static_cast<std::uintmax_t>(keep * double(whole)));
+            try {
+                decode_all_of(decoder);
+                FAIL_CHECK("no error");
+            } catch (const std::runtime_error& e) {
+                CHECK_THAT(e.what(), Catch::Contains("truncated"));
+            }
+            write();
+        }
+    }
 }

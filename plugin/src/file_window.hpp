@@ -1,9 +1,9 @@
 #pragma once
-// Byte ranges of an open file read with pread into one reused buffer, for data that is
-// read once from front to back (a VDB grid's leaf buffers). On a virtual machine each
-// page of a file mapping costs a fault (~2 µs) the first time a process touches it,
-// while the kernel copies page-cache pages at several GB/s: a 29 MB VDB file is read in
-// 7 ms this way, against 18 ms touched through a mapping.
+// Byte ranges of an open file read with pread into one reused buffer (vdb_decoder.cpp).
+// Unlike a mapping, a file that shrinks while it is read gives an error, not SIGBUS; and
+// on a virtual machine each page of a mapping costs a fault (~2 µs) the first time a
+// process touches it, while the kernel copies page-cache pages at several GB/s: a 29 MB
+// VDB file is read in 7 ms this way, against 18 ms touched through a mapping.
 #include <algorithm>
 #include <cerrno>
 #include <cstddef>
@@ -11,9 +11,36 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace pyre::detail {
+
+// A file open for reading, and its size when opened.
+class ReadableFile {
+  public:
+    // Throws std::runtime_error with the reason (the caller names the file).
+    explicit ReadableFile(const std::string& path) {
+        fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd_ < 0) throw std::runtime_error("cannot be opened for reading");
+        struct stat st {};
+        if (::fstat(fd_, &st) != 0 || st.st_size <= 0) {
+            ::close(fd_);
+            throw std::runtime_error("cannot read its size");
+        }
+        size_ = static_cast<std::size_t>(st.st_size);
+    }
+    ~ReadableFile() { ::close(fd_); }
+    ReadableFile(const ReadableFile&) = delete;
+    ReadableFile& operator=(const ReadableFile&) = delete;
+    int fd() const { return fd_; }
+    std::size_t size() const { return size_; }
+
+  private:
+    int fd_ = -1;
+    std::size_t size_ = 0;
+};
 
 class FileWindow {
   public:

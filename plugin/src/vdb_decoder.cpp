@@ -3,7 +3,7 @@
 // MetaMap::readMeta, math/Maps.h), the trees in vdb_tree.cpp.
 #include "vdb_decoder.hpp"
 
-#include "mapped_file.hpp"
+#include "file_window.hpp"
 #include "vdb_tree.hpp"
 
 #include <algorithm>
@@ -12,9 +12,6 @@
 #include <cstdlib>
 #include <memory>
 #include <mutex>
-
-#include <sys/mman.h>
-#include <unistd.h>
 
 namespace pyre::detail {
 
@@ -94,6 +91,21 @@ int components_of(const std::string& tree_type) {
     return 0;
 }
 
+// parse(data, n) over the file's bytes [pos, pos + n), read through `file`: n is first
+// at most `guess`, then twice as many while the parse runs past the bytes read
+// (VdbTruncated) and [pos, end) goes on. The bytes are valid during the parse only.
+template <class Parse>
+auto parse_part(FileWindow& file, std::size_t pos, std::size_t end, std::size_t guess,
+                Parse&& parse) {
+    for (std::size_t n = std::min(guess, end - pos);; n = std::min(2 * n, end - pos)) {
+        try {
+            return parse(file.bytes(pos, n), n);
+        } catch (const VdbTruncated&) {
+            if (n == end - pos) throw;
+        }
+    }
+}
+
 std::array<double, 3> read_vec3d(ByteCursor& c) {
     std::array<double, 3> v;
     for (double& x : v) x = c.read<double>();
@@ -102,8 +114,9 @@ std::array<double, 3> read_vec3d(ByteCursor& c) {
 
 // math::Transform::read: the map's type name, then its data (math/Maps.h). Only the
 // axis-aligned linear maps become voxel_size_m/world_origin_m; for the others the
-// problem is recorded and, where the map's size is known, the tree is still located.
-void read_transform(ByteCursor& c, GridRecord& g) {
+// problem is recorded and, where the map's size is known, the tree is still located
+// (tree_pos: `base` is the file position of the cursor's byte 0).
+void read_transform(ByteCursor& c, std::size_t base, GridRecord& g) {
     const std::string type = c.read_string();
     std::array<double, 3> scale{1.0, 1.0, 1.0}, translation{0.0, 0.0, 0.0};
     if (type == "ScaleMap" || type == "UniformScaleMap") {
@@ -132,7 +145,7 @@ void read_transform(ByteCursor& c, GridRecord& g) {
         g.transform_problem = "has a " + type + " transform, not an axis-aligned linear map";
         return;  // its size is unknown: the tree cannot be found
     }
-    g.tree_pos = c.pos();
+    g.tree_pos = base + c.pos();
     g.tree_located = true;
     if (!g.transform_problem.empty()) return;
     for (int a = 0; a < 3; ++a) {
@@ -262,8 +275,8 @@ void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& gri
 
 }  // namespace
 
-// A grid's tree: its topology parsed from the mapped file, its leaf buffers located by
-// reading them (FileWindow). Positions are the file's.
+// A grid's tree: its topology parsed, its leaf buffers located. Positions are the
+// file's.
 struct ParsedGrid {
     VdbTree tree;
 };
@@ -271,7 +284,7 @@ struct ParsedGrid {
 struct VdbDecoder::Impl {
     explicit Impl(const std::string& path) : file(path) {}
 
-    MappedBytes file;
+    ReadableFile file;
     VdbMetadata file_metadata;
     std::vector<GridRecord> records;  // sorted by name (stable), as grids
     std::vector<VdbGridInfo> grids;
@@ -279,9 +292,6 @@ struct VdbDecoder::Impl {
     mutable std::vector<std::unique_ptr<ParsedGrid>> trees;
     mutable std::unique_ptr<std::mutex[]> tree_mutexes;
 
-    const unsigned char* bytes() const {
-        return reinterpret_cast<const unsigned char*>(file.data());
-    }
     void read_header();
     const GridRecord& record(const VdbGridInfo& grid) const;
     const ParsedGrid& tree(const VdbGridInfo& grid) const;
@@ -289,67 +299,95 @@ struct VdbDecoder::Impl {
 
 void VdbDecoder::Impl::read_header() {
     const std::size_t size = file.size();
+    FileWindow window(file.fd(), size, 64 << 10);
+    constexpr std::size_t guess = 4096;  // a descriptor, a grid's metadata and transform
     const std::string header_where = "the file header";
-    ByteCursor c(bytes(), size, 0, header_where);
-    if (c.read<std::int64_t>() != kVdbMagic)
-        throw std::runtime_error("not a VDB file (no OpenVDB magic number)");
-    const auto version = c.read<std::uint32_t>();
-    if (version < kFirstFileVersion || version > kLastFileVersion)
-        throw VdbUnsupported("file format version " + std::to_string(version) +
-                             " (read: " + std::to_string(kFirstFileVersion) + " to " +
-                             std::to_string(kLastFileVersion) + ")");
-    c.take(2 * 4);  // library major and minor version
-    const bool has_grid_offsets = c.read<std::uint8_t>() != 0;
-    c.take(36);  // UUID
     const std::string metadata_where = "the file metadata";
-    ByteCursor m(bytes(), size, c.pos(), metadata_where);
-    file_metadata = read_metadata(m);
-    if (!has_grid_offsets) throw VdbUnsupported("a file written to a stream (no grid offsets)");
+    struct Header {
+        bool has_grid_offsets = false;
+        VdbMetadata metadata;
+        std::size_t end = 0;
+    };
+    const Header header = parse_part(window, 0, size, 64 << 10, [&](const unsigned char* p, std::size_t n) {
+        ByteCursor c(p, n, 0, header_where);
+        if (c.read<std::int64_t>() != kVdbMagic)
+            throw std::runtime_error("not a VDB file (no OpenVDB magic number)");
+        const auto version = c.read<std::uint32_t>();
+        if (version < kFirstFileVersion || version > kLastFileVersion)
+            throw VdbUnsupported("file format version " + std::to_string(version) +
+                                 " (read: " + std::to_string(kFirstFileVersion) + " to " +
+                                 std::to_string(kLastFileVersion) + ")");
+        c.take(2 * 4);  // library major and minor version
+        Header h;
+        h.has_grid_offsets = c.read<std::uint8_t>() != 0;
+        c.take(36);  // UUID
+        ByteCursor m(p, n, c.pos(), metadata_where);
+        h.metadata = read_metadata(m);
+        h.end = m.pos();
+        return h;
+    });
+    file_metadata = header.metadata;
+    if (!header.has_grid_offsets) throw VdbUnsupported("a file written to a stream (no grid offsets)");
 
     const std::string descriptors_where = "the grid descriptors";
-    ByteCursor d(bytes(), size, m.pos(), descriptors_where);
-    const auto grid_count = d.read<std::int32_t>();
-    if (grid_count < 0) d.corrupt("a negative grid count");
+    const auto grid_count = parse_part(window, header.end, size, 4, [&](const unsigned char* p, std::size_t n) {
+        ByteCursor d(p, n, 0, descriptors_where);
+        const auto count = d.read<std::int32_t>();
+        if (count < 0) d.corrupt("a negative grid count");
+        return count;
+    });
+    std::size_t descriptor_pos = header.end + 4;
     for (std::int32_t i = 0; i < grid_count; ++i) {
         // GridDescriptor::read, then seekToEnd for the next one.
-        const std::size_t start = d.pos();
-        GridRecord g;
-        g.unique_name = d.read_string();
-        g.info.name = g.unique_name.substr(0, g.unique_name.find(kUniqueNameSeparator));
-        g.tree_type = d.read_string();
-        const std::string suffix = kHalfFloatSuffix;
-        if (g.tree_type.size() > suffix.size() &&
-            g.tree_type.compare(g.tree_type.size() - suffix.size(), suffix.size(), suffix) == 0) {
-            g.info.half = true;
-            g.tree_type.resize(g.tree_type.size() - suffix.size());
-        }
-        g.info.value_type = value_type_of(g.tree_type);
-        g.instance_parent = d.read_string();
-        const auto grid_pos = d.read<std::int64_t>();
-        (void)d.read<std::int64_t>();  // block position: the buffers follow the topology
-        const auto end_pos = d.read<std::int64_t>();
-        if (grid_pos < std::int64_t(d.pos()) || end_pos < grid_pos ||
-            std::uint64_t(end_pos) <= start)
-            d.corrupt("grid '" + g.info.name + "' has offsets out of order");
-        if (std::uint64_t(end_pos) > size)
+        const std::size_t start = descriptor_pos;
+        GridRecord g = parse_part(window, start, size, guess, [&](const unsigned char* p, std::size_t n) {
+            ByteCursor d(p, n, 0, descriptors_where);
+            GridRecord r;
+            r.unique_name = d.read_string();
+            r.info.name = r.unique_name.substr(0, r.unique_name.find(kUniqueNameSeparator));
+            r.tree_type = d.read_string();
+            const std::string suffix = kHalfFloatSuffix;
+            if (r.tree_type.size() > suffix.size() &&
+                r.tree_type.compare(r.tree_type.size() - suffix.size(), suffix.size(), suffix) == 0) {
+                r.info.half = true;
+                r.tree_type.resize(r.tree_type.size() - suffix.size());
+            }
+            r.info.value_type = value_type_of(r.tree_type);
+            r.instance_parent = d.read_string();
+            const auto grid_pos = d.read<std::int64_t>();
+            (void)d.read<std::int64_t>();  // block position: the buffers follow the topology
+            const auto end_pos = d.read<std::int64_t>();
+            if (grid_pos < std::int64_t(start + d.pos()) || end_pos < grid_pos ||
+                std::uint64_t(end_pos) <= start)
+                d.corrupt("grid '" + r.info.name + "' has offsets out of order");
+            r.tree_pos = std::size_t(grid_pos);  // the grid's header, for now
+            r.end_pos = std::size_t(end_pos);
+            return r;
+        });
+        if (g.end_pos > size)
             throw std::runtime_error("truncated: grid '" + g.info.name + "' ends at byte " +
-                                     std::to_string(end_pos) + " of a " + std::to_string(size) +
+                                     std::to_string(g.end_pos) + " of a " + std::to_string(size) +
                                      "-byte file");
 
         // Archive::readGrid: compression flags, metadata, transform; the tree follows.
         const std::string grid_where = "grid '" + g.info.name + "' metadata and transform";
-        ByteCursor h(bytes(), size, std::size_t(grid_pos), grid_where);
-        g.compression = h.read<std::uint32_t>();
-        g.info.metadata = read_metadata(h);
-        // Archive::readGrid removes the delayed-load table; so does this reader.
-        g.info.metadata.erase(
-            std::remove_if(g.info.metadata.begin(), g.info.metadata.end(),
-                           [](const auto& e) { return e.first == "file_delayed_load"; }),
-            g.info.metadata.end());
-        read_transform(h, g);
-        g.end_pos = std::size_t(end_pos);
+        const std::size_t grid_pos = g.tree_pos;
+        g = parse_part(window, grid_pos, g.end_pos, guess, [&](const unsigned char* p, std::size_t n) {
+            GridRecord r = g;
+            ByteCursor h(p, n, 0, grid_where);
+            r.compression = h.read<std::uint32_t>();
+            r.info.metadata = read_metadata(h);
+            // Archive::readGrid removes the delayed-load table; so does this reader.
+            r.info.metadata.erase(
+                std::remove_if(r.info.metadata.begin(), r.info.metadata.end(),
+                               [](const auto& e) { return e.first == "file_delayed_load"; }),
+                r.info.metadata.end());
+            r.tree_pos = 0;
+            read_transform(h, grid_pos, r);
+            return r;
+        });
+        descriptor_pos = g.end_pos;
         records.push_back(std::move(g));
-        d = ByteCursor(bytes(), size, std::size_t(end_pos), descriptors_where);
     }
     // io::File keeps the descriptors in a multimap by name.
     std::stable_sort(records.begin(), records.end(), [](const GridRecord& a, const GridRecord& b) {
@@ -395,7 +433,12 @@ const ParsedGrid& VdbDecoder::Impl::tree(const VdbGridInfo& grid) const {
         coding.compression = o.compression;
         auto parsed = std::make_unique<ParsedGrid>();
         FileWindow window(file.fd(), o.end_pos);
-        parsed->tree = read_vdb_tree(bytes(), o.end_pos, o.tree_pos, coding, o.info.name, window);
+        std::size_t topology_bytes = 0;
+        parsed->tree = parse_part(window, o.tree_pos, o.end_pos, std::size_t(1) << 20,
+                                  [&](const unsigned char* p, std::size_t n) {
+                                      return read_vdb_topology(p, n, coding, o.info.name, &topology_bytes);
+                                  });
+        locate_vdb_leaves(parsed->tree, window, o.tree_pos + topology_bytes, o.end_pos, o.info.name);
         trees[owner] = std::move(parsed);
     }
     return *trees[owner];

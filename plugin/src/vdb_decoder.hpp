@@ -1,9 +1,10 @@
 #pragma once
 // Reading OpenVDB files without OpenVDB: the header, metadata, grid descriptors and
 // transforms, and the values of float and vec3s grids of the standard 5-4-3 tree,
-// decoded straight from the mapped file into dense arrays. No tree is built, so a
-// render needs neither OpenVDB's start-up (the dynamic loader binds ~69,000 of its
-// symbols) nor the memory of the trees.
+// read with pread (a file that shrinks meanwhile is an error, not SIGBUS) and decoded
+// straight into dense arrays. No tree is built, so a render needs neither OpenVDB's
+// start-up (the dynamic loader binds ~69,000 of its symbols) nor the memory of the
+// trees.
 //
 // The format is OpenVDB's (file versions 222 and later, OpenVDB 3 onwards): see
 // openvdb/io/Archive.cc (header, descriptors, grid compression), tree/RootNode.h,
@@ -60,7 +61,7 @@ struct VdbGridInfo {
 
 class VdbDecoder {
   public:
-    // Maps `path` and reads the header, file metadata and every grid's descriptor,
+    // Opens `path` and reads the header, file metadata and every grid's descriptor,
     // metadata and transform. Throws std::runtime_error with the reason (the caller
     // names the file) when it is malformed or truncated, VdbUnsupported as above.
     explicit VdbDecoder(const std::string& path);

@@ -18,7 +18,7 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
 namespace pyre::detail {
 
 void ByteCursor::truncated() const {
-    throw std::runtime_error("truncated in " + where());
+    throw VdbTruncated("truncated in " + where());
 }
 
 void ByteCursor::corrupt(const std::string& why) const {
@@ -281,11 +281,10 @@ Coord read_root_key(ByteCursor& c) {
 
 }  // namespace
 
-VdbTree read_vdb_tree(const unsigned char* data, std::size_t size, std::size_t tree_pos,
-                      VdbValueCoding coding, const std::string& grid, FileWindow& file) {
+VdbTree read_vdb_topology(const unsigned char* data, std::size_t size, VdbValueCoding coding,
+                          const std::string& grid, std::size_t* topology_bytes) {
     const std::string topology_where = "grid '" + grid + "' topology";
-    const std::string buffers_where = "grid '" + grid + "' leaf buffers";
-    ByteCursor c(data, size, tree_pos, topology_where);
+    ByteCursor c(data, size, 0, topology_where);
     const int nc = coding.components;
 
     // TreeBase::readTopology: the buffer count (1 since OpenVDB 3), then
@@ -327,22 +326,28 @@ VdbTree read_vdb_tree(const unsigned char* data, std::size_t size, std::size_t t
     for (auto& child : children)
         tree.leaves.insert(tree.leaves.end(), child.leaves.begin(), child.leaves.end());
 
+    *topology_bytes = c.pos();
+    return tree;
+}
+
+void locate_vdb_leaves(VdbTree& tree, FileWindow& file, std::size_t pos, std::size_t end,
+                       const std::string& grid) {
+    const std::string buffers_where = "grid '" + grid + "' leaf buffers";
     // LeafNode::readBuffers: the value mask again (io::File seeks past it and keeps the
-    // topology's), then the values. Only each leaf's header is parsed, read through
-    // `file`, to find where its values end and the next leaf begins.
-    const std::size_t max_header = 64 + 1 + 2 * 4 * static_cast<std::size_t>(nc) + 512 / 8 + 8;
-    std::size_t pos = c.pos();
+    // topology's), then the values. Only each leaf's header is parsed, to find where its
+    // values end and the next leaf begins.
+    const std::size_t max_header =
+        64 + 1 + 2 * 4 * static_cast<std::size_t>(tree.coding.components) + 512 / 8 + 8;
     for (VdbLeaf& leaf : tree.leaves) {
-        const std::size_t n = std::min(max_header, size - pos);
+        const std::size_t n = std::min(max_header, end - pos);
         ByteCursor h(file.bytes(pos, n), n, 0, buffers_where);
         h.take(64);
         const std::size_t block = skip_compressed_values(h, tree.coding, leaf.value_mask.data(), 512);
-        if (block > size - pos - h.pos()) h.truncated();
+        if (block > end - pos - h.pos()) h.truncated();
         leaf.buffer_pos = pos + 64;
         leaf.buffer_size = h.pos() - 64 + block;
         pos += h.pos() + block;
     }
-    return tree;
 }
 
 void decode_vdb_leaf(const unsigned char* record, std::size_t record_size,

@@ -8,13 +8,19 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace pyre::detail {
 
+// What ByteCursor throws when a read runs past its bytes: "truncated in <where>".
+struct VdbTruncated : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
 // Reads forwards through bytes [0, size) from `pos`; every read past the end throws
-// std::runtime_error("truncated in <where>"). `where` must outlive the cursor.
+// VdbTruncated. `where` must outlive the cursor.
 class ByteCursor {
   public:
     ByteCursor(const unsigned char* data, std::size_t size, std::size_t pos,
@@ -103,13 +109,18 @@ struct VdbTree {
     std::vector<VdbLeaf> leaves;  // in the order of the file's leaf buffers
 };
 
-// Reads a Tree_<float|vec3s>_5_4_3 whose topology starts at data[tree_pos] (the int32
-// buffer count; `data` holds the file's bytes up to `size`, the grid's end), then walks
-// its leaf buffers to record where each leaf's values lie, reading the same bytes
-// through `file`: once over the grid, so faster than touching its mapping.
-// `coding.background` is read from the file. Throws std::runtime_error naming `grid`.
-VdbTree read_vdb_tree(const unsigned char* data, std::size_t size, std::size_t tree_pos,
-                      VdbValueCoding coding, const std::string& grid, FileWindow& file);
+// Reads the topology of a Tree_<float|vec3s>_5_4_3 from data[0, size) (data[0] is its
+// int32 buffer count); `coding.background` is read there too. The leaves are not
+// located yet. Sets *topology_bytes to the topology's length: the leaf buffers follow
+// it. Throws std::runtime_error naming `grid` (VdbTruncated when it runs past `size`).
+VdbTree read_vdb_topology(const unsigned char* data, std::size_t size, VdbValueCoding coding,
+                          const std::string& grid, std::size_t* topology_bytes);
+
+// Walks the tree's leaf buffers, the file's bytes [pos, end) read through `file`, to
+// record where each leaf's values lie (only each leaf's header is parsed). Throws
+// std::runtime_error naming `grid`.
+void locate_vdb_leaves(VdbTree& tree, FileWindow& file, std::size_t pos, std::size_t end,
+                       const std::string& grid);
 
 // The 512 values of `leaf` (x-major, as stored) into out[512·components], from its
 // record: the leaf.buffer_size bytes at its buffer_pos.
