@@ -1,14 +1,13 @@
 #pragma once
 // A read-only private mapping of a whole file (for vdb_reader.cpp, which parses a file
 // in place through OpenVDB).
+#include "file_window.hpp"
+
 #include <cstddef>
 #include <stdexcept>
 #include <string>
 
-#include <fcntl.h>
 #include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 namespace pyre::detail {
 
@@ -16,16 +15,9 @@ class MappedBytes {
   public:
     // Throws std::runtime_error with the reason (the caller names the file).
     explicit MappedBytes(const std::string& path) {
-        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-        if (fd < 0) throw std::runtime_error("cannot be opened for reading");
-        struct stat st {};
-        if (::fstat(fd, &st) != 0 || st.st_size <= 0) {
-            ::close(fd);
-            throw std::runtime_error("cannot read its size");
-        }
-        size_ = static_cast<std::size_t>(st.st_size);
-        void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
-        ::close(fd);
+        const ReadableFile file(path);
+        size_ = file.size();
+        void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, file.fd(), 0);
         if (p == MAP_FAILED) throw std::runtime_error("cannot be mapped into memory");
         data_ = static_cast<char*>(p);
     }
