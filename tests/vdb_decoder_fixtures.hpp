@@ -262,28 +262,24 @@ inline VdbIndexBox box_of(Coord lo, Coord hi) {
     return b;
 }
 
+// The decoded value holds a T equal to OpenVDB's metadata value of type MetaT.
+template <class T, class MetaT>
+bool same_typed_meta(const VdbMetaValue& v, const openvdb::Metadata& m) {
+    return std::holds_alternative<T>(v) && std::get<T>(v) == static_cast<const MetaT&>(m).value();
+}
+
 // The decoded value of a metadata entry equals OpenVDB's, type and all.
 inline bool same_meta(const VdbMetaValue& v, const openvdb::Metadata& m) {
     const std::string type = m.typeName();
-    if (type == "bool")
-        return std::holds_alternative<bool>(v) &&
-               std::get<bool>(v) == static_cast<const openvdb::BoolMetadata&>(m).value();
-    if (type == "int32")
-        return std::holds_alternative<std::int32_t>(v) &&
-               std::get<std::int32_t>(v) == static_cast<const openvdb::Int32Metadata&>(m).value();
-    if (type == "int64")
-        return std::holds_alternative<std::int64_t>(v) &&
-               std::get<std::int64_t>(v) == static_cast<const openvdb::Int64Metadata&>(m).value();
-    if (type == "float")
+    if (type == "bool") return same_typed_meta<bool, openvdb::BoolMetadata>(v, m);
+    if (type == "int32") return same_typed_meta<std::int32_t, openvdb::Int32Metadata>(v, m);
+    if (type == "int64") return same_typed_meta<std::int64_t, openvdb::Int64Metadata>(v, m);
+    if (type == "float")  // bit for bit (-0 and NaN payloads too)
         return std::holds_alternative<float>(v) &&
                bits_of(std::get<float>(v)) ==
                    bits_of(static_cast<const openvdb::FloatMetadata&>(m).value());
-    if (type == "double")
-        return std::holds_alternative<double>(v) &&
-               std::get<double>(v) == static_cast<const openvdb::DoubleMetadata&>(m).value();
-    if (type == "string")
-        return std::holds_alternative<std::string>(v) &&
-               std::get<std::string>(v) == static_cast<const openvdb::StringMetadata&>(m).value();
+    if (type == "double") return same_typed_meta<double, openvdb::DoubleMetadata>(v, m);
+    if (type == "string") return same_typed_meta<std::string, openvdb::StringMetadata>(v, m);
     return std::holds_alternative<std::monostate>(v);  // vectors, matrices, ...
 }
 
