@@ -237,9 +237,10 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     // faulted in, for the worker threads too: here a fresh 4 KiB page costs 5-13 µs the
     // first time it is touched, and these buffers alone span ~3000 of them at 512x512.
     detail::share_one_malloc_arena();
+    // Float RGB pixels and their half-float encoding, plus 4 MiB, all faulted in.
     const std::size_t pixels = std::size_t(o.width) * std::size_t(o.height);
-    const detail::HeapReservation heap(pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20),
-                                       pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20));
+    const std::size_t heap_bytes = pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20);
+    const detail::HeapReservation heap(heap_bytes, heap_bytes);
     std::optional<Camera> camera;
     for (const FramePaths& frame : plan.frames) {
         // pyre's own VDB decoder; what it does not read goes through OpenVDB.
