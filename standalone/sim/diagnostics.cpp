@@ -106,6 +106,22 @@ GasSpeeds gas_speeds(const FrameFields& f, const Scene& scene) {
     return {hot, cold};
 }
 
+double luminous_height_m(const FrameFields& f, const Scene& scene) {
+    const Dims d = f.T_K.dims();
+    constexpr double kGreen_m = 550e-9, kSecondRadiation_m_K = 1.438776877e-2;  // hc/k
+    const double luminous_K = 1.0 / (1.0 / scene.T_max_K + std::log(100.0) * kGreen_m / kSecondRadiation_m_K);
+    int top = -1;
+#pragma omp parallel for schedule(static) reduction(max : top) if (parallel_worth(d.count()))
+    for (int k = 0; k < d.nz; ++k)
+        for (int j = d.ny - 1; j > top; --j)
+            for (int i = 0; i < d.nx; ++i)
+                if (f.T_K(i, j, k) > float(luminous_K)) {
+                    top = std::max(top, j);
+                    break;
+                }
+    return (top + 1) * f.T_K.h_m();
+}
+
 double speed_bound_m_per_s(const Scene& scene) {
     double v_f = 0.0;
     for (const FuelSource& s : scene.sources) v_f = std::max(v_f, std::fabs(s.speed_m_per_s));

@@ -29,6 +29,13 @@ GasSpeeds gas_speeds(const FrameFields& fields, const Scene& scene);
 // under the largest buoyancy, sqrt(2 alpha (T_max - T_air) H).
 double speed_bound_m_per_s(const Scene& scene);
 
+// The luminous flame height: from the domain floor to the top of the highest scalar
+// cell whose black-body radiance at 550 nm is at least 1 % of that at T_max (by Wien's
+// approximation, T > 1 / (1/T_max + ln 100 · λk/hc): 1479 K for T_max = 2000 K), what
+// a camera exposed for the flame sees. Its oscillation is the puffing of buoyant fires
+// (docs/simulator.md, "Puffing"). 0 when no cell is that hot.
+double luminous_height_m(const FrameFields& fields, const Scene& scene);
+
 // The blue core (phi > 0) above a disc nozzle, measured along the nozzle's axis from
 // its exit plane (the top of the cells the nozzle occupies).
 struct CoreShape {
