@@ -145,10 +145,14 @@ int main(int argc, char** argv) {
     write_vdb_atomic(in_path, {vol.temperature, vol.density}, openvdb::MetaMap());
     const BakedEmission baked = baker.bake(*vol.temperature, vol.density.get(), 1.0);
     std::vector<double> e2e, plain;
+    // The peer reads with OpenVDB alone; the bake also checks every block with pyre's
+    // decoder first (VdbReadOptions::check_first), and that cost is part of the ratio.
+    VdbReadOptions openvdb_alone;
+    openvdb_alone.check_first = false;
     for (int r = 0; r < runs; ++r) {
         // Alternate the two so drifting machine load hits both alike.
         plain.push_back(seconds([&] {
-            const VdbFile f = read_vdb(in_path);
+            const VdbFile f = read_vdb(in_path, openvdb_alone);
             openvdb::GridCPtrVec grids(f.grids.begin(), f.grids.end());
             grids.push_back(baked.emission);
             for (const auto& b : baked.bands) grids.push_back(b);

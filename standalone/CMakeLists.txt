@@ -57,7 +57,7 @@ target_link_libraries(pyre_povray PUBLIC pyre_vdb PRIVATE pyre_cli_support pyre_
 # Frame output (baked emission, metadata) and checkpoints of `pyre simulate`.
 add_library(pyre_simulate_io STATIC simulate_output.cpp checkpoint.cpp)
 target_include_directories(pyre_simulate_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pyre_simulate_io PUBLIC pyre_vdb pyre_scene pyre_sim PRIVATE fmt::fmt pyre_warnings)
+target_link_libraries(pyre_simulate_io PUBLIC pyre_vdb pyre_scene pyre_sim PRIVATE fmt::fmt ZLIB::ZLIB pyre_warnings)
 
 add_executable(pyre ${PYRE_CLI_SOURCES})
 target_link_libraries(pyre PRIVATE pyre_core pyre_cli_support CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS}

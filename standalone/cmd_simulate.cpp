@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "pyre/error.hpp"
+#include "pyre/output_file.hpp"
 #include "pyre/grid_io.hpp"
 #include "sim/fire_solver.hpp"
 #include "sim/scene_file.hpp"
@@ -16,6 +17,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 
 namespace fs = std::filesystem;
@@ -66,6 +69,7 @@ std::string describe_frame(const sim::FrameFields& fields, const sim::Scene& sce
     const sim::GasSpeeds speeds = sim::gas_speeds(fields, scene);
     std::string text = fmt::format("hot gas {:.3g} m/s, cold air {:.3g} m/s (bound {:.3g} m/s)", speeds.hot_max_m_per_s,
                                    speeds.cold_max_m_per_s, sim::speed_bound_m_per_s(scene));
+    text += fmt::format(", flame height {:.4g} m", sim::luminous_height_m(fields, scene));
     for (const sim::FuelSource& source : scene.sources) {
         if (source.shape != sim::SourceShape::Disc) continue;
         const sim::CoreShape core = sim::core_shape(fields, scene, source);
@@ -76,6 +80,25 @@ std::string describe_frame(const sim::FrameFields& fields, const sim::Scene& sce
     }
     return text;
 }
+
+// DIR/simulate.log, kept whole: every line appended rewrites it atomically (a full
+// disk is an error at the frame it happens, not a truncated log). A resumed run
+// appends to what is there.
+class RunLog {
+  public:
+    explicit RunLog(std::string path) : path_(std::move(path)) {
+        std::ifstream in(path_, std::ios::binary);
+        if (in) text_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    void append(const std::string& line) {
+        text_ += line;
+        write_file_atomic(path_, text_);
+    }
+
+  private:
+    std::string path_;
+    std::string text_;
+};
 
 void prepare_output_dir(const std::string& dir) {
     std::error_code ec;
@@ -124,8 +147,9 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
         adapting_white_K = info.adapting_white_K;
         if (!global.quiet)
             std::fprintf(stderr, "pyre simulate: resuming %s after frame %d\n", scene_name.c_str(), info.frames_done);
-    } else if (opt.resume && !global.quiet) {
-        std::fprintf(stderr, "pyre simulate: no checkpoint in %s: starting from the beginning\n",
+    } else if (opt.resume) {
+        // Even with --quiet: the run the user asked to continue starts again.
+        std::fprintf(stderr, "pyre simulate: warning: --resume: no checkpoint in %s: starting again from frame 1\n",
                      checkpoint_dir(opt.out_dir).c_str());
     }
 
@@ -135,13 +159,9 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
     const bool log_lines = !global.quiet && !progress.enabled();
     // Per-frame solver statistics (sub-steps, MGPCG iterations and residual) are always
     // appended to DIR/simulate.log, whatever the terminal shows.
-    std::FILE* log = std::fopen((fs::path(opt.out_dir) / "simulate.log").c_str(), "a");
-    const std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_closer(log, [](std::FILE* f) {
-        return f ? std::fclose(f) : 0;
-    });
-    if (log)
-        std::fprintf(log, "# pyre simulate %s: frames %d-%d, from frame %d, %d threads, adapting white %.6g K\n",
-                     scene_name.c_str(), span.first, span.last, start, threads, adapting_white_K);
+    RunLog log((fs::path(opt.out_dir) / "simulate.log").string());
+    log.append(fmt::format("# pyre simulate {}: frames {}-{}, from frame {}, {} threads, adapting white {:.6g} K\n",
+                           scene_name, span.first, span.last, start, threads, adapting_white_K));
     int written = 0;
     const auto t0 = std::chrono::steady_clock::now();
     try {
@@ -160,15 +180,12 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                 stats.max_speed_m_per_s, describe_frame(solver.fields(), scene),
                 frame >= span.first ? "" : " (not written)");
             if (log_lines) std::fputs(line.c_str(), stderr);
-            if (log) {
-                std::fputs(line.c_str(), log);
-                std::fflush(log);
-            }
+            log.append(line);
             progress.advance();
         }
     } catch (const Error& e) {
         progress.finish();
-        if (log) std::fprintf(log, "# stopped: %s\n", e.what());
+        if (e.kind() != ErrorKind::OutputFile) log.append(fmt::format("# stopped: {}\n", e.what()));
         if (e.kind() != ErrorKind::Numerical) throw;
         const std::string kept =
             written > 0 ? fmt::format("frames {}-{} are written and valid", span.first, span.first + written - 1)

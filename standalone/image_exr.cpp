@@ -7,6 +7,7 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
+#include <ImfIO.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <ImfThreading.h>
@@ -18,6 +19,7 @@
 #include <cstddef>
 #include <exception>
 #include <memory>
+#include <ostream>
 #include <stdexcept>
 
 namespace pyre::codec {
@@ -70,9 +72,22 @@ ChannelChoice choose_channels(const std::string& path, const Imf::ChannelList& c
     return choice;
 }
 
+// Imf::OStream over an std::ostream (its failures are the stream's: the caller's
+// AtomicFile reports them).
+class ExrOStream : public Imf::OStream {
+  public:
+    explicit ExrOStream(std::ostream& os) : Imf::OStream("exr output"), os_(os) {}
+    void write(const char c[], int n) override { os_.write(c, n); }
+    std::uint64_t tellp() override { return std::uint64_t(os_.tellp()); }
+    void seekp(std::uint64_t pos) override { os_.seekp(std::streamoff(pos)); }
+
+  private:
+    std::ostream& os_;
+};
+
 }  // namespace
 
-void encode_exr_rgb(const std::string& file, const Image& image,
+void encode_exr_rgb(std::ostream& file, const Image& image,
                     const ImageMetadata& attributes, bool half) {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
@@ -106,7 +121,8 @@ void encode_exr_rgb(const std::string& file, const Image& image,
     // Line blocks are compressed on all cores (OpenEXR's thread pool).
     const int threads = std::max(1, omp_get_max_threads());
     if (Imf::globalThreadCount() < threads) Imf::setGlobalThreadCount(threads);
-    Imf::OutputFile out(file.c_str(), header, threads);
+    ExrOStream stream(file);
+    Imf::OutputFile out(stream, header, threads);
     out.setFrameBuffer(frame);
     out.writePixels(image.height);
 }

@@ -27,25 +27,17 @@ void check_image(const std::string& path, const Image& image) {
                     path + ": image buffer does not hold width x height RGB pixels");
 }
 
-// Runs `encode(temporary)` for a temporary beside `path` and renames it over `path`
-// when complete; on any failure the temporary is removed and Error(OutputFile) names
-// `path` and the reason.
+// Runs `encode(stream)` into an AtomicFile for `path` and publishes it; an encoder's
+// failure becomes Error(OutputFile) naming `path` and the reason.
 template <class Encode>
 void write_atomic(const std::string& path, Encode&& encode) {
-    require_output_directory(path);
-    const std::string tmp = temporary_path_for(path);
+    AtomicFile file(path);
     try {
-        encode(tmp);
+        encode(file.stream());
     } catch (const std::exception& e) {
-        std::remove(tmp.c_str());
         throw Error(ErrorKind::OutputFile, path + ": write failed (" + e.what() + ")");
     }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        std::remove(tmp.c_str());
-        throw Error(ErrorKind::OutputFile, path + ": rename failed (" + ec.message() + ")");
-    }
+    file.commit();
 }
 
 enum class ImageFormat { OpenEXR, PNG, Other };
@@ -78,8 +70,8 @@ void write_exr(const std::string& path, const Image& image, const ImageMetadata&
                              {"pyre:colour_space", image.colour_space}};
     attributes.insert(attributes.end(), metadata.begin(), metadata.end());
     write_atomic(
-        path, [&](const std::string& tmp) {
-            codec::encode_exr_rgb(tmp, image, attributes, pixel == ExrPixel::Half);
+        path, [&](std::ostream& out) {
+            codec::encode_exr_rgb(out, image, attributes, pixel == ExrPixel::Half);
         });
 }
 
@@ -89,8 +81,8 @@ void write_png_rgb8(const std::string& path, int width, int height,
         rgb.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 3)
         throw Error(ErrorKind::InvalidArgument,
                     path + ": image buffer does not hold width x height RGB pixels");
-    write_atomic(path, [&](const std::string& tmp) {
-        codec::encode_png_rgb8(tmp, width, height, rgb.data(), metadata);
+    write_atomic(path, [&](std::ostream& out) {
+        codec::encode_png_rgb8(out, width, height, rgb.data(), metadata);
     });
 }
 

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <ostream>
 #include <stdexcept>
 #include <vector>
 
@@ -41,7 +42,14 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
 // ---- writing --------------------------------------------------------------------------
 
-bool png_write_rows(std::FILE* file, png_uint_32 width, png_uint_32 height, png_bytepp rows,
+// libpng's write callbacks over an std::ostream (its failures are the stream's: the
+// caller's AtomicFile reports them).
+extern "C" void png_write_to_stream(png_structp png, png_bytep data, png_size_t n) {
+    static_cast<std::ostream*>(png_get_io_ptr(png))->write(reinterpret_cast<const char*>(data), std::streamsize(n));
+}
+extern "C" void png_flush_stream(png_structp png) { static_cast<std::ostream*>(png_get_io_ptr(png))->flush(); }
+
+bool png_write_rows(std::ostream& out, png_uint_32 width, png_uint_32 height, png_bytepp rows,
                     png_textp text, int text_count, PngFailure* failure) {
     png_structp png =
         png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, png_fail, png_ignore_warning);
@@ -59,7 +67,7 @@ bool png_write_rows(std::FILE* file, png_uint_32 width, png_uint_32 height, png_
         png_destroy_write_struct(&png, &info);
         return false;
     }
-    png_init_io(png, file);
+    png_set_write_fn(png, &out, png_write_to_stream, png_flush_stream);
     png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     if (text_count > 0) png_set_text(png, info, text, text_count);
@@ -152,7 +160,7 @@ std::string text_chunk(const PngReader& r, const char* key) {
 
 }  // namespace
 
-void encode_png_rgb8(const std::string& file, int width, int height, const std::uint8_t* rgb,
+void encode_png_rgb8(std::ostream& out, int width, int height, const std::uint8_t* rgb,
                      const ImageMetadata& text) {
     std::vector<png_text> chunks(text.size());
     for (std::size_t i = 0; i < text.size(); ++i) {
@@ -168,14 +176,11 @@ void encode_png_rgb8(const std::string& file, int width, int height, const std::
     for (int y = 0; y < height; ++y)
         rows[static_cast<std::size_t>(y)] = const_cast<png_bytep>(
             rgb + static_cast<std::size_t>(y) * static_cast<std::size_t>(width) * 3);
-    FilePtr out(std::fopen(file.c_str(), "wb"));
-    if (!out) throw std::runtime_error(std::strerror(errno));
     PngFailure failure;
-    if (!png_write_rows(out.get(), static_cast<png_uint_32>(width),
+    if (!png_write_rows(out, static_cast<png_uint_32>(width),
                         static_cast<png_uint_32>(height), rows.data(), chunks.data(),
                         static_cast<int>(chunks.size()), &failure))
         throw std::runtime_error(failure.message);
-    if (std::fclose(out.release()) != 0) throw std::runtime_error(std::strerror(errno));
 }
 
 Image decode_png(const std::string& path) {

@@ -16,7 +16,10 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <algorithm>
+#include <csignal>
 #include <map>
+#include <thread>
 #include <string>
 
 namespace {
@@ -36,6 +39,9 @@ bool needs_openvdb_module(int argc, char** argv) {
 
 int main(int argc, char** argv) {
     using namespace pyre::cli;
+    // A file size limit (RLIMIT_FSIZE) makes writes fail with EFBIG, reported as exit 4
+    // naming the file, instead of killing the process half-way through an output.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{"pyre: physically based fire (Nguyen, Fedkiw & Jensen 2002) - simulate, "
                  "bake black-body emission, render with the ray marcher"};
     app.set_version_flag("--version", std::string("pyre ") + pyre::version_string());
@@ -67,6 +73,12 @@ int main(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return app.exit(e) == 0 ? 0 : 2;
+    }
+    const int hardware_threads = std::max(1u, std::thread::hardware_concurrency());
+    if (global.threads > 4 * hardware_threads) {
+        std::fprintf(stderr, "pyre: error: --threads %d: more than 4x the %d hardware threads of this machine\n",
+                     global.threads, hardware_threads);
+        return 2;
     }
     if (global.threads > 0) omp_set_num_threads(global.threads);
 

@@ -25,13 +25,15 @@ endfunction()
 add_library(pyre_test_main OBJECT test_main.cpp)
 target_link_libraries(pyre_test_main PRIVATE Catch2::Catch2)
 
-pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp
+pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp test_output_file.cpp
               LIBS pyre_test_main pyre_cli_support)
+target_include_directories(test_infrastructure PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 pyre_add_test(test_scene_file SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
 pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp test_colour_image.cpp
               test_display_view.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)
-pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp LIBS pyre_test_main)
+pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp test_full_disk_cli.cpp test_bake_mutants.cpp
+              LIBS pyre_test_main)
 pyre_add_test(test_vdb_decoder SOURCES test_vdb_decoder.cpp test_vdb_decoder_layout.cpp LIBS pyre_test_main)
 target_include_directories(test_vdb_decoder PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
 pyre_add_test(test_render SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp

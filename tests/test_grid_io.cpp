@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <sys/stat.h>
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -42,6 +44,10 @@ TEST_CASE("bad VDB inputs are named and explained", "[grid_io]") {
     { std::ofstream(dir / "text.vdb") << "hello, not a vdb"; }
     CHECK_THROWS_WITH(pyre::read_vdb((dir / "text.vdb").string()),
                       Catch::Contains("not an OpenVDB file"));
+    // A FIFO would block the reader for ever.
+    REQUIRE(::mkfifo((dir / "fifo.vdb").c_str(), 0600) == 0);
+    CHECK_THROWS_WITH(pyre::read_vdb((dir / "fifo.vdb").string()),
+                      Catch::Contains("fifo.vdb: not a regular file"));
     // A truncated copy of a valid file.
     pyre::initialize_vdb();
     auto grid = openvdb::FloatGrid::create(0.0f);

@@ -300,6 +300,11 @@ TEST_CASE("files without grid offsets (written as a stream) are read and selecte
     options.select = [](const std::vector<std::string>&) {
         return std::vector<std::string>{"density"};
     };
+    // pyre's decoder cannot check a stream's grids before OpenVDB reads them: refused
+    // by default (what `pyre bake` reads), read by the render medium's fallback.
+    CHECK_THROWS_WITH(read_vdb(path, options),
+                      Catch::Contains("stream.vdb: cannot be checked before reading: a file written to a stream"));
+    options.check_first = false;
     const VdbFile file = read_vdb(path, options);
     REQUIRE(file.grids.size() == 1);
     CHECK(require_float_grid(file, "density")->tree().getValue(openvdb::Coord(1, 2, 3)) == 0.5f);

@@ -53,8 +53,11 @@ void require_same_medium(const GridMedium& a, const GridMedium& b) {
         }
 }
 
+// The reference: OpenVDB's reader alone (no check by pyre's decoder first).
 GridMedium through_openvdb(const std::string& path, const MediumOptions& options) {
-    return GridMedium::from_vdb(read_vdb(path), options);
+    VdbReadOptions unchecked;
+    unchecked.check_first = false;
+    return GridMedium::from_vdb(read_vdb(path, unchecked), options);
 }
 
 // A fire file: density with a non-zero background, inactive values and tiles at two

@@ -17,6 +17,9 @@
 #include <set>
 #include <sstream>
 
+#include <iterator>
+#include <vector>
+
 #include <sys/wait.h>
 
 namespace fs = std::filesystem;
@@ -279,6 +282,56 @@ TEST_CASE("simulate --resume continues a stopped run to the same result, bitwise
     const Run bad = run_pyre("simulate '" + other.string() + "' -o '" + dir.string() + "' --resume");
     CHECK(bad.exit_code == 2);
     CHECK_THAT(bad.stderr_text, Contains(".checkpoint") && Contains("different scene"));
+}
+
+TEST_CASE("a damaged checkpoint is refused on --resume (exit 3, named), the frames written stay valid",
+          "[simulate][cli][reliability]") {
+    const std::string scene = tiny_scene_file().string();
+    const fs::path dir = scratch("damaged");
+    REQUIRE(run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --frames 3").exit_code == 0);
+    const fs::path cp = dir / ".checkpoint" / "state.pyrecp";
+    std::string good;
+    {
+        std::ifstream in(cp, std::ios::binary);
+        good.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const auto frame1 = fs::file_size(dir / frame_name(1));
+    const auto resume_with = [&](const std::string& bytes) {
+        std::ofstream(cp, std::ios::binary | std::ios::trunc) << bytes;
+        return run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --resume");
+    };
+    const std::size_t state = good.find("\nstate\n") + 7;
+    REQUIRE(state > 7);
+    struct Damage {
+        std::string what, bytes, message;
+    };
+    std::vector<Damage> damages;
+    std::string flipped = good;
+    flipped[state + (good.size() - state) / 2] ^= 0x10;  // one bit of the velocity or level set
+    damages.push_back({"a bit flip in the state", flipped, "checksum does not match"});
+    std::string header = good;
+    header[header.find("flame_speed")] = 'F';  // the scene text, inside the header's checksum
+    damages.push_back({"a changed scene in the header", header, "header's checksum does not match"});
+    damages.push_back({"a truncated state", good.substr(0, good.size() - 100), "bytes but"});
+    std::string huge = good;
+    const auto at = huge.find("scene_bytes=") + 12;
+    huge.replace(at, huge.find('\n', at) - at, "99999999999999");
+    damages.push_back({"a scene length past the file's end", huge, "'scene_bytes' is malformed or out of range"});
+    damages.push_back({"a checkpoint of the first format", "pyre-checkpoint 1\n" + good.substr(good.find('\n') + 1),
+                       "older pyre"});
+    for (const Damage& d : damages) {
+        const Run r = resume_with(d.bytes);
+        INFO(d.what << ": " << r.stderr_text);
+        CHECK(r.exit_code == 3);
+        CHECK_THAT(r.stderr_text, Contains("state.pyrecp") && Contains(d.message) && Contains("frames already written"));
+        CHECK(fs::file_size(dir / frame_name(1)) == frame1);
+        CHECK(!fs::exists(dir / frame_name(4)));
+    }
+    // The intact checkpoint still resumes.
+    const Run ok = resume_with(good);
+    INFO(ok.stderr_text);
+    CHECK(ok.exit_code == 0);
+    CHECK(fs::exists(dir / frame_name(4)));
 }
 
 TEST_CASE("bad scene files and options fail clearly, writing nothing", "[simulate][cli][errors]") {

@@ -3,10 +3,15 @@
 #include "pyre/page_memory.hpp"
 #include "medium_source.hpp"
 #include "vdb_probe.hpp"
+#include "vdb_decoder.hpp"
 #include "vdb_reader.hpp"
 #include "pyre/error.hpp"
 
+#include <openvdb/io/Archive.h>
+
+#include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -103,10 +108,44 @@ void check_vdb_layout(const std::string& path) {
 }
 }  // namespace
 
+namespace {
+// Every grid OpenVDB is about to read, decoded in full by pyre first (VdbDecoder::verify):
+// OpenVDB trusts the sizes in a file's blocks, and a corrupt one makes it write past its
+// buffers. Throws Error(InputFile) naming the file, the grid and the reason.
+void vet_with_pyre_decoder(const std::string& path, const GridSelector& select) {
+    const auto refuse = [&](const std::string& why) {
+        throw Error(ErrorKind::InputFile, path + ": " + why);
+    };
+    std::unique_ptr<detail::VdbDecoder> decoder;
+    try {
+        decoder = std::make_unique<detail::VdbDecoder>(path);
+    } catch (const detail::VdbUnsupported& e) {
+        refuse(std::string("cannot be checked before reading: ") + e.what() +
+               "; pyre reads only what it can check (OpenVDB 3 and later files written with grid offsets)");
+    } catch (const std::exception& e) {
+        refuse(std::string("truncated or corrupt VDB file (") + e.what() + ")");
+    }
+    std::vector<std::string> names;
+    for (const auto& g : decoder->grids()) names.push_back(g.name);
+    const std::vector<std::string> chosen = select ? select(names) : names;
+    for (const auto& g : decoder->grids()) {
+        if (std::find(chosen.begin(), chosen.end(), g.name) == chosen.end()) continue;
+        try {
+            decoder->verify(g);
+        } catch (const detail::VdbUnsupported& e) {
+            refuse(std::string("cannot be checked before reading: ") + e.what());
+        } catch (const std::exception& e) {
+            refuse(std::string("truncated or corrupt VDB file (") + e.what() + ")");
+        }
+    }
+}
+}  // namespace
+
 VdbFile read_vdb(const std::string& path, const VdbReadOptions& options) {
     initialize_vdb();
     detail::require_vdb_file(path);
     check_vdb_layout(path);
+    if (options.check_first) vet_with_pyre_decoder(path, options.select);
     VdbFile result;
     result.path = path;
     try {
@@ -152,25 +191,29 @@ openvdb::Vec3SGrid::Ptr require_vec3_grid(const VdbFile& file, const std::string
     return require_grid<openvdb::Vec3SGrid>(file, name, "vec3s");
 }
 
+namespace {
+// io::File::write's steps on any seekable stream (grid offsets included), so that the
+// bytes go through the checked stream of an AtomicFile.
+class ArchiveWriter : public openvdb::io::Archive {
+  public:
+    void write_to(std::ostream& os, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& metadata) const {
+        Archive::write(os, grids, /*seekable=*/true, metadata);
+    }
+    openvdb::io::Archive::Ptr copy() const override { return std::make_shared<ArchiveWriter>(*this); }
+    void write(const openvdb::GridCPtrVec&, const openvdb::MetaMap&) const override {}
+};
+}  // namespace
+
 void write_vdb_atomic(const std::string& path, const openvdb::GridCPtrVec& grids,
                       const openvdb::MetaMap& metadata) {
     initialize_vdb();
-    require_output_directory(path);
-    const std::string tmp = temporary_path_for(path);
+    AtomicFile file(path);
     try {
-        openvdb::io::File file(tmp);
-        file.write(grids, metadata);
-        file.close();
+        ArchiveWriter().write_to(file.stream(), grids, metadata);
     } catch (const std::exception& e) {
-        std::remove(tmp.c_str());
         throw Error(ErrorKind::OutputFile, path + ": write failed (" + e.what() + ")");
     }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        std::remove(tmp.c_str());
-        throw Error(ErrorKind::OutputFile, path + ": rename failed (" + ec.message() + ")");
-    }
+    file.commit();
 }
 
 }  // namespace pyre

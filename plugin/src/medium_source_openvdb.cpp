@@ -217,6 +217,9 @@ GridMedium read_medium_openvdb(const std::string& path, const MediumOptions& opt
     read.select = [&](const std::vector<std::string>& names) {
         return GridMedium::grids_needed(options, names);
     };
+    // The fallback for what pyre's decoder does not read: files it cannot check either
+    // (docs/reliability.md, "Readers").
+    read.check_first = false;
     return GridMedium::from_vdb(read_vdb(path, read), options);
 }
 

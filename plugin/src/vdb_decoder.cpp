@@ -296,7 +296,9 @@ struct VdbDecoder::Impl {
 
     void read_header();
     const GridRecord& record(const VdbGridInfo& grid) const;
-    const ParsedGrid& tree(const VdbGridInfo& grid) const;
+    // need_map: the grid's map must be one this decoder reads (for sampling); without
+    // it, any map whose size is known will do (for verify).
+    const ParsedGrid& tree(const VdbGridInfo& grid, bool need_map = true) const;
 };
 
 void VdbDecoder::Impl::read_header() {
@@ -406,10 +408,11 @@ const GridRecord& VdbDecoder::Impl::record(const VdbGridInfo& grid) const {
     return records[std::size_t(&grid - grids.data())];
 }
 
-const ParsedGrid& VdbDecoder::Impl::tree(const VdbGridInfo& grid) const {
+const ParsedGrid& VdbDecoder::Impl::tree(const VdbGridInfo& grid, bool need_map) const {
     const GridRecord& g = record(grid);
     const std::string name = "grid '" + g.info.name + "'";
-    if (!g.transform_problem.empty()) throw VdbUnsupported(name + " " + g.transform_problem);
+    if (!g.transform_problem.empty() && (need_map || !g.tree_located))
+        throw VdbUnsupported(name + " " + g.transform_problem);
     const int components = components_of(g.tree_type);
     if (components == 0)
         throw VdbUnsupported(name + " has value type " + g.info.value_type + " (" + g.tree_type +
@@ -421,7 +424,7 @@ const ParsedGrid& VdbDecoder::Impl::tree(const VdbGridInfo& grid) const {
         });
         if (it == records.end() || !it->instance_parent.empty() || it->tree_type != g.tree_type)
             throw std::runtime_error(name + " is an instance of a missing or mismatched grid");
-        if (!it->tree_located)
+        if (!it->tree_located || (need_map && !it->transform_problem.empty()))
             throw VdbUnsupported(name + " shares the tree of grid '" + it->info.name + "', which " +
                                  it->transform_problem);
         owner = std::size_t(it - records.begin());
@@ -522,6 +525,38 @@ void VdbDecoder::fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array
         fill_tree<1>(parsed.tree, t, grid.name, impl_->file.fd());
     else
         fill_tree<3>(parsed.tree, t, grid.name, impl_->file.fd());
+}
+
+void VdbDecoder::verify(const VdbGridInfo& grid) const {
+    const VdbTree& tree = impl_->tree(grid, /*need_map=*/false).tree;
+    const std::string where = "grid '" + grid.name + "' leaf buffers";
+    const int nc = tree.coding.components;
+    std::string error;
+    constexpr std::size_t leaves_per_task = 16;
+    const long tasks = static_cast<long>((tree.leaves.size() + leaves_per_task - 1) / leaves_per_task);
+#pragma omp parallel
+    {
+        FileWindow file(impl_->file.fd(), 0);
+        VdbScratch scratch;
+        std::vector<float> values(512 * std::size_t(nc));
+#pragma omp for schedule(dynamic, 1)
+        for (long k = 0; k < tasks; ++k) {
+            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
+            const std::size_t i1 = std::min(tree.leaves.size(), i0 + leaves_per_task);
+            file.set_limit(tree.leaves[i1 - 1].buffer_pos + tree.leaves[i1 - 1].buffer_size);
+            try {
+                for (std::size_t i = i0; i < i1; ++i) {
+                    const VdbLeaf& leaf = tree.leaves[i];
+                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size, tree.coding,
+                                    leaf, values.data(), scratch, where);
+                }
+            } catch (const std::exception& e) {
+#pragma omp critical(pyre_vdb_verify_error)
+                if (error.empty()) error = e.what();
+            }
+        }
+    }
+    if (!error.empty()) throw std::runtime_error(error);
 }
 
 const VdbMetaValue* find_meta(const VdbMetadata& metadata, const std::string& key) {

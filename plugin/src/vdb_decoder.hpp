@@ -93,6 +93,14 @@ class VdbDecoder {
     void fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array<int, 3> n, float* dst,
               std::size_t stride, std::size_t offset, float scale) const;
 
+    // Decodes every block of `grid`'s tree (topology, tile values, every leaf's values:
+    // each zip or blosc block inflated and its size checked) and discards the values:
+    // the check a file passes before OpenVDB's reader may see it (OpenVDB trusts the
+    // sizes in its blocks). Any linear map will do. Throws VdbUnsupported for value
+    // types other than float and vec3s and trees other than 5-4-3, std::runtime_error
+    // naming the grid and the place when anything is truncated or corrupt.
+    void verify(const VdbGridInfo& grid) const;
+
   private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

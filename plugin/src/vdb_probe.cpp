@@ -14,6 +14,10 @@ void require_vdb_file(const std::string& path) {
     if (!fs::exists(path, ec)) throw Error(ErrorKind::InputFile, path + ": no such file");
     if (fs::is_directory(path, ec))
         throw Error(ErrorKind::InputFile, path + ": is a directory, not a VDB file");
+    // A FIFO or device would block or never end: only regular files are read.
+    if (!fs::is_regular_file(path, ec))
+        throw Error(ErrorKind::InputFile, path + ": not a regular file (a FIFO, device or socket); pyre reads "
+                                                 "VDB files only");
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw Error(ErrorKind::InputFile, path + ": cannot be opened for reading");
     char magic[4] = {};

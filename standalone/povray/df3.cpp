@@ -59,23 +59,7 @@ double write_df3_padded(const std::string& path, const std::vector<float>& value
             }
         }
     }
-    require_output_directory(path);
-    const std::string tmp = temporary_path_for(path);
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        out.close();
-        if (!out) {
-            std::remove(tmp.c_str());
-            throw Error(ErrorKind::OutputFile, path + ": could not write the df3 file");
-        }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::remove(tmp.c_str());
-        throw Error(ErrorKind::OutputFile, path + ": could not rename into place (" + ec.message() + ")");
-    }
+    write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
     return max_value;
 }
 

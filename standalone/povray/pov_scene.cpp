@@ -30,29 +30,6 @@ std::string vec(const Vec3& v) {
     return "<" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + ">";
 }
 
-void write_text_atomic(const std::string& path, const std::string& text, bool executable) {
-    require_output_directory(path);
-    const std::string tmp = temporary_path_for(path);
-    {
-        std::ofstream out(tmp, std::ios::trunc);
-        out << text;
-        out.close();
-        if (!out) {
-            std::remove(tmp.c_str());
-            throw Error(ErrorKind::OutputFile, path + ": could not be written");
-        }
-    }
-    std::error_code ec;
-    if (executable)
-        fs::permissions(tmp, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
-                        fs::perm_options::add, ec);
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        std::remove(tmp.c_str());
-        throw Error(ErrorKind::OutputFile, path + ": could not rename into place (" + ec.message() + ")");
-    }
-}
-
 std::string shell_quote(const std::string& s) {
     if (s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789+-_=./,:") ==
         std::string::npos)
@@ -185,8 +162,8 @@ PovScene write_povray_scene(const DenseVolume& volume, const Camera& camera,
         << media.str() << "  }\n  scale " << vec(size) << "\n  translate " << vec(lo) << "\n}\n";
     if (media_count == 0) pov << "// (every field is zero: the volume renders black)\n";
 
-    write_text_atomic((fs::path(directory) / scene.scene_file).string(), pov.str(), false);
-    write_text_atomic((fs::path(directory) / scene.script_file).string(),
+    write_file_atomic((fs::path(directory) / scene.scene_file).string(), pov.str(), false);
+    write_file_atomic((fs::path(directory) / scene.script_file).string(),
                       "#!/bin/sh\n# Renders " + scene.scene_file + " to " + scene.image_file +
                           " with POV-Ray 3.7 (apt-get install povray).\ncd \"$(dirname \"$0\")\" && exec " +
                           scene.command_line() + "\n",

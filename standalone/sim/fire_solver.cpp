@@ -13,6 +13,7 @@
 
 #include <openvdb/tools/SignedFloodFill.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <istream>
@@ -386,6 +387,13 @@ void read_floats(std::istream& in, std::vector<T>& v, const char* what) {
                                               "' is missing or has the wrong size for this scene");
     in.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(T)));
     if (!in) throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what + "' is truncated");
+    const auto bad = std::find_if(v.begin(), v.end(), [](T x) { return !std::isfinite(x); });
+    if (bad != v.end())
+        throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what + "' holds " +
+                                              std::to_string(std::count_if(v.begin(), v.end(),
+                                                                           [](T x) { return !std::isfinite(x); })) +
+                                              " non-finite values (first at element " +
+                                              std::to_string(bad - v.begin()) + ")");
 }
 
 }  // namespace
@@ -416,6 +424,8 @@ void FireSolver::load_state(std::istream& in) {
         header[3] != s.scene.scalar_upres || header[4] < 0)
         throw Error(ErrorKind::InputFile, "solver state: grid size or up-res differs from the scene's");
     in.read(reinterpret_cast<char*>(&s.time_s), sizeof s.time_s);
+    if (!in || !std::isfinite(s.time_s) || s.time_s < 0.0)
+        throw Error(ErrorKind::InputFile, "solver state: the time is missing, negative or not finite");
     for (int a = 0; a < 3; ++a) read_floats(in, s.u.component(a).data(), "vel");
     read_floats(in, s.phi.data(), "fuel");
     read_floats(in, s.T_K.data(), "temperature");
