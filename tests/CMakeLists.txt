@@ -33,6 +33,7 @@ pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp test_
               test_display_view.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)
 pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp test_full_disk_cli.cpp test_bake_mutants.cpp
+              test_bad_values_cli.cpp
               LIBS pyre_test_main)
 pyre_add_test(test_vdb_decoder SOURCES test_vdb_decoder.cpp test_vdb_decoder_layout.cpp LIBS pyre_test_main)
 target_include_directories(test_vdb_decoder PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)

@@ -84,7 +84,7 @@ FireFile write_fire_file(const fs::path& dir) {
                 const openvdb::Coord c(x, y, z);
                 const float s =
                     std::sin(0.3f * float(x)) * std::cos(0.2f * float(y)) + 0.01f * float(z);
-                d.setValue(c, 1.0f + s);
+                d.setValue(c, 1.5f + s);  // > 0: negative densities are refused (exit 5)
                 t.setValue(c, 900.0f + 400.0f * s);
                 e.setValue(c, openvdb::Vec3s(2.0f + s, 1.0f + 0.5f * s, 0.25f));
                 v.setValue(c, openvdb::Vec3s(s, -s, 0.5f));

@@ -92,7 +92,7 @@ std::string write_fire(const fs::path& dir, double h, openvdb::Vec3d offset, boo
                 if ((x + y + z) % 7 == 0) {
                     d.setValueOff(c, 3.0f + s);  // inactive, yet read by the samplers
                 } else {
-                    d.setValue(c, 1.0f + s);
+                    d.setValue(c, 1.5f + s);  // > 0: negative densities are refused (exit 5)
                 }
                 t.setValue(c, 1100.0f + 500.0f * s);
                 e.setValue(c, openvdb::Vec3s(2.0f + s, 1.0f + 0.5f * s, 0.25f - 0.1f * s));

@@ -223,8 +223,9 @@ EmissionBaker::EmissionBaker(const ColourPipeline& pipeline, const BakeSettings&
       adapting_temperature_K_(adapting_temperature_K),
       config_description_(pipeline.description()),
       core_spectrum_(Chemiluminescence::methane_air_stoichiometric()) {
-    if (!std::isfinite(settings.exposure_EV))
-        throw Error(ErrorKind::InvalidArgument, "--exposure: must be a finite number of EV");
+    if (!(std::fabs(settings.exposure_EV) <= 64.0))
+        throw Error(ErrorKind::InvalidArgument, "--exposure: must lie in -64..64 EV (2^64 already overflows "
+                                                "physical emission in 32-bit floats)");
     if (!(settings.temperature_scale > 0.0) || !std::isfinite(settings.temperature_scale))
         throw Error(ErrorKind::InvalidArgument, "--temperature-scale: must be > 0");
     if (!(settings.sigma_a_per_density_per_m >= 0.0) || !std::isfinite(settings.sigma_a_per_density_per_m))
@@ -316,9 +317,16 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
     const bool density_aligned = source.aligned();
 
     TemperatureSurvey total = empty_survey();
+    // Densities that are not finite and >= 0, and emission that overflows float (a
+    // finite but huge density or scale): counted, the first (lowest leaf, then voxel)
+    // kept for the message.
+    std::uint64_t bad_density = 0, bad_emission = 0;
+    std::pair<long, openvdb::Index> first_bad_density{n, 0}, first_bad_emission{n, 0};
 #pragma omp parallel
     {
         TemperatureSurvey local = empty_survey();
+        std::uint64_t local_bad_density = 0, local_bad_emission = 0;
+        std::pair<long, openvdb::Index> local_first_density{n, 0}, local_first_emission{n, 0};
         auto tacc = temperature.getConstAccessor();
         std::unique_ptr<FloatGrid::ConstAccessor> dacc;
         std::unique_ptr<DensitySampler> sampler;
@@ -356,11 +364,19 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
                 T = ok ? T : 0.0f;
                 float rho = d.values ? d.values[v] : d.constant;
                 if (!density_aligned) rho = source.sample(leaf.offsetToGlobalCoord(v), *sampler);
+                if (!(rho >= 0.0f && rho <= std::numeric_limits<float>::max())) {
+                    ++local_bad_density;
+                    local_first_density = std::min(local_first_density, std::make_pair(i, v));
+                }
                 float xyz[3];
                 table.lookup_xyz(T, xyz);
                 e[v] = openvdb::Vec3s(rho * (M[0] * xyz[0] + M[1] * xyz[1] + M[2] * xyz[2]),
                                       rho * (M[3] * xyz[0] + M[4] * xyz[1] + M[5] * xyz[2]),
                                       rho * (M[6] * xyz[0] + M[7] * xyz[1] + M[8] * xyz[2]));
+                if (!(std::isfinite(e[v][0]) && std::isfinite(e[v][1]) && std::isfinite(e[v][2]))) {
+                    ++local_bad_emission;
+                    local_first_emission = std::min(local_first_emission, std::make_pair(i, v));
+                }
                 if (nb > 0) {
                     btable->lookup(T, spectrum.data());
                     const float s = rho * band_k;
@@ -379,8 +395,20 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
             local.nan_count += leaf_invalid;  // classified after the pass (rare)
         }
 #pragma omp critical(pyre_bake_reduce)
-        total += local;
+        {
+            total += local;
+            bad_density += local_bad_density;
+            bad_emission += local_bad_emission;
+            first_bad_density = std::min(first_bad_density, local_first_density);
+            first_bad_emission = std::min(first_bad_emission, local_first_emission);
+        }
     }
+    const std::string file = source_name.empty() ? std::string() : source_name + ": ";
+    const auto where = [&](const std::pair<long, openvdb::Index>& at) {
+        const Coord c = leaves.leaf(static_cast<size_t>(at.first)).offsetToGlobalCoord(at.second);
+        return "first at voxel (" + std::to_string(c.x()) + ", " + std::to_string(c.y()) + ", " +
+               std::to_string(c.z()) + ")";
+    };
     out.survey.active_voxels = total.active_voxels;
     if (total.nan_count > 0) {
         // Some voxels failed the screen: count NaN, Inf and negative separately.
@@ -391,12 +419,21 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
         out.survey.negative_count = s.negative_count;
     }
     total = out.survey;
+    if (bad_density > 0)
+        throw Error(ErrorKind::Numerical, file + "grid '" + settings_.density_grid + "' holds " +
+                                              std::to_string(bad_density) + " non-finite or negative densities of " +
+                                              std::to_string(total.active_voxels) + " active voxels (" +
+                                              where(first_bad_density) + ")");
     if (total.invalid_count() > 0 && settings_.invalid_temperatures == InvalidTemperaturePolicy::Error)
         throw Error(ErrorKind::Numerical,
                     (source_name.empty() ? std::string() : source_name + ": ") + "grid '" +
                         settings_.temperature_grid + "' has invalid temperatures (" +
                         total.describe_invalid() +
                         "); use --invalid-temperatures zero to bake them as no emission");
+    if (bad_emission > 0)
+        throw Error(ErrorKind::Numerical, file + "the baked emission overflows 32-bit floats in " +
+                                              std::to_string(bad_emission) + " voxels (" + where(first_bad_emission) +
+                                              "): density x sigma_a per density x the exposure scale is too large");
 
     out.emission = Vec3SGrid::create(tree);
     out.emission->setName("emission");

@@ -8,6 +8,8 @@
 #include "trilinear.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdio>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -141,6 +143,35 @@ std::string require_grid(const detail::MediumSource& source, const std::string& 
     return name;
 }
 
+// Throws Error(Numerical) naming the file, the grid, how many voxels hold a non-finite
+// (or, when `non_negative`, negative) value among channels [offset, offset + width) and
+// where the first one lies, so that a bad value is never rendered as a NaN pixel.
+void require_valid_values(const std::string& path, const std::string& grid, const DenseLattice& L,
+                          const float* values, std::size_t stride, std::size_t offset, int width,
+                          bool non_negative) {
+    const long n = long(L.nx) * long(L.ny) * long(L.nz);
+    long bad = 0, first = n;
+#pragma omp parallel for schedule(static) reduction(+ : bad) reduction(min : first)
+    for (long v = 0; v < n; ++v) {
+        const float* x = values + std::size_t(v) * stride + offset;
+        bool ok = true;
+        for (int c = 0; c < width; ++c) ok = ok && std::isfinite(x[c]) && (!non_negative || x[c] >= 0.0f);
+        if (!ok) {
+            ++bad;
+            first = std::min(first, v);
+        }
+    }
+    if (bad == 0) return;
+    const long i = first % L.nx, j = (first / L.nx) % L.ny, k = first / (long(L.nx) * L.ny);
+    const Vec3 at = L.world_origin + Vec3{double(i), double(j), double(k)} * L.voxel_size_m;
+    char where[160];
+    std::snprintf(where, sizeof where, "first at (%.6g, %.6g, %.6g) m", at.x, at.y, at.z);
+    throw Error(ErrorKind::Numerical, path + ": grid '" + grid + "' holds " + std::to_string(bad) + " " +
+                                          (non_negative ? "non-finite or negative" : "non-finite") + " value" +
+                                          (bad == 1 ? "" : "s") + " of " + std::to_string(n) +
+                                          " voxels (" + where + ")");
+}
+
 }  // namespace
 
 GridMedium GridMedium::from_source(const detail::MediumSource& source, const MediumOptions& options) {
@@ -226,15 +257,18 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
                     path + ": grids " + names + " have no active voxels: the medium is empty");
     }
     DenseLattice& L = medium.lattice_;
-    L.nx = frame.box.max[0] - frame.box.min[0] + 1;
-    L.ny = frame.box.max[1] - frame.box.min[1] + 1;
-    L.nz = frame.box.max[2] - frame.box.min[2] + 1;
-    const double voxels = double(L.nx) * L.ny * L.nz;
+    // Extents in 64 bits: a legal file may hold voxels near both ends of the int range.
+    std::int64_t extent[3];
+    for (int a = 0; a < 3; ++a) extent[a] = std::int64_t(frame.box.max[a]) - std::int64_t(frame.box.min[a]) + 1;
+    const double voxels = double(extent[0]) * double(extent[1]) * double(extent[2]);
     L.channel_count = static_cast<int>(medium.channel_names_.size());
     if (voxels * L.channel_count * sizeof(float) > 16.0e9)
-        throw Error(ErrorKind::InputFile, path + ": active region " + std::to_string(L.nx) + "x" +
-                                              std::to_string(L.ny) + "x" + std::to_string(L.nz) +
+        throw Error(ErrorKind::InputFile, path + ": active region " + std::to_string(extent[0]) + "x" +
+                                              std::to_string(extent[1]) + "x" + std::to_string(extent[2]) +
                                               " is too large for the dense render cache");
+    L.nx = int(extent[0]);
+    L.ny = int(extent[1]);
+    L.nz = int(extent[2]);
     L.voxel_size_m = frame.voxel_size_m;
     L.world_origin = frame.world_origin;
     allocate_zeroed(L.data, static_cast<std::size_t>(voxels) * L.channel_count);
@@ -242,14 +276,30 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     float* data = L.data.data();
 
     medium.has_density_ = !density.empty();
-    if (!density.empty())
-        source.fill(density, frame, data, nc, 0, static_cast<float>(medium.sigma_a_per_density_));
-    if (!emission.empty()) source.fill(emission, frame, data, nc, 1, 1.0f);
+    const auto require_valid = [&](const std::string& grid, const float* values, std::size_t stride,
+                                   std::size_t offset, int width, bool non_negative) {
+        require_valid_values(path, grid, L, values, stride, offset, width, non_negative);
+    };
+    if (!density.empty()) {
+        // Checked before σa scales it: σa = 0 would hide nothing (0 × NaN is NaN) but
+        // a negative density would turn into a negative σa.
+        source.fill(density, frame, data, nc, 0, 1.0f);
+        require_valid(density, data, nc, 0, 1, /*non_negative=*/true);
+        const float k = static_cast<float>(medium.sigma_a_per_density_);
+        const long n = static_cast<long>(voxels);
+#pragma omp parallel for schedule(static)
+        for (long v = 0; v < n; ++v) data[static_cast<std::size_t>(v) * nc] *= k;
+    }
+    if (!emission.empty()) {
+        source.fill(emission, frame, data, nc, 1, 1.0f);
+        require_valid(emission, data, nc, 1, 3, /*non_negative=*/false);  // wide-gamut RGB may be < 0
+    }
     // The chemiluminescence, resampled onto the lattice (three floats per voxel).
     LatticeData core_rgb;
     if (!core.empty()) {
         allocate_zeroed(core_rgb, static_cast<std::size_t>(voxels) * 3);
         source.fill(core, frame, core_rgb.data(), 3, 0, 1.0f);
+        require_valid(core, core_rgb.data(), 3, 0, 3, /*non_negative=*/false);
     }
     if (!core.empty() && !emission.empty()) {
         // rgb: emission + emission_core, the march still fetches four channels.
@@ -259,8 +309,10 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
         for (long v = 0; v < n; ++v)
             for (int k = 0; k < 3; ++k) data[static_cast<std::size_t>(v) * nc + 1 + k] += c[v * 3 + k];
     }
-    for (std::size_t b = 0; b < band_grids.size(); ++b)
+    for (std::size_t b = 0; b < band_grids.size(); ++b) {
         source.fill(band_grids[b], frame, data, nc, 1 + b, 1.0f);
+        require_valid(band_grids[b], data, nc, 1 + b, 1, /*non_negative=*/true);
+    }
     if (!temperature.empty()) {
         // Kirchhoff: emission = σa × Planck, per band, through the black-body band table.
         const double scale =
@@ -274,6 +326,7 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
         LatticeData T;
         allocate_zeroed(T, static_cast<std::size_t>(voxels));
         source.fill(temperature, frame, T.data(), 1, 0, kelvin_per_unit);
+        require_valid(temperature, T.data(), 1, 0, 1, /*non_negative=*/true);
         const long n = static_cast<long>(voxels);
         const int bands = medium.bands_.count;
         const float fscale = static_cast<float>(scale);
