@@ -15,11 +15,21 @@ include(PyreDependencies)
 include(PyreWarnings)
 include(PyreEmbed)
 
+# libFuzzer harnesses (clang only; scripts/sanitize.sh builds them with the sanitizers):
+# every library gets libFuzzer's coverage instrumentation.
+option(PYRE_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+if(PYRE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(plugin)
 add_subdirectory(standalone)
 
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(PYRE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 add_subdirectory(bench)

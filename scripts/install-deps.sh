@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs pyre's build, test and validation dependencies from Debian 12's apt.
-# Usage: scripts/install-deps.sh [--bench]   (--bench adds the peers, Blender, and the plots' matplotlib)
+# Usage: scripts/install-deps.sh [--bench|--sanitize]   (--bench adds the peers, Blender, and the plots'
+# matplotlib; --sanitize the clang-14 toolchain of scripts/sanitize.sh)
 set -euo pipefail
 
 packages=(
@@ -14,6 +15,10 @@ packages=(
   povray
 )
 [[ "${1:-}" == "--bench" ]] && packages+=(blender hyperfine python3-matplotlib)
+# The sanitizer build (scripts/sanitize.sh): clang-14, its sanitizer and libFuzzer
+# runtimes (libclang-rt-14-dev is only a recommended package of clang-14: named here),
+# its OpenMP runtime.
+[[ "${1:-}" == "--sanitize" ]] && packages+=(clang-14 libclang-rt-14-dev libomp-14-dev libfuzzer-14-dev)
 
 sudo=""
 if [[ $(id -u) -ne 0 ]]; then

@@ -70,6 +70,7 @@ target_link_libraries(pyre_openvdb_commands PRIVATE pyre_vdb pyre_scene pyre_sim
                       tomlplusplus::tomlplusplus fmt::fmt pyre_warnings)
 set_target_properties(pyre_openvdb_commands PROPERTIES PREFIX "" OUTPUT_NAME pyre-openvdb
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_link_options(pyre_openvdb_commands PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+# Sanitizer builds leave the sanitizer and coverage runtimes to the executable.
+target_link_options(pyre_openvdb_commands PRIVATE -Wl,--exclude-libs,ALL $<$<NOT:$<BOOL:${PYRE_SANITIZE}>>:-Wl,--no-undefined>)
 # Building `pyre` builds its module.
 add_dependencies(pyre pyre_openvdb_commands)

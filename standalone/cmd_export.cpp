@@ -56,9 +56,18 @@ CommandRun add_export_command(CLI::App& app, const GlobalOptions& global) {
         medium_options.sigma_a_per_density_per_m = opts->sigma_a_per_density;
         const GridMedium medium = load_medium(opts->input, medium_options);
         const Camera camera = opts->view.camera_for(medium.bounds());
+        std::error_code ec;
+        const bool existed = fs::exists(opts->output_dir, ec);
         create_directory(opts->output_dir);
-        const povray::PovScene scene = povray::write_povray_scene(
-            povray::dense_volume_from(medium), camera, opts->output_dir, opts->pov, opts->input);
+        povray::PovScene scene;
+        try {
+            scene = povray::write_povray_scene(povray::dense_volume_from(medium), camera, opts->output_dir,
+                                               opts->pov, opts->input);
+        } catch (...) {
+            // A directory this run made and left empty goes with the failure.
+            if (!existed && fs::is_empty(opts->output_dir, ec)) fs::remove(opts->output_dir, ec);
+            throw;
+        }
         if (!global.quiet) {
             const auto& l = medium.lattice();
             std::printf("pyre export povray: %s (%d x %d x %d voxels) -> %s/\n", opts->input.c_str(), l.nx,

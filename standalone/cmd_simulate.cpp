@@ -115,11 +115,12 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
     const FrameSpan span = parse_frames(opt.frames, scene.frame_count());
     const int every = opt.checkpoint_every >= 0 ? opt.checkpoint_every : scene.checkpoint_every_frames;
     const int threads = omp_get_max_threads();
-    prepare_output_dir(opt.out_dir);
-
+    // Everything that can fail on its own first, so that a failed run leaves no empty
+    // output directory behind.
     const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
     initialize_vdb();
     sim::FireSolver solver(scene);
+    prepare_output_dir(opt.out_dir);
     double adapting_white_K = sequence_adapting_white_K(scene);
     const std::string scene_toml = sim::scene_to_toml(scene);
 

@@ -27,8 +27,10 @@ constexpr int glibc_default_top_pad = 128 * 1024;
 constexpr int glibc_max_mmap_threshold = 32 * 1024 * 1024;
 }  // namespace
 
+// PYRE_PLAIN_MALLOC (sanitizer builds): plain malloc, no advice, no prefaulting, no
+// heap reservation, so that the sanitizer's allocator sees every buffer.
 void advise_huge_pages(void* p, std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
+#if defined(__linux__) && defined(MADV_HUGEPAGE) && !defined(PYRE_PLAIN_MALLOC)
     if (!p || bytes < min_advised_bytes) return;
     const auto begin = reinterpret_cast<std::uintptr_t>(p);
     const std::uintptr_t lo = (begin + huge_page_bytes - 1) & ~(huge_page_bytes - 1);
@@ -42,12 +44,14 @@ void advise_huge_pages(void* p, std::size_t bytes) {
 
 void* allocate_huge_page_aligned(std::size_t bytes) {
     void* p = nullptr;
+#if !defined(PYRE_PLAIN_MALLOC)
     if (bytes >= min_advised_bytes) {
         const std::size_t rounded = (bytes + huge_page_bytes - 1) & ~std::size_t(huge_page_bytes - 1);
         if (::posix_memalign(&p, huge_page_bytes, rounded) != 0) throw std::bad_alloc();
         advise_huge_pages(p, rounded);
         return p;
     }
+#endif
     p = std::malloc(bytes == 0 ? 1 : bytes);
     if (!p) throw std::bad_alloc();
     return p;
@@ -55,7 +59,7 @@ void* allocate_huge_page_aligned(std::size_t bytes) {
 
 void prefault_huge_pages(void* p, std::size_t bytes) {
     advise_huge_pages(p, bytes);
-#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE) && !defined(PYRE_PLAIN_MALLOC)
     if (!p || bytes < min_advised_bytes) return;
     constexpr std::uintptr_t small_page_bytes = 4096;
     const auto begin = reinterpret_cast<std::uintptr_t>(p);
@@ -76,13 +80,13 @@ void prefault_huge_pages(void* p, std::size_t bytes) {
 }
 
 void share_one_malloc_arena() {
-#if defined(__GLIBC__)
+#if defined(__GLIBC__) && !defined(PYRE_PLAIN_MALLOC)
     mallopt(M_ARENA_MAX, 1);
 #endif
 }
 
 HeapReservation::HeapReservation(std::size_t bytes, std::size_t prefault_bytes) {
-#if defined(__GLIBC__) && defined(__linux__)
+#if defined(__GLIBC__) && defined(__linux__) && !defined(PYRE_PLAIN_MALLOC)
     if (bytes < min_advised_bytes || bytes > std::size_t(std::numeric_limits<int>::max()) / 2)
         return;
     // The next heap growth adds `bytes` beyond what it needs, and trimming keeps as much.

@@ -75,7 +75,11 @@ struct UninitialisedAllocator : std::allocator<T> {
     void deallocate(T* p, std::size_t) noexcept { std::free(p); }
     template <class U>
     void construct(U* p) noexcept {
+#if defined(PYRE_PLAIN_MALLOC)
+        ::new (static_cast<void*>(p)) U();  // sanitizer builds: every value initialised
+#else
         ::new (static_cast<void*>(p)) U;
+#endif
     }
     template <class U, class... Args>
     void construct(U* p, Args&&... args) {
