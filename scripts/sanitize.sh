@@ -11,8 +11,11 @@ build=${SANITIZE_BUILD_DIR:-$root/build-sanitize}
 jobs=${JOBS:-$(nproc)}
 
 "$root/scripts/install-deps.sh" --sanitize
+# -O1 with line tables: the sanitizers' usual build (at -O2 -g the template-heavy test
+# files take minutes each to compile); no benchmarks.
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DPYRE_BENCH=OFF \
   -DPYRE_SANITIZE=ON -DPYRE_FUZZ=ON -DPYRE_FUZZ_SECONDS="${PYRE_FUZZ_SECONDS:-30}" >/dev/null
 cmake --build "$build" -j "$jobs"
 cd "$build"
