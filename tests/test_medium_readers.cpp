@@ -212,9 +212,12 @@ TEST_CASE("both readers give the same errors for missing, mistyped and empty gri
         }
         return "no error";
     };
-    for (const auto& [path, options] : std::vector<std::pair<std::string, MediumOptions>>{
+    for (const auto& entry : std::vector<std::pair<std::string, MediumOptions>>{
              {no_emission, MediumOptions{}}, {mistyped, spectral}, {empty_path, MediumOptions{}},
              {not_vdb, MediumOptions{}}, {(dir / "missing.vdb").string(), MediumOptions{}}}) {
+        // Named copies: C++17 lambdas cannot capture structured bindings.
+        const std::string& path = entry.first;
+        const MediumOptions& options = entry.second;
         const std::string native = message([&] { GridMedium::load(path, options); });
         const std::string openvdb = message([&] { through_openvdb(path, options); });
         INFO(path);
