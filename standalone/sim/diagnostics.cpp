@@ -113,7 +113,8 @@ double luminous_height_m(const FrameFields& f, const Scene& scene) {
     int top = -1;
 #pragma omp parallel for schedule(static) reduction(max : top) if (parallel_worth(d.count()))
     for (int k = 0; k < d.nz; ++k)
-        for (int j = d.ny - 1; j > top; --j)
+        // top is the thread's running maximum (OpenMP starts it at INT_MIN): j stops at 0.
+        for (int j = d.ny - 1; j >= 0 && j > top; --j)
             for (int i = 0; i < d.nx; ++i)
                 if (f.T_K(i, j, k) > float(luminous_K)) {
                     top = std::max(top, j);
