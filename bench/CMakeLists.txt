@@ -9,3 +9,12 @@ add_executable(bench_bake bench_bake.cpp)
 target_link_libraries(bench_bake PRIVATE pyre_vdb TBB::tbb pyre_warnings)
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE pyre_vdb pyre_cli_support pyre_procedural pyre_warnings)
+
+# `ctest -L bench` runs every benchmark through scripts/bench.sh, one at a time (they
+# time themselves against their peers). They are not tests: scripts/pyre.sh test and CI
+# leave them out (-LE bench).
+foreach(benchmark povray simulate bake render figures)
+  add_test(NAME bench_${benchmark} COMMAND ${PROJECT_SOURCE_DIR}/scripts/bench.sh ${benchmark})
+  set_tests_properties(bench_${benchmark} PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 0
+                       ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
+endforeach()

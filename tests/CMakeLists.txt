@@ -1,9 +1,15 @@
 include(Catch)
 
-# pyre_add_test(NAME SOURCES... [LIBS ...]): one Catch2 executable, its cases
-# registered with CTest.
+# pyre_add_test(NAME LABELS labels... SOURCES... [LIBS ...]): one Catch2 executable, its
+# cases registered with CTest under LABELS: `unit` (in-process, fast), `cli` (runs the
+# pyre command), `external` plus the tool's own label (`povray`, `ociocheck`), for
+# cases that need a program from outside pyre. A case whose tool is missing exits 77
+# (external_tool.hpp), which CTest counts as skipped; .ci/run fails on any skip.
 function(pyre_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_LABELS)
+    message(FATAL_ERROR "pyre_add_test(${name}): LABELS is required (unit, cli or external + tool)")
+  endif()
   # CTest splits a discovered test's name at ';' and then runs no test case at all
   # (Catch2: "No test cases matched"), which passes: refuse such names here.
   foreach(source IN LISTS ARG_SOURCES)
@@ -19,43 +25,54 @@ function(pyre_add_test name)
     PYRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PYRE_BINARY="$<TARGET_FILE:pyre>")
   add_dependencies(${name} pyre)
-  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+  catch_discover_tests(${name} TEST_LIST ${name}_TESTS
+                       PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2" SKIP_RETURN_CODE 77)
+  # Catch's PROPERTIES cannot carry a list value (it is flattened into one command
+  # line), so the labels are set by a CTest include file read after the discovered list.
+  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${labels_file}"
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
 add_library(pyre_test_main OBJECT test_main.cpp)
 target_link_libraries(pyre_test_main PRIVATE Catch2::Catch2)
 
-pyre_add_test(test_infrastructure SOURCES test_frames.cpp test_grid_io.cpp test_output_file.cpp
+pyre_add_test(test_infrastructure LABELS unit SOURCES test_frames.cpp test_grid_io.cpp test_output_file.cpp
               LIBS pyre_test_main pyre_cli_support)
 target_include_directories(test_infrastructure PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
-pyre_add_test(test_scene_file SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
-pyre_add_test(test_colour SOURCES test_colour.cpp test_colour_pipeline.cpp test_colour_image.cpp
+pyre_add_test(test_scene_file LABELS unit SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
+pyre_add_test(test_colour LABELS unit SOURCES test_colour.cpp test_colour_pipeline.cpp test_colour_image.cpp
               test_display_view.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)
-pyre_add_test(test_bake SOURCES test_bake.cpp test_bake_cli.cpp test_full_disk_cli.cpp test_bake_mutants.cpp
-              test_bad_values_cli.cpp
+pyre_add_test(test_bake LABELS unit SOURCES test_bake.cpp LIBS pyre_test_main)
+pyre_add_test(test_bake_cli LABELS cli SOURCES test_bake_cli.cpp test_bake_mutants.cpp test_bad_values_cli.cpp
+              test_full_disk_cli.cpp
               LIBS pyre_test_main)
-pyre_add_test(test_vdb_decoder SOURCES test_vdb_decoder.cpp test_vdb_decoder_layout.cpp LIBS pyre_test_main)
+pyre_add_test(test_vdb_decoder LABELS unit SOURCES test_vdb_decoder.cpp test_vdb_decoder_layout.cpp LIBS pyre_test_main)
 target_include_directories(test_vdb_decoder PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
-pyre_add_test(test_render SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp
+pyre_add_test(test_render LABELS unit SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp
               test_render_spectral.cpp test_render_room.cpp test_grid_loading.cpp test_medium_readers.cpp
               LIBS pyre_test_main)
-pyre_add_test(test_povray SOURCES test_povray_export.cpp test_povray_validate.cpp LIBS pyre_test_main pyre_povray)
-pyre_add_test(test_simulate_cli SOURCES test_simulate_cli.cpp test_simulate_base.cpp
+pyre_add_test(test_povray LABELS external povray
+              SOURCES test_povray_export.cpp test_povray_validate.cpp test_povray_exr.cpp
+              LIBS pyre_test_main pyre_povray pyre_cli_support PkgConfig::OpenImageIO)
+pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES test_ociocheck.cpp LIBS pyre_test_main)
+pyre_add_test(test_simulate_cli LABELS cli SOURCES test_simulate_cli.cpp test_simulate_base.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support)
 
 # A renderer host that knows pyre only through pyre.h and dlopen().
 add_executable(host_dlopen host_dlopen.c)
 target_include_directories(host_dlopen PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
 target_link_libraries(host_dlopen PRIVATE ${CMAKE_DL_LIBS} m OpenMP::OpenMP_C)
-pyre_add_test(test_render_abi SOURCES test_render_abi.cpp LIBS pyre_test_main ${CMAKE_DL_LIBS})
+pyre_add_test(test_render_abi LABELS unit SOURCES test_render_abi.cpp LIBS pyre_test_main ${CMAKE_DL_LIBS})
 add_dependencies(test_render_abi host_dlopen pyre_plugin)
 target_compile_definitions(test_render_abi PRIVATE PYRE_HOST_BINARY="$<TARGET_FILE:host_dlopen>"
                            PYRE_PLUGIN_PATH="$<TARGET_FILE:pyre_plugin>")
-pyre_add_test(test_render_cli SOURCES test_render_cli.cpp LIBS pyre_test_main pyre_cli_support OpenEXR::OpenEXR
+pyre_add_test(test_render_cli LABELS cli SOURCES test_render_cli.cpp LIBS pyre_test_main pyre_cli_support OpenEXR::OpenEXR
               PkgConfig::OpenImageIO)
-pyre_add_test(test_sim SOURCES test_sim_front.cpp test_sim_projection.cpp test_sim_level_set.cpp test_sim_fire.cpp
+pyre_add_test(test_sim LABELS unit SOURCES test_sim_front.cpp test_sim_projection.cpp test_sim_level_set.cpp test_sim_fire.cpp
               test_sim_nozzle.cpp
               LIBS pyre_test_main pyre_sim)
-pyre_add_test(test_blue_core SOURCES test_blue_core.cpp
+pyre_add_test(test_blue_core LABELS cli SOURCES test_blue_core.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)

@@ -1,5 +1,6 @@
 // The OCIO side: the built-in config, D65 → linear sRGB, CAT02 round trip, the
 // adaptation GroupTransform, the fallback for configs without a CAT02 LMS space.
+#include "scratch_dir.hpp"
 #include "pyre/colour_pipeline.hpp"
 #include "pyre/error.hpp"
 #include "pyre/spectrum.hpp"
@@ -8,8 +9,11 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <string>
 
 using namespace pyre;
 
@@ -199,16 +203,62 @@ TEST_CASE("colour pipeline errors name the config, the space and the choices",
     CHECK_THROWS_AS(ColourPipeline::from_text("ocio_profile_version: 2\nroles: {}\n", "empty"), Error);
 }
 
+namespace {
+// Sets $OCIO for one scope and restores what was there (or its absence) on the way out,
+// also when a REQUIRE ends the test case early.
+class ScopedOcioVariable {
+public:
+    explicit ScopedOcioVariable(const std::string& value) {
+        if (const char* old = std::getenv("OCIO")) saved_ = old;
+        ::setenv("OCIO", value.c_str(), 1);
+    }
+    ~ScopedOcioVariable() {
+        if (saved_) ::setenv("OCIO", saved_->c_str(), 1);
+        else ::unsetenv("OCIO");
+    }
+    ScopedOcioVariable(const ScopedOcioVariable&) = delete;
+    ScopedOcioVariable& operator=(const ScopedOcioVariable&) = delete;
+
+private:
+    std::optional<std::string> saved_;
+};
+
+// The shipped config under another `name:`, so that a test can tell which file was read.
+std::string renamed_config(const std::filesystem::path& dir, const std::string& name) {
+    std::ifstream in(std::string(PYRE_SOURCE_DIR) + "/ocio/config.ocio");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string yaml = text.str();
+    const std::string field = "\nname: pyre\n";
+    const auto at = yaml.find(field);
+    REQUIRE(at != std::string::npos);
+    yaml.replace(at, field.size(), "\nname: " + name + "\n");
+    const std::string path = (dir / (name + ".ocio")).string();
+    std::ofstream(path) << yaml;
+    return path;
+}
+}  // namespace
+
 TEST_CASE("config choice: explicit path, then $OCIO, then the embedded config", "[colour][ocio]") {
-    const std::string path = std::string(PYRE_SOURCE_DIR) + "/ocio/config.ocio";
-    CHECK(ColourPipeline::load(path).description() == path);
-    const char* old = std::getenv("OCIO");
-    const std::string saved = old ? old : "";
-    ::setenv("OCIO", path.c_str(), 1);
-    CHECK(ColourPipeline::load("").description() == path);
-    ::setenv("OCIO", "", 1);
-    CHECK(ColourPipeline::load("").description() == "pyre built-in config");
-    if (old) ::setenv("OCIO", saved.c_str(), 1); else ::unsetenv("OCIO");
+    const std::filesystem::path dir = pyre::test::scratch_dir("ocio_choice");
+    const std::string explicit_path = renamed_config(dir, "explicit-choice");
+    const std::string env_path = renamed_config(dir, "environment-choice");
+    const std::string embedded_name = ColourPipeline::embedded_default().config_name();
+    REQUIRE(embedded_name != "explicit-choice");
+    REQUIRE(embedded_name != "environment-choice");
+    {
+        const ScopedOcioVariable ocio(env_path);
+        CHECK(ColourPipeline::load(explicit_path).config_name() == "explicit-choice");
+        CHECK(ColourPipeline::load(explicit_path).description() == explicit_path);
+        CHECK(ColourPipeline::load("").config_name() == "environment-choice");
+        CHECK(ColourPipeline::load("").description() == env_path);
+    }
+    {
+        const ScopedOcioVariable ocio("");  // set but empty: the embedded config
+        const ColourPipeline p = ColourPipeline::load("");
+        CHECK(p.config_name() == embedded_name);
+        CHECK(p.description() == "pyre built-in config");
+    }
 }
 
 TEST_CASE("display processor: exposure then the Standard view's sRGB curve", "[colour][ocio]") {

@@ -8,7 +8,6 @@
 
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
@@ -147,25 +146,6 @@ TEST_CASE("Tone mapped view is monotonic: a brighter input is never shown darker
         CHECK(byte_decreases == 0);
         CHECK(previous[0] <= 1.01f);  // bounded: 1e5x is still on the display
     }
-}
-
-TEST_CASE("ociocheck passes on ocio/config.ocio, without warnings or errors", "[colour][ocio][external]") {
-    const std::string config = std::string(PYRE_SOURCE_DIR) + "/ocio/config.ocio";
-    const std::string log = "test_display_view_ociocheck.txt";
-    // ociocheck comes with Debian's opencolorio-tools (scripts/install-deps.sh).
-    const int status = std::system(("ociocheck --iconfig '" + config + "' >" + log + " 2>&1").c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    const std::string out = ss.str();
-    INFO(out);
-    REQUIRE(WIFEXITED(status));
-    CHECK(WEXITSTATUS(status) == 0);
-    CHECK(out.find("Validation **\npassed") != std::string::npos);
-    for (const char* bad : {"WARNING", "Warning", "ERROR", "error"})
-        CHECK(out.find(bad) == std::string::npos);
-    CHECK(out.find("sRGB - Tone mapped") != std::string::npos);
-    std::remove(log.c_str());
 }
 
 // ---- --exposure auto's meter (standalone/display_exposure.hpp) --------------------------

@@ -3,6 +3,7 @@
 // privileges needed) and under a file size limit (ulimit -f: EFBIG). Each must exit 4
 // naming the file, leave no temporary and no partial file, and keep a good file that was
 // there before.
+#include "external_tool.hpp"
 #include "scratch_dir.hpp"
 
 #include <catch2/catch.hpp>
@@ -71,12 +72,8 @@ std::string mount_tmpfs(const fs::path& out) {
 
 TEST_CASE("a full disk: bake, simulate and render exit 4 naming the file and leave nothing behind",
           "[io][cli][reliability]") {
-    if (!tmpfs_available()) {
-        // CI runs as root with user namespaces: there this must not be skipped.
-        REQUIRE(std::getenv("CI") == nullptr);
-        WARN("no user and mount namespace here (unshare): the tmpfs case is not run");
-        return;
-    }
+    // CI has user namespaces, and .ci/run fails on a skipped test.
+    if (!tmpfs_available()) pyre::test::skip_test("no user and mount namespace here (unshare): no tmpfs to fill");
     const fs::path dir = pyre::test::scratch_dir("full_disk");
     const fs::path out = dir / "small";
     fs::create_directories(out);

@@ -4,6 +4,7 @@
 #include "povray/image_compare.hpp"
 #include "povray/pov_scene.hpp"
 #include "povray/povray_runner.hpp"
+#include "external_tool.hpp"
 #include "povray_test_util.hpp"
 
 #include <catch2/catch.hpp>
@@ -75,6 +76,7 @@ Camera oblique_camera(int width, int height) {
 
 Image render_povray(const DenseVolume& v, const Camera& cam, const std::string& name,
                     test_util::fs::path* dir_out = nullptr) {
+    pyre::test::require_tool("povray", "povray");
     const auto dir = test_util::scratch_dir(name);
     if (dir_out) *dir_out = dir;
     const PovScene scene = write_povray_scene(v, cam, dir.string(), PovSettings{}, name);

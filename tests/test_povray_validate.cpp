@@ -2,6 +2,7 @@
 // `pyre export povray` / `pyre validate povray` commands end to end.
 #include "povray/synthetic_volume.hpp"
 #include "povray/validation.hpp"
+#include "external_tool.hpp"
 #include "povray_test_util.hpp"
 #include "pyre/grid_medium.hpp"
 
@@ -12,6 +13,7 @@ using namespace pyre::povray;
 
 TEST_CASE("pyre matches POV-Ray on a smooth 48^3 fire at 128x128, error falling with the step",
           "[povray][validate]") {
+    pyre::test::require_tool("povray", "povray");
     SyntheticSpec spec;
     spec.kind = SyntheticKind::SmoothFire;
     spec.size = 48;
@@ -53,6 +55,7 @@ std::string small_scene(const test_util::fs::path& dir) {
 }  // namespace
 
 TEST_CASE("pyre export povray writes df3 fields, the scene and a script that renders it", "[povray][cli]") {
+    pyre::test::require_tool("povray", "povray");
     const auto dir = test_util::scratch_dir("cli_export");
     const std::string vdb = small_scene(dir);
     const auto out = dir / "pov";
@@ -70,6 +73,7 @@ TEST_CASE("pyre export povray writes df3 fields, the scene and a script that ren
 
 TEST_CASE("pyre validate povray: exit 7 above tolerance, clear errors without or with a failing povray",
           "[povray][cli]") {
+    pyre::test::require_tool("povray", "povray");
     const auto dir = test_util::scratch_dir("cli_validate");
     const std::string vdb = small_scene(dir);
     const std::string base = pyre_bin + " -q validate povray " + vdb + " --width 32 --height 32 --sweep-voxels 1 -o ";

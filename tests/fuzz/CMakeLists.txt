@@ -1,6 +1,6 @@
 # libFuzzer harnesses (PYRE_FUZZ=ON, clang; scripts/sanitize.sh builds them with ASan and
 # UBSan): pyre's VDB decoder, the scene parser, the checkpoint reader and the OCIO
-# config path. CTest label `fuzz` runs each for PYRE_FUZZ_SECONDS (30 s by default);
+# config path. CTest label `fuzz` (with `external`) runs each for PYRE_FUZZ_SECONDS (30 s by default);
 # scripts/fuzz.sh runs them for as long as asked.
 set(PYRE_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz harness runs under CTest")
 
@@ -17,7 +17,7 @@ function(pyre_add_fuzzer name)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh $<TARGET_FILE:fuzz_${name}> ${name}
                    ${PYRE_FUZZ_SECONDS} $<TARGET_FILE:fuzz_seeds> $<TARGET_FILE:pyre> ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/work_${name})
-  set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 600)
+  set_tests_properties(fuzz_${name} PROPERTIES LABELS "external;fuzz" TIMEOUT 600)
 endfunction()
 
 pyre_add_fuzzer(vdb_decoder pyre_core)
