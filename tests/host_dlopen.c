@@ -1,5 +1,5 @@
 /* A minimal renderer host that uses pyre only through its C ABI: dlopen() the plugin,
- * fetch the function table, open a volume, build camera rays itself (pinhole, Eq. 6
+ * fetch version 2's function table, open a volume, build camera rays itself (pinhole, Eq. 6
  * conventions of docs/render.md) and ask the plugin to integrate each one.
  *
  * usage: host_dlopen PLUGIN.so VOLUME.vdb WIDTH HEIGHT EX EY EZ LX LY LZ UX UY UZ FOV_DEG OUT.raw
@@ -40,9 +40,9 @@ int main(int argc, char** argv) {
         fprintf(stderr, "host: no pyre_plugin_api symbol\n");
         return 22;
     }
-    const pyre_api* api = entry(PYRE_ABI_VERSION);
-    if (!api || api->abi_version != PYRE_ABI_VERSION) {
-        fprintf(stderr, "host: ABI version %u not provided\n", PYRE_ABI_VERSION);
+    const pyre_api2* api = pyre_api2_from(entry(PYRE_ABI_VERSION_2));
+    if (!api || api->struct_size < sizeof(pyre_api2)) {
+        fprintf(stderr, "host: ABI version %u not provided\n", PYRE_ABI_VERSION_2);
         return 23;
     }
     const int width = atoi(argv[3]), height = atoi(argv[4]);
@@ -54,13 +54,14 @@ int main(int argc, char** argv) {
     }
     const double fov_deg = atof(argv[14]);
 
-    pyre_options options = {0};
+    pyre_options2 options = {0};
     options.struct_size = sizeof(options);
     options.min_transmittance = 1e-4;
     pyre_volume* volume = NULL;
-    pyre_volume_info info;
+    pyre_volume_info2 info = {0};
+    info.struct_size = sizeof(info);
     char error[512];
-    const pyre_status status = api->create(argv[2], &options, &volume, &info, error, sizeof error);
+    const int32_t status = api->create(argv[2], &options, &volume, &info, error, sizeof error);
     if (status != PYRE_OK) {
         fprintf(stderr, "host: create failed (%d): %s\n", (int)status, error);
         return (int)status;

@@ -8,11 +8,16 @@
 #include <catch2/catch.hpp>
 #include <dlfcn.h>
 
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace pyre;
@@ -83,15 +88,20 @@ TEST_CASE("the C ABI reports errors as codes and messages", "[render][abi]") {
     REQUIRE(lib != nullptr);
     auto entry = reinterpret_cast<pyre_plugin_api_fn>(dlsym(lib, "pyre_plugin_api"));
     REQUIRE(entry != nullptr);
-    CHECK(entry(PYRE_ABI_VERSION + 1) == nullptr);
-    const pyre_api* api = entry(PYRE_ABI_VERSION);
+    CHECK(entry(0) == nullptr);
+    CHECK(entry(PYRE_ABI_VERSION_2 + 1) == nullptr);
+    const pyre_api2* api = pyre_api2_from(entry(PYRE_ABI_VERSION_2));
     REQUIRE(api != nullptr);
+    CHECK(api->abi_version == PYRE_ABI_VERSION_2);
+    CHECK(api->struct_size == sizeof(pyre_api2));
+    CHECK(pyre_api2_from(entry(PYRE_ABI_VERSION_1)) == nullptr);
     // Only the entry point is exported: the core's C++ symbols stay hidden.
     CHECK(dlsym(lib, "_ZN4pyre10GridMedium4loadERKNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEEERKNS_13MediumOptionsE") == nullptr);
 
     const fs::path dir = scratch("errors");
     pyre_volume* volume = reinterpret_cast<pyre_volume*>(0x1);
-    pyre_volume_info info;
+    pyre_volume_info2 info{};
+    info.struct_size = sizeof info;
     char error[256];
     CHECK(api->create((dir / "missing.vdb").c_str(), nullptr, &volume, &info, error, sizeof error) ==
           PYRE_ERROR_INPUT_FILE);
@@ -99,11 +109,20 @@ TEST_CASE("the C ABI reports errors as codes and messages", "[render][abi]") {
     CHECK(std::string(error).find("no such file") != std::string::npos);
 
     const std::string vdb = write_blob(dir);
-    pyre_options opt{};
+    pyre_options2 opt{};
     opt.struct_size = sizeof opt;
     opt.emission_grid = "flames";
     CHECK(api->create(vdb.c_str(), &opt, &volume, &info, error, sizeof error) == PYRE_ERROR_INPUT_FILE);
     CHECK(std::string(error).find("'flames'") != std::string::npos);
+    opt = pyre_options2{};
+    opt.struct_size = sizeof opt;
+    opt.mode = 7;
+    CHECK(api->create(vdb.c_str(), &opt, &volume, &info, error, sizeof error) == PYRE_ERROR_INVALID_ARGUMENT);
+    CHECK(std::string(error).find("pyre_options2.mode 7") != std::string::npos);
+    opt.mode = PYRE_MODE_RGB;
+    opt.struct_size = sizeof opt + 8;  // a newer host's struct: refused, not half read
+    CHECK(api->create(vdb.c_str(), &opt, &volume, &info, error, sizeof error) == PYRE_ERROR_VERSION);
+    CHECK(std::string(error).find("pyre_options2.struct_size") != std::string::npos);
 
     REQUIRE(api->create(vdb.c_str(), nullptr, &volume, &info, error, sizeof error) == PYRE_OK);
     CHECK(info.channel_count == 4);
@@ -155,4 +174,112 @@ TEST_CASE("the C ABI reports errors as codes and messages", "[render][abi]") {
     CHECK(T < 1.0f);
     api->destroy(volume);
     dlclose(lib);
+}
+
+namespace {
+const pyre_api* plugin_table(uint32_t version) {
+    void* lib = dlopen(PYRE_PLUGIN_PATH, RTLD_NOW | RTLD_LOCAL);  // kept open for the process
+    REQUIRE(lib != nullptr);
+    auto entry = reinterpret_cast<pyre_plugin_api_fn>(dlsym(lib, "pyre_plugin_api"));
+    REQUIRE(entry != nullptr);
+    return entry(version);
+}
+}  // namespace
+
+TEST_CASE("version 1's table stays callable unchanged and answers as version 2 does", "[render][abi]") {
+    const pyre_api* v1 = plugin_table(PYRE_ABI_VERSION_1);
+    const pyre_api2* v2 = pyre_api2_from(plugin_table(PYRE_ABI_VERSION_2));
+    REQUIRE(v1 != nullptr);
+    REQUIRE(v2 != nullptr);
+    CHECK(v1->abi_version == PYRE_ABI_VERSION_1);
+    CHECK(v1->struct_size == sizeof(pyre_api));
+    CHECK(std::string(v1->plugin_version) == v2->plugin_version);
+
+    const std::string vdb = write_blob(scratch("v1"));
+    pyre_options o1{};
+    o1.struct_size = sizeof o1;
+    o1.quadrature = PYRE_QUADRATURE_EQ5;
+    o1.step_m = 0.004;
+    pyre_options2 o2{};
+    o2.struct_size = sizeof o2;
+    o2.quadrature = PYRE_QUADRATURE_EQ5;
+    o2.step_m = 0.004;
+    pyre_volume *a = nullptr, *b = nullptr;
+    pyre_volume_info i1;
+    pyre_volume_info2 i2{};
+    i2.struct_size = sizeof i2;
+    char error[256];
+    REQUIRE(v1->create(vdb.c_str(), &o1, &a, &i1, error, sizeof error) == PYRE_OK);
+    REQUIRE(v2->create(vdb.c_str(), &o2, &b, &i2, error, sizeof error) == PYRE_OK);
+    CHECK(i1.channel_count == i2.channel_count);
+    CHECK(i1.step_m == 0.004);
+    CHECK(i2.step_m == 0.004);
+    for (int k = 0; k < 3; ++k) {
+        CHECK(i1.bounds_min[k] == i2.bounds_min[k]);
+        CHECK(i1.bounds_max[k] == i2.bounds_max[k]);
+    }
+    // The same rays, bitwise.
+    for (int r = 0; r < 16; ++r) {
+        const double o[3] = {-1.0, 0.1 + 0.02 * r, 0.2 + 0.01 * r}, d[3] = {1.0, 0.01 * (r - 8), 0.02};
+        float L1[3], L2[3], T1, T2;
+        REQUIRE(v1->integrate(a, o, d, 0.0, 1e9, 0.5, L1, &T1) == PYRE_OK);
+        REQUIRE(v2->integrate(b, o, d, 0.0, 1e9, 0.5, L2, &T2) == PYRE_OK);
+        CHECK(T1 == T2);
+        for (int c = 0; c < 3; ++c) CHECK(L1[c] == L2[c]);
+    }
+    v1->destroy(a);
+    v2->destroy(b);
+}
+
+TEST_CASE("version 2's create writes no field beyond the host's struct_size", "[render][abi]") {
+    const pyre_api2* api = pyre_api2_from(plugin_table(PYRE_ABI_VERSION_2));
+    REQUIRE(api != nullptr);
+    const std::string vdb = write_blob(scratch("short_info"));
+    // An older host's info that ends after channel_count: the rest must stay untouched.
+    pyre_volume_info2 info;
+    std::memset(&info, 0xAB, sizeof info);
+    info.struct_size = uint32_t(offsetof(pyre_volume_info2, bounds_min));
+    pyre_volume* volume = nullptr;
+    char error[256];
+    REQUIRE(api->create(vdb.c_str(), nullptr, &volume, &info, error, sizeof error) == PYRE_OK);
+    CHECK(info.channel_count == 4);
+    const unsigned char* bytes = reinterpret_cast<const unsigned char*>(&info);
+    std::size_t touched = 0;
+    for (std::size_t k = offsetof(pyre_volume_info2, bounds_min); k < sizeof info; ++k) touched += bytes[k] != 0xAB;
+    CHECK(touched == 0);
+    api->destroy(volume);
+    info.struct_size = 0;
+    CHECK(api->create(vdb.c_str(), nullptr, &volume, &info, error, sizeof error) == PYRE_ERROR_VERSION);
+    CHECK(std::string(error).find("pyre_volume_info2.struct_size") != std::string::npos);
+}
+
+TEST_CASE("create runs on several threads at once, each volume answering alike", "[render][abi]") {
+    const pyre_api2* api = pyre_api2_from(plugin_table(PYRE_ABI_VERSION_2));
+    REQUIRE(api != nullptr);
+    const std::string vdb = write_blob(scratch("threads"));
+    constexpr int kThreads = 4;
+    std::vector<pyre_volume*> volumes(kThreads, nullptr);
+    std::vector<int32_t> status(kThreads, -1);
+    std::vector<std::array<float, 4>> answer(kThreads);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t)
+        threads.emplace_back([&, t] {
+            pyre_options2 opt{};
+            opt.struct_size = sizeof opt;
+            pyre_volume_info2 info{};
+            info.struct_size = sizeof info;
+            char error[256];
+            status[std::size_t(t)] = api->create(vdb.c_str(), &opt, &volumes[std::size_t(t)], &info, error, sizeof error);
+            if (status[std::size_t(t)] != PYRE_OK) return;
+            const double o[3] = {-1.0, 0.2, 0.24}, d[3] = {1.0, 0.0, 0.0};
+            std::array<float, 4>& out = answer[std::size_t(t)];
+            status[std::size_t(t)] = api->integrate(volumes[std::size_t(t)], o, d, 0.0, 1e9, 1.0, out.data(), &out[3]);
+        });
+    for (std::thread& t : threads) t.join();
+    for (int t = 0; t < kThreads; ++t) {
+        CHECK(status[std::size_t(t)] == PYRE_OK);
+        CHECK(answer[std::size_t(t)] == answer[0]);
+        api->destroy(volumes[std::size_t(t)]);
+    }
+    CHECK(answer[0][0] > 0.0f);
 }

@@ -1,5 +1,6 @@
 // The C ABI of pyre.h over the C++ core: exceptions stop here and become status codes
-// with a thread-local message.
+// with a thread-local message. Versions 1 and 2 share every function but create, whose
+// structs differ; both convert to one set of medium and march settings.
 #include "pyre/pyre.h"
 
 #include "pyre/error.hpp"
@@ -8,10 +9,21 @@
 #include "pyre/version.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
+
+// The status codes are ErrorKind's values (pyre/error.hpp), cast across the boundary.
+static_assert(PYRE_ERROR_INVALID_ARGUMENT == int(pyre::ErrorKind::InvalidArgument));
+static_assert(PYRE_ERROR_INPUT_FILE == int(pyre::ErrorKind::InputFile));
+static_assert(PYRE_ERROR_OUTPUT_FILE == int(pyre::ErrorKind::OutputFile));
+static_assert(PYRE_ERROR_NUMERICAL == int(pyre::ErrorKind::Numerical));
+static_assert(PYRE_ERROR_EXTERNAL == int(pyre::ErrorKind::External));
+// Version 2's structs: fixed-width fields only, struct_size first.
+static_assert(offsetof(pyre_options2, struct_size) == 0 && offsetof(pyre_volume_info2, struct_size) == 0);
+static_assert(sizeof(pyre_options2::mode) == 4 && sizeof(pyre_options2::quadrature) == 4);
 
 struct pyre_volume {
     pyre::GridMedium medium;
@@ -45,58 +57,120 @@ pyre_status guarded(F&& body) {
 
 pyre::Vec3 vec(const double v[3]) { return pyre::Vec3(v[0], v[1], v[2]); }
 
-pyre_status create(const char* vdb_path, const pyre_options* options, pyre_volume** out,
-                   pyre_volume_info* info, char* error, size_t error_size) {
-    if (out) *out = nullptr;
-    const pyre_status status = guarded([&]() -> pyre_status {
-        if (!vdb_path || !out || !info)
-            return fail(PYRE_ERROR_INVALID_ARGUMENT, "create: vdb_path, out and info must be non-NULL");
-        pyre_options opt{};
-        if (options) {
-            if (options->struct_size < sizeof(uint32_t) || options->struct_size > sizeof(pyre_options))
-                return fail(PYRE_ERROR_VERSION, "create: unknown pyre_options.struct_size");
-            std::memcpy(&opt, options, options->struct_size);
-        }
-        pyre::MediumOptions mo;
-        mo.mode = opt.mode == PYRE_MODE_SPECTRAL ? pyre::MediumMode::Spectral : pyre::MediumMode::Rgb;
-        if (opt.emission_grid) mo.emission_grid = opt.emission_grid;
-        if (opt.density_grid) mo.density_grid = opt.density_grid;
-        if (opt.temperature_grid) mo.temperature_grid = opt.temperature_grid;
-        if (opt.sigma_a_per_density > 0.0) mo.sigma_a_per_density_per_m = opt.sigma_a_per_density;
-        if (opt.band_count > 0) mo.bands.count = opt.band_count;
-        if (opt.lambda_min_nm > 0.0) mo.bands.lambda_min_nm = opt.lambda_min_nm;
-        if (opt.lambda_max_nm > 0.0) mo.bands.lambda_max_nm = opt.lambda_max_nm;
-        auto volume = std::make_unique<pyre_volume>(
-            pyre_volume{pyre::load_medium(vdb_path, mo), nullptr, {}});
-        pyre::MarchSettings ms;
-        ms.step_m = opt.step_m > 0.0 ? opt.step_m : volume->medium.auto_step_m();
-        ms.quadrature = opt.quadrature == PYRE_QUADRATURE_EQ5 ? pyre::Quadrature::Eq5
-                                                              : pyre::Quadrature::Exact;
-        ms.min_transmittance = opt.min_transmittance < 0.0 ? 0.0
-                               : opt.min_transmittance > 0.0 ? opt.min_transmittance
-                                                             : 1e-4;
-        volume->marcher = std::make_unique<pyre::Marcher>(volume->medium, ms);
-        for (const auto& name : volume->medium.channel_names())
-            volume->channel_name_ptrs.push_back(name.c_str());
-        const pyre::Box& b = volume->medium.bounds();
-        *info = pyre_volume_info{};
-        for (int a = 0; a < 3; ++a) {
-            info->bounds_min[a] = b.lo[a];
-            info->bounds_max[a] = b.hi[a];
-        }
-        info->voxel_size_m = volume->medium.voxel_size_m();
-        info->auto_step_m = volume->medium.auto_step_m();
-        info->step_m = ms.step_m;
-        info->channel_count = volume->medium.channel_count();
-        info->channel_names = volume->channel_name_ptrs.data();
-        info->colour_space = volume->medium.colour_space().c_str();
-        *out = volume.release();
-        return PYRE_OK;
-    });
+// What both versions' create need, from either version's options.
+struct CreateRequest {
+    pyre::MediumOptions medium;
+    double step_m = 0.0;  // <= 0: the medium's automatic step
+    pyre::Quadrature quadrature = pyre::Quadrature::Exact;
+    double min_transmittance = 1e-4;
+};
+
+template <typename Options>
+pyre_status read_options(const Options* options, const char* struct_name, CreateRequest& request) {
+    Options opt{};
+    if (options) {
+        if (options->struct_size < sizeof(uint32_t) || options->struct_size > sizeof(Options))
+            return fail(PYRE_ERROR_VERSION, std::string("create: unknown ") + struct_name + ".struct_size " +
+                                                std::to_string(options->struct_size));
+        std::memcpy(&opt, options, options->struct_size);
+    }
+    if (opt.mode != PYRE_MODE_RGB && opt.mode != PYRE_MODE_SPECTRAL)
+        return fail(PYRE_ERROR_INVALID_ARGUMENT, std::string("create: ") + struct_name + ".mode " +
+                                                     std::to_string(int(opt.mode)) + " is neither RGB (0) nor spectral (1)");
+    if (opt.quadrature != PYRE_QUADRATURE_EXACT && opt.quadrature != PYRE_QUADRATURE_EQ5)
+        return fail(PYRE_ERROR_INVALID_ARGUMENT, std::string("create: ") + struct_name + ".quadrature " +
+                                                     std::to_string(int(opt.quadrature)) +
+                                                     " is neither exact (0) nor Eq. 5 (1)");
+    pyre::MediumOptions& mo = request.medium;
+    mo.mode = opt.mode == PYRE_MODE_SPECTRAL ? pyre::MediumMode::Spectral : pyre::MediumMode::Rgb;
+    if (opt.emission_grid) mo.emission_grid = opt.emission_grid;
+    if (opt.density_grid) mo.density_grid = opt.density_grid;
+    if (opt.temperature_grid) mo.temperature_grid = opt.temperature_grid;
+    if (opt.sigma_a_per_density > 0.0) mo.sigma_a_per_density_per_m = opt.sigma_a_per_density;
+    if (opt.band_count > 0) mo.bands.count = opt.band_count;
+    if (opt.lambda_min_nm > 0.0) mo.bands.lambda_min_nm = opt.lambda_min_nm;
+    if (opt.lambda_max_nm > 0.0) mo.bands.lambda_max_nm = opt.lambda_max_nm;
+    request.step_m = opt.step_m;
+    request.quadrature = opt.quadrature == PYRE_QUADRATURE_EQ5 ? pyre::Quadrature::Eq5 : pyre::Quadrature::Exact;
+    request.min_transmittance = opt.min_transmittance < 0.0   ? 0.0
+                                : opt.min_transmittance > 0.0 ? opt.min_transmittance
+                                                              : 1e-4;
+    return PYRE_OK;
+}
+
+std::unique_ptr<pyre_volume> open_volume(const char* vdb_path, const CreateRequest& request) {
+    auto volume = std::make_unique<pyre_volume>(pyre_volume{pyre::load_medium(vdb_path, request.medium), nullptr, {}});
+    pyre::MarchSettings ms;
+    ms.step_m = request.step_m > 0.0 ? request.step_m : volume->medium.auto_step_m();
+    ms.quadrature = request.quadrature;
+    ms.min_transmittance = request.min_transmittance;
+    volume->marcher = std::make_unique<pyre::Marcher>(volume->medium, ms);
+    for (const auto& name : volume->medium.channel_names()) volume->channel_name_ptrs.push_back(name.c_str());
+    return volume;
+}
+
+// Version 1's and version 2's info carry the same fields.
+template <typename Info>
+void describe(const pyre_volume& volume, Info& info) {
+    const pyre::Box& b = volume.medium.bounds();
+    for (int a = 0; a < 3; ++a) {
+        info.bounds_min[a] = b.lo[a];
+        info.bounds_max[a] = b.hi[a];
+    }
+    info.voxel_size_m = volume.medium.voxel_size_m();
+    info.auto_step_m = volume.medium.auto_step_m();
+    info.step_m = volume.marcher->settings().step_m;
+    info.channel_count = volume.medium.channel_count();
+    info.channel_names = volume.channel_name_ptrs.data();
+    info.colour_space = volume.medium.colour_space().c_str();
+}
+
+void copy_error(pyre_status status, char* error, size_t error_size) {
     if (status != PYRE_OK && error && error_size > 0) {
         std::strncpy(error, last_error_message.c_str(), error_size - 1);
         error[error_size - 1] = '\0';
     }
+}
+
+pyre_status create_v1(const char* vdb_path, const pyre_options* options, pyre_volume** out, pyre_volume_info* info,
+                      char* error, size_t error_size) {
+    if (out) *out = nullptr;
+    const pyre_status status = guarded([&]() -> pyre_status {
+        if (!vdb_path || !out || !info)
+            return fail(PYRE_ERROR_INVALID_ARGUMENT, "create: vdb_path, out and info must be non-NULL");
+        CreateRequest request;
+        if (const pyre_status s = read_options(options, "pyre_options", request); s != PYRE_OK) return s;
+        std::unique_ptr<pyre_volume> volume = open_volume(vdb_path, request);
+        *info = pyre_volume_info{};
+        describe(*volume, *info);
+        *out = volume.release();
+        return PYRE_OK;
+    });
+    copy_error(status, error, error_size);
+    return status;
+}
+
+int32_t create_v2(const char* vdb_path, const pyre_options2* options, pyre_volume** out, pyre_volume_info2* info,
+                  char* error, size_t error_size) {
+    if (out) *out = nullptr;
+    const pyre_status status = guarded([&]() -> pyre_status {
+        if (!vdb_path || !out || !info)
+            return fail(PYRE_ERROR_INVALID_ARGUMENT, "create: vdb_path, out and info must be non-NULL");
+        const uint32_t info_size = info->struct_size;
+        if (info_size < sizeof(uint32_t) || info_size > sizeof(pyre_volume_info2))
+            return fail(PYRE_ERROR_VERSION, "create: unknown pyre_volume_info2.struct_size " + std::to_string(info_size) +
+                                                " (set it to sizeof(pyre_volume_info2))");
+        CreateRequest request;
+        if (const pyre_status s = read_options(options, "pyre_options2", request); s != PYRE_OK) return s;
+        std::unique_ptr<pyre_volume> volume = open_volume(vdb_path, request);
+        pyre_volume_info2 full{};
+        full.struct_size = info_size;
+        describe(*volume, full);
+        std::memcpy(info, &full, info_size);  // no field beyond the host's struct
+        *out = volume.release();
+        return PYRE_OK;
+    });
+    copy_error(status, error, error_size);
     return status;
 }
 
@@ -144,10 +218,11 @@ pyre_status sample_batch(const pyre_volume* volume, int32_t channel, size_t n, c
         if (channel < 0 || channel >= nc)
             return fail(PYRE_ERROR_INVALID_ARGUMENT,
                         "sample_batch: channel " + std::to_string(channel) + " out of range");
-        float v[512];
+        thread_local std::vector<float> v;
+        v.resize(std::size_t(nc));
         for (size_t k = 0; k < n; ++k) {
-            volume->medium.sample(vec(points + 3 * k), v);
-            values[k] = v[channel];
+            volume->medium.sample(vec(points + 3 * k), v.data());
+            values[k] = v[std::size_t(channel)];
         }
         return PYRE_OK;
     });
@@ -183,19 +258,38 @@ pyre_status integrate(const pyre_volume* volume, const double origin[3], const d
 
 const char* last_error() { return last_error_message.c_str(); }
 
-const pyre_api api_v1 = {
-    PYRE_ABI_VERSION, sizeof(pyre_api), nullptr, &create, &destroy, &channel_index, &ray_extents,
-    &sample, &sample_batch, &value_range, &integrate, &last_error,
+// Version 2's functions but create are version 1's with the status as int32_t.
+template <auto F>
+struct AsInt32;
+template <typename... Args, pyre_status (*F)(Args...)>
+struct AsInt32<F> {
+    static int32_t call(Args... args) { return int32_t(F(args...)); }
 };
 
 }  // namespace
 
 extern "C" PYRE_EXPORT const pyre_api* pyre_plugin_api(uint32_t abi_version) {
-    if (abi_version != PYRE_ABI_VERSION) return nullptr;
-    static pyre_api api = [] {
-        pyre_api a = api_v1;
-        a.plugin_version = pyre::version_string();
-        return a;
-    }();
-    return &api;
+    static const pyre_api api_v1 = {
+        PYRE_ABI_VERSION_1, sizeof(pyre_api), pyre::version_string(), &create_v1, &destroy, &channel_index,
+        &ray_extents, &sample, &sample_batch, &value_range, &integrate, &last_error,
+    };
+    static const pyre_api2 api_v2 = {
+        PYRE_ABI_VERSION_2,
+        sizeof(pyre_api2),
+        pyre::version_string(),
+        &create_v2,
+        &destroy,
+        &channel_index,
+        &AsInt32<&ray_extents>::call,
+        &AsInt32<&sample>::call,
+        &AsInt32<&sample_batch>::call,
+        &AsInt32<&value_range>::call,
+        &AsInt32<&integrate>::call,
+        &last_error,
+    };
+    switch (abi_version) {
+    case PYRE_ABI_VERSION_1: return &api_v1;
+    case PYRE_ABI_VERSION_2: return reinterpret_cast<const pyre_api*>(&api_v2);
+    default: return nullptr;
+    }
 }
