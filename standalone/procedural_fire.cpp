@@ -65,7 +65,7 @@ ProceduralFire make_procedural_fire(int cells_across) {
     fire.density = openvdb::FloatGrid::create(0.0f);
     openvdb::tools::copyFromDense(T, fire.temperature->tree(), 0.0f);
     openvdb::tools::copyFromDense(rho, fire.density->tree(), 0.0f);
-    // Index (i, j, k) has its centre at (i + ½) dx from the box corner (DESIGN.md).
+    // Index (i, j, k) has its centre at (i + ½) dx from the box corner (docs/scenes.md).
     auto xform = openvdb::math::Transform::createLinearTransform(dx);
     xform->postTranslate(openvdb::Vec3d(-0.5 + 0.5 * dx, 0.5 * dx, -0.5 + 0.5 * dx));
     for (auto& g : {fire.temperature, fire.density}) g->setTransform(xform->copy());

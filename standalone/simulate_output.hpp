@@ -4,7 +4,7 @@
 // term) by the colour pipeline with one adapting white for the whole sequence, the
 // reaction sheet's chemiluminescence from `fuel` (`emission_core`, added to the band
 // grids; docs/blue_core.md), the `velocity`
-// alias of `vel`, and the file metadata of docs/grids.md, written atomically.
+// alias of `vel`, and the file metadata of docs/simulator.md ("Output grids"), written atomically.
 #include "pyre/colour_pipeline.hpp"
 #include "pyre/emission_baker.hpp"
 #include "sim/scene.hpp"

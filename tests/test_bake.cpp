@@ -17,8 +17,8 @@ using openvdb::Coord;
 
 namespace {
 constexpr double emission_rel_tol = 2e-5;   // float grids, table < 1e-5
-constexpr double locus_xy_tol = 2e-5;       // issue's check is 2e-4
-constexpr double band_40_tol = 0.01;        // issue: 40 bands of 10 nm ≤ 1 %
+constexpr double locus_xy_tol = 2e-5;       // the acceptance threshold is 2e-4
+constexpr double band_40_tol = 0.01;        // 40 bands of 10 nm: within 1 %
 
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 

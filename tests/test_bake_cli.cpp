@@ -1,5 +1,5 @@
 // `pyre bake` as a user runs it: the built binary (no install, no --ocio, no $OCIO),
-// plain VDBs, frame sequences, and every bad input of the issue with its exit code,
+// plain VDBs, frame sequences, and every bad input we know of with its exit code,
 // its message and no output file left behind.
 #include "scratch_dir.hpp"
 #include "bake_fixtures.hpp"
@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 using namespace pyre;
 
 namespace {
-constexpr double locus_xy_tol = 2e-4;  // the issue's acceptance check
+constexpr double locus_xy_tol = 2e-4;  // the baker's acceptance threshold
 constexpr double locus_xy_ours = 2e-5; // what the table achieves
 
 struct Run {

@@ -19,9 +19,9 @@ using namespace pyre;
 namespace {
 constexpr double planck_rel_tol = 1e-6;
 constexpr double cie_sum_abs_tol = 1e-6;
-constexpr double chromaticity_abs_tol = 1e-6;     // vs DESIGN.md's 6-decimal values
+constexpr double chromaticity_abs_tol = 1e-6;     // vs docs/colour.md's 6-decimal checks
 constexpr double independent_xy_tol = 1e-9;       // vs the test's own integration
-constexpr double table_rel_tol = 1e-4;            // issue: table vs direct integration
+constexpr double table_rel_tol = 1e-4;            // table vs direct integration
 
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
@@ -97,7 +97,7 @@ TEST_CASE("CIE 1931 observer: sum of y-bar and the equal-energy white", "[colour
     CHECK(std::abs(xy.y - 0.333288) < chromaticity_abs_tol);
 }
 
-TEST_CASE("Planckian chromaticities at 2000 K and 6500 K (DESIGN.md)", "[colour][cie]") {
+TEST_CASE("Planckian chromaticities at 2000 K and 6500 K (docs/colour.md)", "[colour][cie]") {
     const Chromaticity a = chromaticity(blackbody_xyz(2000.0));
     CHECK(std::abs(a.x - 0.526681) < chromaticity_abs_tol);
     CHECK(std::abs(a.y - 0.413296) < chromaticity_abs_tol);

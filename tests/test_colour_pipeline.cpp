@@ -18,8 +18,8 @@
 using namespace pyre;
 
 namespace {
-constexpr double white_tol = 1e-6;      // issue: D65 → (1,1,1) within 1e-6
-constexpr double matrix_tol = 1e-12;    // config matrices vs DESIGN.md's, double precision
+constexpr double white_tol = 1e-6;      // D65 → (1,1,1) within 1e-6
+constexpr double matrix_tol = 1e-12;    // config matrices vs colour_facts (CIE 159:2004's CAT02), double precision
 constexpr double float_path_tol = 1e-6; // OCIO float32 CPU processor
 
 std::string embedded_text() { return embedded::default_ocio_config; }
@@ -111,7 +111,7 @@ TEST_CASE("D65 maps to linear sRGB (1,1,1) through the config", "[colour][ocio]"
     check_white(p.rgb_from_xyz("ACEScg", std::nullopt)(d65), 1e-6);
 }
 
-TEST_CASE("CAT02 from the config: DESIGN.md's matrix, round trip to identity", "[colour][ocio]") {
+TEST_CASE("CAT02 from the config: CIE 159:2004's matrix, round trip to identity", "[colour][ocio]") {
     const ColourPipeline p = ColourPipeline::embedded_default();
     const Matrix3 lms = p.rgb_from_xyz("CAT02-LMS", std::nullopt).matrix;
     for (int i = 0; i < 9; ++i)

@@ -26,7 +26,7 @@ TEST_CASE("pyre matches POV-Ray on a smooth 48^3 fire at 128x128, error falling 
     options.step_voxels = 0.5;
     const ValidationReport r = validate_against_povray(medium, camera, options);
 
-    // The issue's bar: within 0.5 % mean relative error at a step of ½ voxel or finer.
+    // The validation's bar: within 0.5 % mean relative error at a step of ½ voxel or finer.
     constexpr double kMeanTolerance = 0.005;
     CHECK(r.judged.metrics.lit_pixels > 2000);
     CHECK(r.judged.metrics.mean_relative < kMeanTolerance);

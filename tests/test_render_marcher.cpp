@@ -25,7 +25,7 @@ double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 }  // namespace
 
 TEST_CASE("constant slab matches e(1 - exp(-sigma_a d))/sigma_a", "[render][analytic]") {
-    constexpr double slab_tolerance = 0.005;  // the 0.5 % at fine steps
+    constexpr double slab_tolerance = 0.005;  // 0.5 % at fine steps
     const double h = 0.1, sigma = 2.0, e = 3.0;
     const int nx = 10;
     const double d = nx * h;

@@ -1,9 +1,9 @@
 #pragma once
 // Byte ranges of an open file read with pread into one reused buffer (vdb_decoder.cpp).
 // Unlike a mapping, a file that shrinks while it is read gives an error, not SIGBUS; and
-// on a virtual machine each page of a mapping costs a fault (~2 µs) the first time a
-// process touches it, while the kernel copies page-cache pages at several GB/s: a 29 MB
-// VDB file is read in 7 ms this way, against 18 ms touched through a mapping.
+// each page of a mapping costs a fault the first time a process touches it (dear on
+// virtual machines), while read() copies page-cache pages in bulk: reading a whole VDB
+// this way is faster than touching it through a mapping.
 #include <algorithm>
 #include <cerrno>
 #include <cstddef>

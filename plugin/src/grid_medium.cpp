@@ -24,8 +24,8 @@ namespace pyre {
 namespace {
 
 // `v` resized to `n` zeros: huge pages (LatticeData's allocator), first touched and
-// zeroed on all cores, a huge page at a time (a serial zero fill of a 128³ four-channel
-// lattice alone takes 4 ms).
+// zeroed on all cores, a huge page at a time (a serial zero fill of a large lattice is
+// a visible share of the load time).
 void allocate_zeroed(LatticeData& v, std::size_t n) {
     LatticeData().swap(v);
     v.resize(n);  // uninitialised
@@ -41,7 +41,7 @@ void allocate_zeroed(LatticeData& v, std::size_t n) {
 }
 
 // The black-body band table for `bands`, built once per band set (frames of a
-// sequence share it; building it costs ~0.1 s per band).
+// sequence share it; building it integrates the observer table once per band).
 const TemperatureTable& band_table(const SpectralBands& bands) {
     static std::mutex mutex;
     static std::vector<std::pair<std::array<double, 3>, std::unique_ptr<TemperatureTable>>> cache;

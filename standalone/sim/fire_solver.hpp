@@ -38,7 +38,7 @@ public:
     const Scene& scene() const;
 
     // The current frame's grids (sparse: active voxels only), named and typed as in
-    // docs/grids.md: density, temperature (K), fuel (level set, metres, negative in
+    // docs/simulator.md, "Output grids": density, temperature (K), fuel (level set, metres, negative in
     // the blue core), flame (0-1), vel (vec3s, m/s). Transforms put voxel centres at
     // (index + 1/2) * voxel size from the domain origin.
     openvdb::GridPtrVec output_grids() const;

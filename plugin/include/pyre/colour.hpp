@@ -60,11 +60,11 @@ struct RGBFromXYZ {
     }
 };
 
-// Fixed colorimetric facts (DESIGN.md), used by the built-in fallback and the tests.
+// Fixed colorimetric facts (docs/colour.md), used by the built-in fallback and the tests.
 namespace colour_facts {
 // CIE standard illuminant D65 white point chromaticity.
 inline constexpr Chromaticity D65_xy{0.3127, 0.3290};
-// CAT02 LMS from XYZ (CIECAM02).
+// CAT02 LMS from XYZ (CIECAM02, CIE 159:2004).
 inline const Matrix3 cat02_lms_from_xyz{
     {0.7328, 0.4296, -0.1624, -0.7036, 1.6975, 0.0061, 0.0030, 0.0136, 0.9834}};
 // Linear sRGB / Rec.709 from XYZ for D65 = xy(0.3127, 0.3290).

@@ -1,8 +1,8 @@
 #pragma once
 // Fewer page faults when large buffers are first touched (Linux). Touching fresh memory
-// faults once per 4 KiB page, ~10 µs a fault on a virtual machine: a 128³ render cache
-// and the trees it is read from (~70 MB) cost ~0.2 s in faults alone. Transparent huge
-// pages (2 MiB) take 512 times fewer. Elsewhere, or where the kernel declines, these
+// faults once per 4 KiB page, and on a virtual machine a fault is dear: the render
+// cache of a large medium and the trees it is read from fault tens of thousands of
+// times. Transparent huge pages (2 MiB) take 512 times fewer. Elsewhere, or where the kernel declines, these
 // are no-ops and memory behaves as usual.
 #include <cstddef>
 
