@@ -279,7 +279,7 @@ int main(int argc, char** argv) {
                 ++n;
             }
         }
-        std::printf("%-12s %10.3f %13.4f%% %13.4f%%\n", wall_method_name(method), t,
+        std::printf("%-12s %10.3f %13.4f%% %13.4f%%\n", name_of(kWallMethodNames, method), t,
                     n ? 100.0 * sum / n : 0.0, 100.0 * worst);
     }
     return 0;

@@ -6,6 +6,7 @@
 // sequence by default) output, and frame patterns.
 #include "commands.hpp"
 #include "display_exposure.hpp"
+#include "enum_option.hpp"
 #include "frames.hpp"
 #include "image_io.hpp"
 #include "progress.hpp"
@@ -43,11 +44,11 @@ struct RenderOptions {
     double fov_deg = 40.0;
     double step_m = 0.0;  // 0: half a voxel
     double sigma_a_per_density = -1.0;
-    std::string quadrature = "exact";
-    std::string order = "front-to-back";
-    std::string mode = "rgb";
+    Quadrature quadrature = Quadrature::Exact;
+    MarchOrder order = MarchOrder::FrontToBack;
+    MediumMode mode = MediumMode::Rgb;
     std::string wavelengths = "16";
-    std::string walls = "none";
+    WallMethod walls = WallMethod::None;
     std::string wall_faces = "floor,sides";
     double wall_albedo = 0.5;
     double wall_opening = 0.25;
@@ -202,28 +203,22 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
                                 "hold at most {:.0f} pixels", o.width, o.height, max_side_px, max_pixels));
     if (!(o.step_m >= 0.0))  // 0 = automatic; CLI11 rejects an explicit 0 or negative step
         throw Error(ErrorKind::InvalidArgument, fmt::format("--step {}: the step must be > 0 metres", o.step_m));
-    if (o.quadrature == "exact") p.settings.march.quadrature = Quadrature::Exact;
-    else if (o.quadrature == "eq5") p.settings.march.quadrature = Quadrature::Eq5;
-    else throw Error(ErrorKind::InvalidArgument, "--quadrature '" + o.quadrature + "': expected exact or eq5");
-    if (o.order == "front-to-back") p.settings.march.order = MarchOrder::FrontToBack;
-    else if (o.order == "back-to-front") p.settings.march.order = MarchOrder::BackToFront;
-    else throw Error(ErrorKind::InvalidArgument, "--order '" + o.order + "': expected front-to-back or back-to-front");
+    p.settings.march.quadrature = o.quadrature;
+    p.settings.march.order = o.order;
     p.settings.march.step_m = o.step_m;
     p.settings.march.min_transmittance = o.min_transmittance;
     p.settings.march.ambient_sigma_a_per_m = o.ambient_sigma_a;
     p.settings.march.skip_empty = !o.no_skip;
     p.settings.jitter = o.jitter;
     p.settings.seed = o.seed;
-    p.settings.walls.method = parse_wall_method(o.walls);
+    p.settings.walls.method = o.walls;
     p.settings.walls.enabled = parse_wall_faces(o.wall_faces);
     p.settings.walls.albedo.fill(static_cast<float>(o.wall_albedo));
     p.settings.walls.tree_opening = o.wall_opening;
     if (o.wall_attenuate && p.settings.walls.method != WallMethod::Exact)
         throw Error(ErrorKind::InvalidArgument, "--wall-attenuate needs --walls exact");
     p.settings.walls.attenuate = o.wall_attenuate;
-    if (o.mode == "rgb") p.medium.mode = MediumMode::Rgb;
-    else if (o.mode == "spectral") p.medium.mode = MediumMode::Spectral;
-    else throw Error(ErrorKind::InvalidArgument, "--mode '" + o.mode + "': expected rgb or spectral");
+    p.medium.mode = o.mode;
     if (p.medium.mode == MediumMode::Spectral) p.medium.bands = parse_wavelengths(o.wavelengths);
     if (o.sigma_a_per_density >= 0.0) p.medium.sigma_a_per_density_per_m = o.sigma_a_per_density;
     p.medium.emission_grid = o.emission_grid;
@@ -367,13 +362,13 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
             {"pyre:camera_up", vec_str(camera->up_hint())},
             {"pyre:camera_hfov_deg", fmt::format("{:.9g}", camera->hfov_deg())},
             {"pyre:step_m", fmt::format("{:.9g}", stats.step_m)},
-            {"pyre:quadrature", o.quadrature},
-            {"pyre:mode", o.mode},
+            {"pyre:quadrature", name_of(kQuadratureNames, o.quadrature)},
+            {"pyre:mode", name_of(kMediumModeNames, o.mode)},
             {"pyre:bands", medium.mode() == MediumMode::Spectral
                                ? fmt::format("{} over {}-{} nm", medium.bands().count,
                                              medium.bands().lambda_min_nm, medium.bands().lambda_max_nm)
                                : std::string("rgb")},
-            {"pyre:walls", o.walls},
+            {"pyre:walls", name_of(kWallMethodNames, o.walls)},
             {"pyre:wall_box", walls_on ? describe_wall_room(room) : std::string("none")},
             {"pyre:sigma_a_per_density", fmt::format("{:.9g}", medium.sigma_a_per_density())},
             {"pyre:samples", fmt::format("{}", stats.samples)},
@@ -401,10 +396,10 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
             std::fprintf(stderr,
                          "pyre render: %s (%dx%d, %s, step %.4g m, %.3g M samples; load %.3f s, "
                          "march %.3f s, write %.3f s)\n",
-                         r.frame->output.c_str(), r.image.width, r.image.height, o.mode.c_str(), r.stats.step_m,
+                         r.frame->output.c_str(), r.image.width, r.image.height, name_of(kMediumModeNames, o.mode), r.stats.step_m,
                          double(r.stats.samples) / 1e6, r.load_s, r.stats.seconds, seconds_since(write_start));
         if (!g.quiet && r.walls)
-            std::fprintf(stderr, "pyre render: walls (%s) on the %s\n", o.walls.c_str(), r.walls->c_str());
+            std::fprintf(stderr, "pyre render: walls (%s) on the %s\n", name_of(kWallMethodNames, o.walls), r.walls->c_str());
     };
     const auto metered = [&] {
         png_exposure_EV = meter.exposure_EV().value_or(0.0);
@@ -467,11 +462,18 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
                     "sigma_a = density x this (1/m); default: file metadata, else 1 (absorption only)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--quadrature", o->quadrature, "exact (per step) or eq5 (the report's literal Eq. 5)")
-        ->capture_default_str();
-    cmd->add_option("--order", o->order, "front-to-back or back-to-front (Eq. 5 as written)")->capture_default_str();
-    cmd->add_option("--mode", o->mode, "rgb (baked emission) or spectral (bands or temperature)")->capture_default_str();
+        ->transform(cli::enum_names(kQuadratureNames))
+        ->default_str(name_of(kQuadratureNames, o->quadrature));
+    cmd->add_option("--order", o->order, "front-to-back or back-to-front (Eq. 5 as written)")
+        ->transform(cli::enum_names(kMarchOrderNames))
+        ->default_str(name_of(kMarchOrderNames, o->order));
+    cmd->add_option("--mode", o->mode, "rgb (baked emission) or spectral (bands or temperature)")
+        ->transform(cli::enum_names(kMediumModeNames))
+        ->default_str(name_of(kMediumModeNames, o->mode));
     cmd->add_option("--wavelengths", o->wavelengths, "Spectral bands: N, A-B (nm) or A-B:N")->capture_default_str();
-    cmd->add_option("--walls", o->walls, "Fire-lit walls: none, exact, mean-point or tree")->capture_default_str();
+    cmd->add_option("--walls", o->walls, "Fire-lit walls: none, exact, mean-point or tree")
+        ->transform(cli::enum_names(kWallMethodNames))
+        ->default_str(name_of(kWallMethodNames, o->walls));
     cmd->add_option("--wall-faces", o->wall_faces, "Walls lit: floor, ceiling, sides, all (comma list)")
         ->capture_default_str();
     cmd->add_option("--wall-albedo", o->wall_albedo, "Lambertian albedo of the walls (0-1)")->capture_default_str();

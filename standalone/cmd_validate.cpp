@@ -1,6 +1,7 @@
 // `pyre validate povray IN.vdb`: the marcher against POV-Ray on the same volume and
 // camera; `pyre validate scene NAME -o OUT.vdb`: the procedural validation volumes.
 #include "commands.hpp"
+#include "enum_option.hpp"
 #include "povray/synthetic_volume.hpp"
 #include "povray/validation.hpp"
 #include "povray/view_options.hpp"
@@ -27,7 +28,6 @@ struct ValidatePovrayOptions {
 };
 
 struct SceneOptions {
-    std::string name;
     std::string output;
     povray::SyntheticSpec spec;
 };
@@ -78,13 +78,12 @@ int run_validate_povray(const ValidatePovrayOptions& o, const GlobalOptions& glo
 }
 
 int run_make_scene(const SceneOptions& o, const GlobalOptions& global) {
-    povray::SyntheticSpec spec = o.spec;
-    spec.kind = povray::synthetic_kind_from_name(o.name);
+    const povray::SyntheticSpec& spec = o.spec;
     const VdbFile file = povray::make_synthetic_volume(spec);
     openvdb::GridCPtrVec grids(file.grids.begin(), file.grids.end());
     write_vdb_atomic(o.output, grids, *file.metadata);
     if (!global.quiet)
-        std::printf("pyre validate scene: %s, %d^3 voxels, sigma_a_per_density %g /m -> %s\n", o.name.c_str(),
+        std::printf("pyre validate scene: %s, %d^3 voxels, sigma_a_per_density %g /m -> %s\n", name_of(povray::kSyntheticKindNames, spec.kind),
                     spec.size, spec.sigma_a_per_density, o.output.c_str());
     return 0;
 }
@@ -121,7 +120,9 @@ CommandRun add_validate_command(CLI::App& app, const GlobalOptions& global) {
 
     auto so = std::make_shared<SceneOptions>();
     auto* scene = val->add_subcommand("scene", "Write a procedural validation volume (scenes/validation/)");
-    scene->add_option("name", so->name, "smooth-fire, turbulent-fire, voxel-noise or constant")->required();
+    scene->add_option("name", so->spec.kind, "smooth-fire, turbulent-fire, voxel-noise or constant")
+        ->required()
+        ->transform(cli::enum_names(povray::kSyntheticKindNames));
     scene->add_option("-o,--output", so->output, "Output VDB file")->required();
     scene->add_option("--size", so->spec.size, "Voxels per axis (default 48)")->check(CLI::Range(2, 1024));
     scene->add_option("--sigma-a-per-density", so->spec.sigma_a_per_density,

@@ -10,25 +10,6 @@
 
 namespace pyre {
 
-WallMethod parse_wall_method(const std::string& name) {
-    if (name == "none") return WallMethod::None;
-    if (name == "exact") return WallMethod::Exact;
-    if (name == "mean-point") return WallMethod::MeanPoint;
-    if (name == "tree") return WallMethod::Tree;
-    throw Error(ErrorKind::InvalidArgument,
-                "--walls '" + name + "': expected none, exact, mean-point or tree");
-}
-
-const char* wall_method_name(WallMethod method) {
-    switch (method) {
-        case WallMethod::None: return "none";
-        case WallMethod::Exact: return "exact";
-        case WallMethod::MeanPoint: return "mean-point";
-        case WallMethod::Tree: return "tree";
-    }
-    return "none";
-}
-
 WallRoom wall_room(const GridMedium& medium) {
     const Box& active = medium.bounds();
     if (!medium.domain_box()) return WallRoom{active, false};

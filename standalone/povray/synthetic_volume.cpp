@@ -66,25 +66,6 @@ double value_noise(std::uint32_t seed, std::uint32_t stream, double x, double y,
 
 }  // namespace
 
-SyntheticKind synthetic_kind_from_name(const std::string& name) {
-    if (name == "smooth-fire") return SyntheticKind::SmoothFire;
-    if (name == "turbulent-fire") return SyntheticKind::TurbulentFire;
-    if (name == "voxel-noise") return SyntheticKind::VoxelNoise;
-    if (name == "constant") return SyntheticKind::Constant;
-    throw Error(ErrorKind::InvalidArgument,
-                "validation scene '" + name + "': expected smooth-fire, turbulent-fire, voxel-noise or constant");
-}
-
-const char* synthetic_kind_name(SyntheticKind kind) {
-    switch (kind) {
-        case SyntheticKind::SmoothFire: return "smooth-fire";
-        case SyntheticKind::TurbulentFire: return "turbulent-fire";
-        case SyntheticKind::VoxelNoise: return "voxel-noise";
-        case SyntheticKind::Constant: return "constant";
-    }
-    return "?";
-}
-
 VdbFile make_synthetic_volume(const SyntheticSpec& spec) {
     if (spec.size < 2 || spec.size > 1024)
         throw Error(ErrorKind::InvalidArgument, "--size " + std::to_string(spec.size) +
@@ -147,12 +128,12 @@ VdbFile make_synthetic_volume(const SyntheticSpec& spec) {
             }
 
     VdbFile file;
-    file.path = synthetic_kind_name(spec.kind);
+    file.path = name_of(kSyntheticKindNames, spec.kind);
     file.grids = {emission, density};
     file.metadata = std::make_shared<openvdb::MetaMap>();
     file.metadata->insertMeta("pyre:sigma_a_per_density", openvdb::DoubleMetadata(spec.sigma_a_per_density));
     file.metadata->insertMeta("pyre:units", openvdb::StringMetadata("metres; emission per metre"));
-    file.metadata->insertMeta("pyre:validation_scene", openvdb::StringMetadata(synthetic_kind_name(spec.kind)));
+    file.metadata->insertMeta("pyre:validation_scene", openvdb::StringMetadata(name_of(kSyntheticKindNames, spec.kind)));
     return file;
 }
 

@@ -2,6 +2,7 @@
 // Procedural validation volumes (scenes/validation/): `emission` (vec3s, radiance per
 // metre) and `density` (float) grids over a 1 m cube standing on y = 0, voxel centres at
 // (index + ½)·dx from the domain origin.
+#include "pyre/enum_names.hpp"
 #include "pyre/grid_io.hpp"
 
 #include <cstdint>
@@ -24,9 +25,10 @@ struct SyntheticSpec {
     std::uint32_t seed = 1;           // VoxelNoise and TurbulentFire
 };
 
-// "smooth-fire", "turbulent-fire", "voxel-noise", "constant"; throws pyre::Error(InvalidArgument) otherwise.
-SyntheticKind synthetic_kind_from_name(const std::string& name);
-const char* synthetic_kind_name(SyntheticKind kind);
+inline constexpr EnumName<SyntheticKind> kSyntheticKindNames[] = {{SyntheticKind::SmoothFire, "smooth-fire"},
+                                                                  {SyntheticKind::TurbulentFire, "turbulent-fire"},
+                                                                  {SyntheticKind::VoxelNoise, "voxel-noise"},
+                                                                  {SyntheticKind::Constant, "constant"}};
 
 // The grids and file metadata of the volume, in memory (VdbFile::path = "<kind>").
 VdbFile make_synthetic_volume(const SyntheticSpec& spec);

@@ -6,6 +6,7 @@
 // the box and zero outside. For speed the active region is cached densely, all
 // channels of a voxel side by side, with a brick map of per-brick maxima for
 // empty-space skipping and majorants.
+#include "pyre/enum_names.hpp"
 #include "pyre/page_memory.hpp"
 #include "pyre/ray.hpp"
 #include "pyre/spectrum.hpp"
@@ -31,6 +32,7 @@ enum class MediumMode {
     Rgb,       // `emission` (vec3s, already contains σa) + `density`
     Spectral,  // `emission_<nm>nm` band grids or `temperature`, + `density`
 };
+inline constexpr EnumName<MediumMode> kMediumModeNames[] = {{MediumMode::Rgb, "rgb"}, {MediumMode::Spectral, "spectral"}};
 
 // Which grids to read and how to interpret them.
 struct MediumOptions {

@@ -19,11 +19,14 @@ enum class Quadrature {
     // step; first order).
     Eq5,
 };
+inline constexpr EnumName<Quadrature> kQuadratureNames[] = {{Quadrature::Exact, "exact"}, {Quadrature::Eq5, "eq5"}};
 
 enum class MarchOrder {
     BackToFront,  // Eq. 5 as written: from the end point back towards the eye
     FrontToBack,  // the same sum reordered (L += T·w·e; T *= e^{−σa ℓ}); allows early exit
 };
+inline constexpr EnumName<MarchOrder> kMarchOrderNames[] = {{MarchOrder::FrontToBack, "front-to-back"},
+                                                            {MarchOrder::BackToFront, "back-to-front"}};
 
 struct MarchSettings {
     double step_m = 0.0;  // Δx; must be > 0 (GridMedium::auto_step_m() is the usual choice)

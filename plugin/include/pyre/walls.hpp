@@ -7,6 +7,7 @@
 // method only): each term is then weighted by exp(−∫σa ds) along the segment.
 // The walls are the sides of the room (wall_room): the simulation domain when the file
 // records one, so that the room stays put from frame to frame, else the medium's box.
+#include "pyre/enum_names.hpp"
 #include "pyre/grid_medium.hpp"
 
 #include <array>
@@ -23,8 +24,8 @@ enum class WallMethod {
                 // `tree_opening` (size / distance) are one point source at their centroid
 };
 
-WallMethod parse_wall_method(const std::string& name);  // none|exact|mean-point|tree
-const char* wall_method_name(WallMethod method);
+inline constexpr EnumName<WallMethod> kWallMethodNames[] = {
+    {WallMethod::None, "none"}, {WallMethod::Exact, "exact"}, {WallMethod::MeanPoint, "mean-point"}, {WallMethod::Tree, "tree"}};
 
 // The box whose sides are the walls, and where it came from.
 struct WallRoom {
