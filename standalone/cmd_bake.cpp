@@ -226,8 +226,12 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
                              plan[i].input.c_str(), in.sigma_a_per_density);
             warned_density = true;
         }
-        BakedEmission baked =
-            baker.bake(*in.temperature, in.density.get(), in.sigma_a_per_density, plan[i].input);
+        BakedEmission baked;
+        try {
+            baked = baker.bake(*in.temperature, in.density.get(), in.sigma_a_per_density, plan[i].input);
+        } catch (const InvalidTemperatures& e) {
+            throw Error(e.kind(), std::string(e.what()) + "; --invalid-temperatures zero bakes them as no emission");
+        }
         if (in.fuel) baker.add_core(*in.fuel, baked, plan[i].input);
         openvdb::GridCPtrVec grids;
         for (const auto& g : in.file.grids)

@@ -178,7 +178,9 @@ TEST_CASE("pyre bake: bad inputs give their error and leave no output", "[bake][
         write_vdb_atomic((dir / "nan.vdb").string(), {t}, openvdb::MetaMap());
     }
     check_fails(dir, "bake nan.vdb -o out.vdb", 5, {"nan.vdb", "2 NaN, 1 Inf, 1 negative", "--invalid-temperatures"});
-    check_fails(dir, "bake nan.vdb -o out.vdb --adapt none", 5, {"nan.vdb", "2 NaN, 1 Inf, 1 negative"});
+    check_fails(dir, "bake nan.vdb -o out.vdb --adapt none", 5,
+                {"nan.vdb", "'temperature'", "2 NaN, 1 Inf, 1 negative", "first at voxel (0, 0, 0)",
+                 "--invalid-temperatures zero"});
 
     check_fails(dir, "bake good.vdb -o out.vdb --colorspace Rec.2020-typo", 2,
                 {"--colorspace", "Rec.2020-typo", "'ACEScg'", "'Linear Rec.709 (sRGB)'"});

@@ -1,5 +1,7 @@
 #include "pyre/emission_baker.hpp"
 
+#include "kirchhoff.hpp"
+
 #include "pyre/error.hpp"
 #include "pyre/version.hpp"
 
@@ -321,12 +323,13 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
     // finite but huge density or scale): counted, the first (lowest leaf, then voxel)
     // kept for the message.
     std::uint64_t bad_density = 0, bad_emission = 0;
-    std::pair<long, openvdb::Index> first_bad_density{n, 0}, first_bad_emission{n, 0};
+    std::pair<long, openvdb::Index> first_bad_density{n, 0}, first_bad_emission{n, 0}, first_bad_temperature{n, 0};
 #pragma omp parallel
     {
         TemperatureSurvey local = empty_survey();
         std::uint64_t local_bad_density = 0, local_bad_emission = 0;
-        std::pair<long, openvdb::Index> local_first_density{n, 0}, local_first_emission{n, 0};
+        std::pair<long, openvdb::Index> local_first_density{n, 0}, local_first_emission{n, 0},
+            local_first_temperature{n, 0};
         auto tacc = temperature.getConstAccessor();
         std::unique_ptr<FloatGrid::ConstAccessor> dacc;
         std::unique_ptr<DensitySampler> sampler;
@@ -360,7 +363,10 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
             const auto voxel = [&](openvdb::Index v) {
                 float T = t[v] * scale_T;
                 const bool ok = T >= 0.0f && T <= std::numeric_limits<float>::max();
-                leaf_invalid += ok ? 0u : 1u;
+                if (!ok) {
+                    ++leaf_invalid;
+                    local_first_temperature = std::min(local_first_temperature, std::make_pair(i, v));
+                }
                 T = ok ? T : 0.0f;
                 float rho = d.values ? d.values[v] : d.constant;
                 if (!density_aligned) rho = source.sample(leaf.offsetToGlobalCoord(v), *sampler);
@@ -369,19 +375,17 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
                     local_first_density = std::min(local_first_density, std::make_pair(i, v));
                 }
                 float xyz[3];
-                table.lookup_xyz(T, xyz);
-                e[v] = openvdb::Vec3s(rho * (M[0] * xyz[0] + M[1] * xyz[1] + M[2] * xyz[2]),
-                                      rho * (M[3] * xyz[0] + M[4] * xyz[1] + M[5] * xyz[2]),
-                                      rho * (M[6] * xyz[0] + M[7] * xyz[1] + M[8] * xyz[2]));
+                kirchhoff_emission(table, T, rho, xyz);
+                e[v] = openvdb::Vec3s(M[0] * xyz[0] + M[1] * xyz[1] + M[2] * xyz[2],
+                                      M[3] * xyz[0] + M[4] * xyz[1] + M[5] * xyz[2],
+                                      M[6] * xyz[0] + M[7] * xyz[1] + M[8] * xyz[2]);
                 if (!(std::isfinite(e[v][0]) && std::isfinite(e[v][1]) && std::isfinite(e[v][2]))) {
                     ++local_bad_emission;
                     local_first_emission = std::min(local_first_emission, std::make_pair(i, v));
                 }
                 if (nb > 0) {
-                    btable->lookup(T, spectrum.data());
-                    const float s = rho * band_k;
-                    for (int b = 0; b < nb; ++b)
-                        band_out[static_cast<size_t>(b)][v] = s * spectrum[static_cast<size_t>(b)];
+                    kirchhoff_emission(*btable, T, rho * band_k, spectrum.data());
+                    for (int b = 0; b < nb; ++b) band_out[static_cast<size_t>(b)][v] = spectrum[static_cast<size_t>(b)];
                 }
             };
             const auto& mask = leaf.getValueMask();
@@ -401,6 +405,7 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
             bad_emission += local_bad_emission;
             first_bad_density = std::min(first_bad_density, local_first_density);
             first_bad_emission = std::min(first_bad_emission, local_first_emission);
+            first_bad_temperature = std::min(first_bad_temperature, local_first_temperature);
         }
     }
     const std::string file = source_name.empty() ? std::string() : source_name + ": ";
@@ -425,11 +430,9 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
                                               std::to_string(total.active_voxels) + " active voxels (" +
                                               where(first_bad_density) + ")");
     if (total.invalid_count() > 0 && settings_.invalid_temperatures == InvalidTemperaturePolicy::Error)
-        throw Error(ErrorKind::Numerical,
-                    (source_name.empty() ? std::string() : source_name + ": ") + "grid '" +
-                        settings_.temperature_grid + "' has invalid temperatures (" +
-                        total.describe_invalid() +
-                        "); use --invalid-temperatures zero to bake them as no emission");
+        throw InvalidTemperatures(ErrorKind::Numerical, file + "grid '" + settings_.temperature_grid +
+                                                            "' has invalid temperatures (" + total.describe_invalid() +
+                                                            ", " + where(first_bad_temperature) + ")");
     if (bad_emission > 0)
         throw Error(ErrorKind::Numerical, file + "the baked emission overflows 32-bit floats in " +
                                               std::to_string(bad_emission) + " voxels (" + where(first_bad_emission) +

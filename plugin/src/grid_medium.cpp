@@ -1,5 +1,7 @@
 #include "pyre/grid_medium.hpp"
 
+#include "kirchhoff.hpp"
+
 #include "pyre/chemiluminescence.hpp"
 #include "pyre/error.hpp"
 #include "pyre/page_memory.hpp"
@@ -314,7 +316,7 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
         require_valid(band_grids[b], data, nc, 1 + b, 1, /*non_negative=*/true);
     }
     if (!temperature.empty()) {
-        // Kirchhoff: emission = σa × Planck, per band, through the black-body band table.
+        // Emission = σa × Planck per band (kirchhoff.hpp), through the black-body band table.
         const double scale =
             options.spectral_emission_scale
                 ? *options.spectral_emission_scale
@@ -334,12 +336,11 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
         for (long v = 0; v < n; ++v) {
             float* out = data + v * nc;
             const float t = T[static_cast<std::size_t>(v)];
-            if (!(std::isfinite(t) && t > 0.0f) || out[0] == 0.0f) {
+            if (!(t > 0.0f) || out[0] == 0.0f) {  // T vetted above: finite and >= 0
                 for (int b = 0; b < bands; ++b) out[1 + b] = 0.0f;
                 continue;
             }
-            table.lookup(t, out + 1);
-            for (int b = 0; b < bands; ++b) out[1 + b] *= out[0] * fscale;
+            kirchhoff_emission(table, t, out[0] * fscale, out + 1);
         }
         if (!core.empty()) {
             // emission_core = w × c (c: the baker's RGB per unit radiance, its scale

@@ -17,6 +17,7 @@
 #include "pyre/chemiluminescence.hpp"
 #include "pyre/colour.hpp"
 #include "pyre/colour_pipeline.hpp"
+#include "pyre/error.hpp"
 #include "pyre/spectrum.hpp"
 #include "pyre/temperature_table.hpp"
 
@@ -47,6 +48,13 @@ struct Adaptation {
 enum class InvalidTemperaturePolicy {
     Error,  // default: count them and fail, naming the grid and the counts
     Zero,   // count them, report, and bake them as no emission
+};
+
+// What bake() throws under InvalidTemperaturePolicy::Error: pyre::Error(Numerical),
+// naming the source, the grid, the counts and the first voxel.
+class InvalidTemperatures : public Error {
+public:
+    using Error::Error;
 };
 
 struct BakeSettings {
@@ -113,7 +121,8 @@ public:
     // Bakes one frame. `density` may be null (σa = sigma_a_per_density everywhere).
     // The output grids share the temperature grid's transform and active topology
     // (active tiles are voxelised). Throws pyre::Error(Numerical) on invalid
-    // temperatures under InvalidTemperaturePolicy::Error, naming `source`.
+    // temperatures under InvalidTemperaturePolicy::Error (InvalidTemperatures), naming
+    // `source`.
     BakedEmission bake(const openvdb::FloatGrid& temperature, const openvdb::FloatGrid* density,
                        double sigma_a_per_density_per_m, const std::string& source = "") const;
 
