@@ -4,6 +4,7 @@
 #include "pyre/grid_io.hpp"
 #include "pyre/grid_medium.hpp"
 #include "pyre/version.hpp"
+#include "sim/fire_solver.hpp"
 #include "sim/scene_file.hpp"
 
 #include <fmt/format.h>
@@ -42,15 +43,6 @@ void require_finite_grid(const GridT& grid, int frame) {
                                 "position ({:.4g}, {:.4g}, {:.4g}) m",
                                 frame, grid.getName(), ijk.x(), ijk.y(), ijk.z(), xyz.x(), xyz.y(), xyz.z()));
     }
-}
-
-// σa per unit density the solver's `density` grid carries (its
-// pyre:sigma_a_per_density metadata; the solver folds soot and the hot-gas term into
-// it, so that emission σa·Le is non-zero wherever the gas is hot), 1/m when absent.
-double grid_sigma_a_per_density_per_m(const openvdb::GridBase& density) {
-    if (auto m = density.getMetadata<openvdb::FloatMetadata>("pyre:sigma_a_per_density")) return m->value();
-    if (auto m = density.getMetadata<openvdb::DoubleMetadata>("pyre:sigma_a_per_density")) return m->value();
-    return 1.0;
 }
 
 // Inserts or replaces `key` (whatever type an earlier value had).
@@ -114,7 +106,7 @@ openvdb::GridPtrVec FrameWriter::frame_grids(int frame, const openvdb::GridPtrVe
         }
     }
     const std::string where = fmt::format("frame {}", frame);
-    BakedEmission baked = baker_->bake(*temperature, density.get(), grid_sigma_a_per_density_per_m(*density), where);
+    BakedEmission baked = baker_->bake(*temperature, density.get(), sim::kSigmaAPerDensityPerM, where);
     // The blue core's chemiluminescence from the front (docs/blue_core.md): its own
     // grid, added to the band grids, never to `emission`.
     if (auto fuel = openvdb::GridBase::grid<openvdb::FloatGrid>(find_grid(solver_grids, "fuel")))
@@ -155,8 +147,7 @@ void FrameWriter::write(const std::string& path, int frame, double time_s,
     const openvdb::GridPtrVec grids = frame_grids(frame, solver_grids);
     openvdb::GridCPtrVec cgrids(grids.begin(), grids.end());
     openvdb::MetaMap meta = frame_metadata(frame, time_s);
-    set_meta<openvdb::DoubleMetadata>(meta, "pyre:sigma_a_per_density",
-                                      grid_sigma_a_per_density_per_m(*find_grid(grids, "density")));
+    set_meta<openvdb::DoubleMetadata>(meta, "pyre:sigma_a_per_density", sim::kSigmaAPerDensityPerM);
     write_vdb_atomic(path, cgrids, meta);
 }
 

@@ -331,7 +331,7 @@ openvdb::GridPtrVec FireSolver::output_grids() const {
     auto g_density = sparse_grid("density", s.scalar_cells, density, 0.0f, [](float v) { return v > kDensityFloor; },
                                  xf_scalar);
     g_density->setGridClass(openvdb::GRID_FOG_VOLUME);
-    g_density->insertMeta("pyre:sigma_a_per_density", openvdb::FloatMetadata(1.0f));
+    g_density->insertMeta("pyre:sigma_a_per_density", openvdb::FloatMetadata(float(kSigmaAPerDensityPerM)));
     const float T_air = float(sc.T_air_K);
     auto g_T = sparse_grid("temperature", s.scalar_cells, s.T_K.data(), T_air,
                            [T_air](float v) { return v > T_air + 1.0f; }, xf_scalar);

@@ -13,6 +13,10 @@
 namespace pyre::sim {
 
 // What one frame's sub-steps did, for logs and benchmarks.
+// The solver's `density` is the absorption coefficient itself (soot plus the hot-gas
+// term, docs/simulator.md "Output grids"): σa = density × this, in 1/m.
+inline constexpr double kSigmaAPerDensityPerM = 1.0;
+
 struct StepStats {
     int substeps = 0;
     int pressure_iterations_max = 0;   // MGPCG iterations, worst sub-step
