@@ -26,6 +26,8 @@ find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OpenColorIO REQUIRED IMPORTED_TARGET OpenColorIO)
+# FreeType: the labels of the validation's error plot (DejaVu Sans, fonts-dejavu-core).
+pkg_check_modules(FreeType REQUIRED IMPORTED_TARGET freetype2)
 # zlib and blosc: the compressed chunks of VDB files, for pyre's own decoder.
 find_package(ZLIB REQUIRED)
 pkg_check_modules(Blosc REQUIRED IMPORTED_TARGET blosc)

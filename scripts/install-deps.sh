@@ -12,6 +12,7 @@ packages=(
   libopenimageio-dev openimageio-tools
   libopencolorio-dev opencolorio-tools
   catch2 libcli11-dev libtomlplusplus-dev libfmt-dev
+  libfreetype-dev fonts-dejavu-core
   povray
 )
 [[ "${1:-}" == "--bench" ]] && packages+=(blender hyperfine python3-matplotlib)

@@ -52,7 +52,7 @@ add_library(pyre_povray STATIC povray/dense_volume.cpp povray/df3.cpp povray/pov
             povray/povray_runner.cpp povray/image_compare.cpp povray/error_plot.cpp
             povray/validation.cpp povray/synthetic_volume.cpp)
 target_include_directories(pyre_povray PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pyre_povray PUBLIC pyre_vdb PRIVATE pyre_cli_support pyre_warnings)
+target_link_libraries(pyre_povray PUBLIC pyre_vdb PRIVATE pyre_cli_support PkgConfig::FreeType pyre_warnings)
 
 # Frame output (baked emission, metadata) and checkpoints of `pyre simulate`.
 add_library(pyre_simulate_io STATIC simulate_output.cpp checkpoint.cpp)

@@ -1,7 +1,11 @@
 #include "povray/error_plot.hpp"
 
+#include "pyre/error.hpp"
+
+#include <ft2build.h>
+#include FT_FREETYPE_H
+
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,39 +14,57 @@ namespace pyre::povray {
 
 namespace {
 
-// 5×7 glyphs, rows top to bottom, '#' lit. Lower-case text is drawn upper-case.
-struct Glyph {
-    char c;
-    const char* rows;  // 35 characters
-};
-constexpr Glyph kFont[] = {
-    {'0', ".###.#...##..###.#.###..##...#.###."}, {'1', "..#...##....#....#....#....#...###."},
-    {'2', ".###.#...#....#...#...#...#...#####"}, {'3', "#####...#...#.....#.....##...#.###."},
-    {'4', "...#...##..#.#.#..#.#####...#....#."}, {'5', "######....####.....#....##...#.###."},
-    {'6', "..##..#...#....####.#...##...#.###."}, {'7', "#####....#...#...#...#....#....#..."},
-    {'8', ".###.#...##...#.###.#...##...#.###."}, {'9', ".###.#...##...#.####....#...#..##.."},
-    {'A', ".###.#...##...#######...##...##...#"}, {'B', "####.#...##...#####.#...##...#####."},
-    {'C', ".###.#...##....#....#....#...#.###."}, {'D', "###..#..#.#...##...##...##..#.###.."},
-    {'E', "######....#....####.#....#....#####"}, {'F', "######....#....####.#....#....#...."},
-    {'G', ".###.#...##....#.####...##...#.####"}, {'H', "#...##...##...#######...##...##...#"},
-    {'I', ".###...#....#....#....#....#...###."}, {'J', "..###...#....#....#....#.#..#..##.."},
-    {'K', "#...##..#.#.#..##...#.#..#..#.#...#"}, {'L', "#....#....#....#....#....#....#####"},
-    {'M', "#...###.###.#.##.#.##...##...##...#"}, {'N', "#...##...###..##.#.##..###...##...#"},
-    {'O', ".###.#...##...##...##...##...#.###."}, {'P', "####.#...##...#####.#....#....#...."},
-    {'Q', ".###.#...##...##...##.#.##..#..##.#"}, {'R', "####.#...##...#####.#.#..#..#.#...#"},
-    {'S', ".#####....#.....###.....#....#####."}, {'T', "#####..#....#....#....#....#....#.."},
-    {'U', "#...##...##...##...##...##...#.###."}, {'V', "#...##...##...##...##...#.#.#...#.."},
-    {'W', "#...##...##...##.#.##.#.##.#.#.#.#."}, {'X', "#...##...#.#.#...#...#.#.#...##...#"},
-    {'Y', "#...##...#.#.#...#....#....#....#.."}, {'Z', "#####....#...#...#...#...#....#####"},
-    {'.', "..........................##...##.."}, {'%', "##...##..#...#...#...#...#..##...##"},
-    {'/', ".........#...#...#...#...#........."}, {'-', "...............#####..............."},
-    {'(', "...#...#...#....#....#.....#.....#."}, {')', ".#.....#.....#....#....#...#...#..."},
-    {':', "......##...##........##...##......."}, {'=', "..........#####.....#####.........."},
-    {',', ".....................##....#...#..."}, {'+', ".......#....#..#####..#....#......."},
+// Labels in DejaVu Sans (Debian's fonts-dejavu-core), rasterised by FreeType.
+constexpr const char* kFontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+constexpr int kFontPixels = 15;
+
+class Font {
+public:
+    Font() {
+        if (FT_Init_FreeType(&library_) != 0)
+            throw Error(ErrorKind::External, "error_vs_step plot: FreeType cannot start");
+        if (FT_New_Face(library_, kFontPath, 0, &face_) != 0) {
+            FT_Done_FreeType(library_);
+            throw Error(ErrorKind::External, std::string("error_vs_step plot: cannot read the font ") + kFontPath +
+                                                 " (apt-get install fonts-dejavu-core, or scripts/install-deps.sh)");
+        }
+        FT_Set_Pixel_Sizes(face_, 0, kFontPixels);
+    }
+    ~Font() {
+        FT_Done_Face(face_);
+        FT_Done_FreeType(library_);
+    }
+    Font(const Font&) = delete;
+    Font& operator=(const Font&) = delete;
+
+    // Calls plot(x, y, coverage 0-255) for each pixel of `s` with its baseline's left
+    // end at (x, y); returns the advance (width) in pixels.
+    template <typename Plot>
+    int draw(int x, int y, const std::string& s, Plot&& plot) const {
+        int pen = x;
+        for (const unsigned char c : s) {
+            if (FT_Load_Char(face_, c, FT_LOAD_RENDER) != 0) continue;
+            const FT_GlyphSlot g = face_->glyph;
+            for (unsigned r = 0; r < g->bitmap.rows; ++r)
+                for (unsigned col = 0; col < g->bitmap.width; ++col)
+                    plot(pen + g->bitmap_left + int(col), y - g->bitmap_top + int(r),
+                         g->bitmap.buffer[r * unsigned(std::abs(g->bitmap.pitch)) + col]);
+            pen += int(g->advance.x >> 6);
+        }
+        return pen - x;
+    }
+    int width(const std::string& s) const {
+        return draw(0, 0, s, [](int, int, unsigned char) {});
+    }
+
+private:
+    FT_Library library_ = nullptr;
+    FT_Face face_ = nullptr;
 };
 
 struct Canvas {
     Rgb8Image& img;
+    const Font& font;
     void set(int x, int y, const std::uint8_t* rgb) const {
         if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
         std::memcpy(&img.pixels[3 * (std::size_t(y) * img.width + x)], rgb, 3);
@@ -65,21 +87,16 @@ struct Canvas {
             if (e2 <= dx) err += dx, y0 += sy;
         }
     }
-    // Text with its top-left at (x, y), each font pixel `scale`² screen pixels.
-    void text(int x, int y, const std::string& s, const std::uint8_t* rgb, int scale = 2) const {
-        for (char ch : s) {
-            const char c = char(std::toupper(static_cast<unsigned char>(ch)));
-            for (const Glyph& g : kFont)
-                if (g.c == c)
-                    for (int r = 0; r < 7; ++r)
-                        for (int col = 0; col < 5; ++col)
-                            if (g.rows[r * 5 + col] == '#')
-                                rect(x + col * scale, y + r * scale, x + col * scale + scale - 1,
-                                     y + r * scale + scale - 1, rgb);
-            x += 6 * scale;
-        }
+    // Text with its top-left at (x, y) (its baseline a font size lower), blended by
+    // the glyphs' coverage.
+    void text(int x, int y, const std::string& s, const std::uint8_t* rgb) const {
+        font.draw(x, y + kFontPixels - 3, s, [&](int px, int py, unsigned char coverage) {
+            if (px < 0 || py < 0 || px >= img.width || py >= img.height || coverage == 0) return;
+            std::uint8_t* p = &img.pixels[3 * (std::size_t(py) * img.width + px)];
+            for (int k = 0; k < 3; ++k) p[k] = std::uint8_t((p[k] * (255 - coverage) + rgb[k] * coverage + 127) / 255);
+        });
     }
-    static int text_width(const std::string& s, int scale = 2) { return int(s.size()) * 6 * scale - scale; }
+    int text_width(const std::string& s) const { return font.width(s); }
 };
 
 std::string format_number(double v) {
@@ -96,12 +113,13 @@ Rgb8Image plot_error_vs_step(const std::vector<StepError>& points, double tolera
     img.width = 560;
     img.height = 380;
     img.pixels.assign(std::size_t(img.width) * img.height * 3, 255);
-    const Canvas cv{img};
+    const Font font;
+    const Canvas cv{img, font};
     const std::uint8_t black[3] = {0, 0, 0}, grid[3] = {220, 220, 220}, grey[3] = {120, 120, 120};
     const std::uint8_t orange[3] = {230, 110, 0}, blue[3] = {30, 90, 200};
 
     const int left = 90, right = img.width - 20, top = 62, bottom = img.height - 64;
-    cv.text((img.width - Canvas::text_width(title)) / 2, 10, title, black);
+    cv.text((img.width - cv.text_width(title)) / 2, 10, title, black);
 
     // Axes ranges: x = log2(step), largest step on the left; y = log10(error %).
     double smin = 1e300, smax = 0.0, emin = 1e300, emax = 0.0;
@@ -130,24 +148,24 @@ Rgb8Image plot_error_vs_step(const std::vector<StepError>& points, double tolera
         const int y = py(std::pow(10.0, d));
         cv.line(left, y, right, y, grid);
         const std::string label = format_number(std::pow(10.0, d)) + "%";
-        cv.text(left - 8 - Canvas::text_width(label), y - 7, label, black);
+        cv.text(left - 8 - cv.text_width(label), y - 7, label, black);
     }
     for (const auto& p : points) {
         const int x = px(p.step_voxels);
         cv.line(x, top, x, bottom, grid);
         const std::string label = format_number(p.step_voxels);
-        cv.text(x - Canvas::text_width(label) / 2, bottom + 8, label, black);
+        cv.text(x - cv.text_width(label) / 2, bottom + 8, label, black);
     }
     cv.line(left, top, left, bottom, black, 2);
     cv.line(left, bottom, right, bottom, black, 2);
     const std::string xlabel = "pyre step (voxels)";
-    cv.text((left + right - Canvas::text_width(xlabel)) / 2, bottom + 32, xlabel, black);
+    cv.text((left + right - cv.text_width(xlabel)) / 2, bottom + 32, xlabel, black);
     cv.text(8, top - 28, "relative error", black);
 
     if (tolerance_relative > 0.0) {
         const int y = py(100.0 * tolerance_relative);
         cv.line(left, y, right, y, grey, 2, 8);
-        cv.text(right - Canvas::text_width("tolerance"), y - 18, "tolerance", grey);
+        cv.text(right - cv.text_width("tolerance"), y - 18, "tolerance", grey);
     }
     // Series: lines between consecutive points, then markers.
     for (int series = 0; series < 2; ++series) {

@@ -1,6 +1,6 @@
 #pragma once
-// A small log–log plot of error against the marcher's step, drawn straight into an
-// 8-bit pixel buffer (axes, ticks, labels in a built-in 5×7 bitmap font).
+// A small log–log plot of error against the marcher's step, drawn with OpenImageIO's
+// ImageBufAlgo (lines, boxes, text in DejaVu Sans) into an 8-bit RGB image.
 #include "povray/image_compare.hpp"
 
 #include <string>
@@ -16,7 +16,9 @@ struct StepError {
 
 // Mean (orange squares) and max (blue diamonds) relative error in % on a log axis against
 // the step in voxels on a log2 axis (largest step on the left), with the tolerance as
-// a dashed line. Points with zero error are drawn on the bottom edge.
+// a dashed line. Points with zero error are drawn on the bottom edge. Throws
+// pyre::Error(External) when the font cannot be read. Throws
+// pyre::Error(External) when OpenImageIO cannot draw (no font).
 Rgb8Image plot_error_vs_step(const std::vector<StepError>& points, double tolerance_relative,
                              const std::string& title);
 
