@@ -5,6 +5,7 @@
 // voxels in parallel within a frame otherwise.
 #include "blackbody_strip.hpp"
 #include "commands.hpp"
+#include "number_checks.hpp"
 #include "frames.hpp"
 #include "image_io.hpp"
 #include "procedural_fire.hpp"
@@ -17,11 +18,14 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 namespace fs = std::filesystem;
 
@@ -37,7 +41,7 @@ struct BakeOptions {
     std::string colour_space;
     std::string adapt = "auto";
     double exposure_EV = 0.0;
-    double normalise_K = 0.0;
+    std::optional<double> normalise_K;  // none: physical units
     int bands = 0;
     std::string invalid = "error";
     std::string preview_strip;  // PNG of black-body colours, empty: none
@@ -157,7 +161,11 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
                                 : pipeline.require_colour_space(o.colour_space, "--colorspace");
     settings.adaptation = Adaptation::parse(o.adapt, "--adapt");
     settings.exposure_EV = o.exposure_EV;
-    settings.normalise_temperature_K = o.normalise_K;
+    if (o.normalise_K && !(*o.normalise_K > 0.0))
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("--normalise {}: expected a temperature in kelvin (omit the option for physical units)",
+                                *o.normalise_K));
+    settings.normalise_temperature_K = o.normalise_K.value_or(0.0);
     settings.bands = o.bands;
     settings.invalid_temperatures =
         o.invalid == "zero" ? InvalidTemperaturePolicy::Zero : InvalidTemperaturePolicy::Error;
@@ -167,6 +175,13 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
     const std::vector<FramePaths> plan = plan_frames(o.input, o.output, o.frames);
     if (!o.preview_strip.empty()) require_output_directory(o.preview_strip);
     for (const auto& f : plan) {
+        std::string ext = fs::path(f.output).extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+        if (ext != ".vdb")
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("-o {}: pyre bake writes OpenVDB files, so the output must end in .vdb "
+                                    "(pyre render makes EXR and PNG images of it)",
+                                    f.output));
         if (same_file(f.input, f.output))
             throw Error(ErrorKind::OutputFile,
                         fmt::format("{}: output equals the input; pyre bake never overwrites its input",
@@ -314,7 +329,7 @@ CommandRun add_bake_command(CLI::App& app, const GlobalOptions& global) {
                     "Chemiluminescence of the reaction sheet {fuel = 0} into `emission_core` and the band "
                     "grids: total sheet radiance along its normal, W m^-2 sr^-1 (0: none; default: the "
                     "methane-air value of docs/blue_core.md)")
-        ->check(CLI::NonNegativeNumber)
+        ->check(cli::NonNegativeNumber)
         ->capture_default_str();
     cmd->add_option("--fuel-grid", o->fuel_grid,
                     "Fuel level set (float, m, zero on the reaction sheet); default 'fuel' when present");

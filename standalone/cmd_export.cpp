@@ -1,5 +1,6 @@
 // `pyre export povray IN.vdb -o DIR`: the volume as a POV-Ray 3.7 media scene.
 #include "commands.hpp"
+#include "number_checks.hpp"
 #include "povray/dense_volume.hpp"
 #include "povray/pov_scene.hpp"
 #include "povray/view_options.hpp"
@@ -49,7 +50,7 @@ CommandRun add_export_command(CLI::App& app, const GlobalOptions& global) {
         ->check(CLI::Range(1, 256));
     pov->add_option("--pov-samples", opts->pov.samples,
                     "POV-Ray samples per interval (default: keep its step <= 0.3 voxel)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::NonNegativeNumber);
 
     return [opts, &global]() -> int {
         MediumOptions medium_options;

@@ -5,6 +5,7 @@
 // metadata) or PNG (through the OCIO display/view, with one metered exposure per
 // sequence by default) output, and frame patterns.
 #include "commands.hpp"
+#include "number_checks.hpp"
 #include "display_exposure.hpp"
 #include "enum_option.hpp"
 #include "frames.hpp"
@@ -457,10 +458,10 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
     cmd->add_option("--up", o->up, "Up vector X,Y,Z (need not be orthogonal)")->capture_default_str();
     cmd->add_option("--fov", o->fov_deg, "Horizontal field of view over the full width (degrees)")->capture_default_str();
     cmd->add_option("--step", o->step_m, "Ray-march step in metres (default: half a voxel)")
-        ->check(CLI::PositiveNumber);
+        ->check(cli::PositiveNumber);
     cmd->add_option("--sigma-a-per-density", o->sigma_a_per_density,
                     "sigma_a = density x this (1/m); default: file metadata, else 1 (absorption only)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::NonNegativeNumber);
     cmd->add_option("--quadrature", o->quadrature, "exact (per step) or eq5 (the report's literal Eq. 5)")
         ->transform(cli::enum_names(kQuadratureNames))
         ->default_str(name_of(kQuadratureNames, o->quadrature));
@@ -489,7 +490,7 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
     cmd->add_option("--exposure-memory", o->exposure_memory_MiB,
                     "auto exposure: hold a sequence's frames in memory up to this many MiB until it is "
                     "metered; beyond, a metering pass loads every frame first (0: always)")
-        ->capture_default_str()->check(CLI::NonNegativeNumber);
+        ->capture_default_str()->check(cli::NonNegativeNumber);
     cmd->add_option("--display", o->display, "OCIO display for PNG (default: the config's)");
     cmd->add_option("--view", o->view,
                     "OCIO view for PNG (default: 'Tone mapped', a hue-preserving soft clip, when the "
@@ -500,7 +501,7 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
     cmd->add_option("--min-transmittance", o->min_transmittance, "Stop marching below this (0: never)")
         ->capture_default_str()->check(CLI::Range(0.0, 0.999));
     cmd->add_option("--ambient-sigma-a", o->ambient_sigma_a,
-                    "Homogeneous absorber between the eye and the volume (1/m)")->check(CLI::NonNegativeNumber);
+                    "Homogeneous absorber between the eye and the volume (1/m)")->check(cli::NonNegativeNumber);
     cmd->add_flag("--no-skip-empty", o->no_skip, "March empty space too (same image, more samples)");
     cmd->add_flag("--half", o->half,
                   "EXR of 16-bit half floats, as POV-Ray and most renderers write (default 32-bit)");

@@ -3,6 +3,7 @@
 // one file per frame, with the emission baked in (see simulate_output.hpp).
 #include "checkpoint.hpp"
 #include "commands.hpp"
+#include "number_checks.hpp"
 #include "progress.hpp"
 #include "pyre/error.hpp"
 #include "pyre/output_file.hpp"
@@ -216,7 +217,7 @@ CommandRun add_simulate_command(CLI::App& app, const GlobalOptions& global) {
                   "Continue from the checkpoint in DIR/.checkpoint (same result as an uninterrupted run)");
     cmd->add_option("--checkpoint-every", opt->checkpoint_every,
                     "Checkpoint every N frames (0: never; default: the scene's output.checkpoint_every_frames)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::NonNegativeNumber);
     return [opt, &global]() -> int { return run_simulate(*opt, global); };
 }
 

@@ -1,6 +1,7 @@
 // `pyre validate povray IN.vdb`: the marcher against POV-Ray on the same volume and
 // camera; `pyre validate scene NAME -o OUT.vdb`: the procedural validation volumes.
 #include "commands.hpp"
+#include "number_checks.hpp"
 #include "enum_option.hpp"
 #include "povray/synthetic_volume.hpp"
 #include "povray/validation.hpp"
@@ -108,7 +109,7 @@ CommandRun add_validate_command(CLI::App& app, const GlobalOptions& global) {
         ->check(CLI::Range(0.0, 100.0));
     pov->add_option("--step-voxels", po->validation.step_voxels,
                     "pyre's step judged against the tolerance, in voxels (default 0.5, pyre render's)")
-        ->check(CLI::PositiveNumber);
+        ->check(cli::PositiveNumber);
     pov->add_option("--sweep-voxels", po->validation.sweep_voxels,
                     "Steps in voxels for the error plot (default 2,1,0.5,0.25)")
         ->delimiter(',');
@@ -116,7 +117,7 @@ CommandRun add_validate_command(CLI::App& app, const GlobalOptions& global) {
                     "Absorption per unit density, 1/m (default: the file's pyre:sigma_a_per_density, else 1)");
     pov->add_option("--pov-samples", po->validation.pov.samples,
                     "POV-Ray samples per interval (default: keep its step <= 0.3 voxel)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::NonNegativeNumber);
 
     auto so = std::make_shared<SceneOptions>();
     auto* scene = val->add_subcommand("scene", "Write a procedural validation volume (scenes/validation/)");
@@ -127,7 +128,7 @@ CommandRun add_validate_command(CLI::App& app, const GlobalOptions& global) {
     scene->add_option("--size", so->spec.size, "Voxels per axis (default 48)")->check(CLI::Range(2, 1024));
     scene->add_option("--sigma-a-per-density", so->spec.sigma_a_per_density,
                       "Stored as pyre:sigma_a_per_density, 1/m (default 3)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::NonNegativeNumber);
     scene->add_option("--seed", so->spec.seed, "voxel-noise's random seed (default 1)");
 
     return [val, pov, po, so, &global]() -> int {

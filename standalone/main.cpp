@@ -10,6 +10,7 @@
 //   6  an external tool or configuration failed (OCIO config, povray)
 //   7  validation above tolerance (`pyre validate`)
 #include "commands.hpp"
+#include "number_checks.hpp"
 #include "pyre/error.hpp"
 #include "pyre/version.hpp"
 
@@ -17,6 +18,7 @@
 
 #include <cstdio>
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <map>
 #include <thread>
@@ -35,6 +37,13 @@ bool needs_openvdb_module(int argc, char** argv) {
     return true;
 }
 
+// Every floating-point option refuses NaN and ±Inf (exit 2 naming the option).
+void refuse_non_finite_numbers(CLI::App& app) {
+    for (CLI::Option* option : app.get_options())
+        if (option->get_type_name().rfind("FLOAT", 0) == 0) option->transform(pyre::cli::FiniteNumber);  // first, before ranges
+    for (CLI::App* sub : app.get_subcommands({})) refuse_non_finite_numbers(*sub);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -47,7 +56,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string("pyre ") + pyre::version_string());
     GlobalOptions global;
     app.add_option("--threads", global.threads, "Worker threads (default: all cores)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(NonNegativeNumber);
     app.add_flag("-q,--quiet", global.quiet, "No progress bar or informational output");
     app.add_option("--ocio", global.ocio_config,
                    "OCIO config (default: $OCIO, else pyre's built-in config)");
@@ -69,6 +78,7 @@ int main(int argc, char** argv) {
         }
     }
 
+    refuse_non_finite_numbers(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

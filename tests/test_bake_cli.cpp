@@ -185,6 +185,12 @@ TEST_CASE("pyre bake: bad inputs give their error and leave no output", "[bake][
     check_fails(dir, "bake good.vdb -o out.vdb --colorspace Rec.2020-typo", 2,
                 {"--colorspace", "Rec.2020-typo", "'ACEScg'", "'Linear Rec.709 (sRGB)'"});
     check_fails(dir, "bake good.vdb -o out.vdb --adapt warm", 2, {"--adapt", "warm"});
+    // Options that used to be accepted silently, or refused with the wrong code.
+    check_fails(dir, "bake good.vdb -o out.exr", 2, {"out.exr", "must end in .vdb"});
+    check_fails(dir, "bake good.vdb -o out.vdb --normalise 0", 2, {"--normalise 0", "omit the option"});
+    check_fails(dir, "bake good.vdb -o out.vdb --sigma-a-per-density nan", 2, {"--sigma-a-per-density", "finite"});
+    check_fails(dir, "bake good.vdb -o out.vdb --temperature-scale nan", 2, {"--temperature-scale", "finite"});
+    check_fails(dir, "bake good.vdb -o out.vdb --exposure inf", 2, {"--exposure", "finite"});
 
     check_fails(dir, "--ocio missing.ocio bake good.vdb -o out.vdb", 6, {"missing.ocio"});
     { std::ofstream(dir / "broken.ocio") << "ocio_profile_version: 2\ncolorspaces: [ {name: \n"; }

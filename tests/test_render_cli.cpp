@@ -151,6 +151,8 @@ TEST_CASE("pyre render rejects bad input with a clear error and no output", "[re
         {"'" + good + "' -o '" + (dir / "out.png").string() + "' --exposure bright", 2, "--exposure 'bright'"},
         {"'" + good + "' -o '" + out + "' --exposure 2EV", 2, "--exposure '2EV'"},
         {"'" + good + "' -o '" + out + "' --walls sometimes", 2, "--walls"},
+        {"'" + good + "' -o '" + out + "' --wall-albedo nan", 2, "--wall-albedo"},
+        {"'" + good + "' -o '" + out + "' --sigma-a-per-density -1", 2, "expected a number >= 0"},
         {"'" + good + "' -o '" + out + "' --walls tree --wall-attenuate", 2, "--walls exact"},
         {"'" + good + "' -o '" + (dir / "nodir" / "x.exr").string() + "'", 4, "does not exist"},
     };

@@ -1,6 +1,7 @@
 #pragma once
 // The camera options `pyre export povray` and `pyre validate povray` share with
 // `pyre render`: --width --height --eye --look-at --up --fov.
+#include "number_checks.hpp"
 #include "pyre/camera.hpp"
 
 #include <CLI/CLI.hpp>
@@ -17,8 +18,8 @@ struct ViewOptions {
     double fov_deg = 40.0;
 
     void add_to(CLI::App* app) {
-        app->add_option("--width", width, "Image width in pixels (default 512)")->check(CLI::PositiveNumber);
-        app->add_option("--height", height, "Image height in pixels (default 512)")->check(CLI::PositiveNumber);
+        app->add_option("--width", width, "Image width in pixels (default 512)")->check(cli::PositiveNumber);
+        app->add_option("--height", height, "Image height in pixels (default 512)")->check(cli::PositiveNumber);
         app->add_option("--eye", eye, "Camera position X,Y,Z in metres (default: frames the volume from +z)")
             ->expected(3)->delimiter(',');
         app->add_option("--look-at", look_at, "Point the camera looks at, X,Y,Z (default: the volume's centre)")
