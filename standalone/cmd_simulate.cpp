@@ -32,7 +32,23 @@ struct SimulateOptions {
     std::string out_dir;
     std::string frames;      // "N" (first N frames) or "A-B"; empty: all
     bool resume = false;
-    int checkpoint_every = -1;  // -1: the scene's output.checkpoint_every_frames
+    int checkpoint_every = -1;       // frames; -1: the scene's output.checkpoint_every_frames; 0: no checkpoints
+    double checkpoint_seconds = -1;  // -1: the scene's output.checkpoint_every_s
+};
+
+// When a run writes a checkpoint: at frame boundaries, every `every_frames` frames,
+// once `every_s` of wall time has passed since the last one, and after the run's last
+// frame when the scene goes on (so that a run of some frames can be continued);
+// never past the scene's last frame, and never at all with --checkpoint-every 0.
+struct CheckpointSchedule {
+    int every_frames;
+    double every_s;
+    bool enabled;
+    bool due(int frame, int run_last, int scene_last, double seconds_since_last) const {
+        if (!enabled || frame >= scene_last) return false;
+        return frame == run_last || (every_frames > 0 && frame % every_frames == 0) ||
+               (every_s > 0 && seconds_since_last >= every_s);
+    }
 };
 
 struct FrameSpan {
@@ -114,7 +130,9 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
         opt.scene_path.empty() ? sim::default_scene() : sim::load_scene_file(opt.scene_path);
     const std::string scene_name = opt.scene_path.empty() ? sim::kEmbeddedSceneName : opt.scene_path;
     const FrameSpan span = parse_frames(opt.frames, scene.frame_count());
-    const int every = opt.checkpoint_every >= 0 ? opt.checkpoint_every : scene.checkpoint_every_frames;
+    const CheckpointSchedule checkpoints{
+        opt.checkpoint_every >= 0 ? opt.checkpoint_every : scene.checkpoint_every_frames,
+        opt.checkpoint_seconds >= 0 ? opt.checkpoint_seconds : scene.checkpoint_every_s, opt.checkpoint_every != 0};
     const int threads = omp_get_max_threads();
     // Everything that can fail on its own first, so that a failed run leaves no empty
     // output directory behind.
@@ -166,6 +184,8 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                            scene_name, span.first, span.last, start, threads, adapting_white_K));
     int written = 0;
     const auto t0 = std::chrono::steady_clock::now();
+    auto last_checkpoint = t0;
+    double checkpoint_s = 0.0;  // wall time spent writing checkpoints
     try {
         while (solver.frames_done() < span.last) {
             const sim::StepStats stats = solver.advance_frame();
@@ -174,8 +194,15 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                 writer.write(frame_path(opt.out_dir, frame), frame, solver.time_s(), solver.output_grids());
                 ++written;
             }
-            if (every > 0 && frame % every == 0 && frame < scene.frame_count())
+            const auto now = std::chrono::steady_clock::now();
+            if (checkpoints.due(frame, span.last, scene.frame_count(),
+                                std::chrono::duration<double>(now - last_checkpoint).count())) {
                 write_checkpoint(opt.out_dir, {scene_toml, adapting_white_K, frame, threads}, solver);
+                last_checkpoint = std::chrono::steady_clock::now();
+                const double cost_s = std::chrono::duration<double>(last_checkpoint - now).count();
+                checkpoint_s += cost_s;
+                log.append(fmt::format("# checkpoint after frame {} in {:.3f} s\n", frame, cost_s));
+            }
             const std::string line = fmt::format(
                 "frame {}/{}: {} sub-steps, MGPCG <= {} iterations (residual {:.2g}), max speed {:.3g} m/s, {}{}\n",
                 frame, span.last, stats.substeps, stats.pressure_iterations_max, stats.pressure_residual_max,
@@ -196,8 +223,10 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                                                       kept, opt.out_dir));
     }
     progress.finish();
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    log.append(fmt::format("# done: {} frames in {:.1f} s, checkpoints {:.2f} s ({:.1f} %)\n", written, wall_s,
+                           checkpoint_s, wall_s > 0 ? 100.0 * checkpoint_s / wall_s : 0.0));
     if (!global.quiet) {
-        const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::fprintf(stderr, "pyre simulate: %d frames written to %s in %.1f s (adapting white %.0f K)\n", written,
                      opt.out_dir.c_str(), wall_s, adapting_white_K);
     }
@@ -216,7 +245,12 @@ CommandRun add_simulate_command(CLI::App& app, const GlobalOptions& global) {
     cmd->add_flag("--resume", opt->resume,
                   "Continue from the checkpoint in DIR/.checkpoint (same result as an uninterrupted run)");
     cmd->add_option("--checkpoint-every", opt->checkpoint_every,
-                    "Checkpoint every N frames (0: never; default: the scene's output.checkpoint_every_frames)")
+                    "Checkpoint every N frames (0: no checkpoints at all; default: the scene's "
+                    "output.checkpoint_every_frames)")
+        ->check(cli::NonNegativeNumber);
+    cmd->add_option("--checkpoint-seconds", opt->checkpoint_seconds,
+                    "Checkpoint once this much wall time has passed since the last (0: not by time; default: the "
+                    "scene's output.checkpoint_every_s, 60)")
         ->check(cli::NonNegativeNumber);
     return [opt, &global]() -> int { return run_simulate(*opt, global); };
 }

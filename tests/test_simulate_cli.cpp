@@ -46,6 +46,7 @@ fps = 20
 [output]
 emission_bands = 2
 checkpoint_every_frames = 2
+checkpoint_every_s = 0
 )";
 constexpr int kTinyFrames = 4;
 
@@ -265,14 +266,36 @@ TEST_CASE("simulate --resume continues a stopped run to the same result, bitwise
     const fs::path& full = full_run();
     const fs::path dir = scratch("resume");
     const std::string scene = tiny_scene_file().string();
-    // Stopped after frame 3; its last checkpoint is after frame 2.
+    // A run of 3 frames: checkpoints after frame 2 (every 2) and after frame 3, its last.
     REQUIRE(run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --frames 3").exit_code == 0);
-    fs::remove(dir / frame_name(3));  // as if killed while frame 3 was being written
+    const fs::path saved = scratch("resume_saved");
+    fs::copy(dir / ".checkpoint", saved / ".checkpoint", fs::copy_options::recursive);
+    {
+        // Continued from frame 3, not from 2 and not from the start (the log's header
+        // names where a run starts; -q keeps the terminal quiet).
+        const Run r = run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --resume --frames 4");
+        INFO(r.stderr_text);
+        REQUIRE(r.exit_code == 0);
+        CHECK_THAT(r.stderr_text, !Contains("starting again"));
+        std::ifstream log(dir / "simulate.log");
+        const std::string log_text{std::istreambuf_iterator<char>(log), std::istreambuf_iterator<char>()};
+        CHECK_THAT(log_text, Contains("frames 1-4, from frame 3,"));
+        for (int f = 1; f <= kTinyFrames; ++f) require_same_frames(dir / frame_name(f), full / frame_name(f));
+    }
+    // As if killed while frame 4 was being written: its file incomplete (here: gone) and
+    // the checkpoint still the one after frame 3.
+    fs::remove(dir / frame_name(4));
+    fs::remove_all(dir / ".checkpoint");
+    fs::copy(saved / ".checkpoint", dir / ".checkpoint", fs::copy_options::recursive);
     const Run r = run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --resume");
     INFO(r.stderr_text);
     REQUIRE(r.exit_code == 0);
     CHECK(vdb_files(dir) == vdb_files(full));
     for (int f = 1; f <= kTinyFrames; ++f) require_same_frames(dir / frame_name(f), full / frame_name(f));
+    // The log records each checkpoint's cost.
+    std::ifstream log(dir / "simulate.log");
+    const std::string log_text{std::istreambuf_iterator<char>(log), std::istreambuf_iterator<char>()};
+    CHECK_THAT(log_text, Contains("# checkpoint after frame") && Contains("checkpoints") && Contains("%)"));
 
     // A checkpoint from another scene is refused, naming the checkpoint.
     const fs::path other = scratch("scene_other") / "other.toml";

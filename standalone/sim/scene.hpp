@@ -73,7 +73,11 @@ struct Scene {
     // Output.
     int emission_bands = 8;                 // spectral band grids per frame (0: none)
     double adapt_white_K = 0.0;             // 0: derived from T_max (see docs)
-    int checkpoint_every_frames = 10;
+    // Checkpoints (DIR/.checkpoint) at frame boundaries: every N frames (0: not by
+    // frames) and once this much wall-clock time has passed since the last (0: not by
+    // time); a run that stops before the scene's last frame always leaves one.
+    int checkpoint_every_frames = 0;
+    double checkpoint_every_s = 60.0;
 
     int frame_count() const { return static_cast<int>(duration_s * fps + 0.5); }
 };

@@ -333,7 +333,8 @@ Scene read_scene(const toml::table& root, const std::string& source, const Scene
         TableReader r(*t, "output", source);
         r.integer("emission_bands", s.emission_bands, 0, 64, "(spectral band grids per frame)");
         r.number("adapt_white_K", s.adapt_white_K, closed(0.0, 25000.0, "kelvin (0: derived from T_max_K)"));
-        r.integer("checkpoint_every_frames", s.checkpoint_every_frames, 0, 100000, "frames (0: never)");
+        r.integer("checkpoint_every_frames", s.checkpoint_every_frames, 0, 100000, "frames (0: not by frames)");
+        r.number("checkpoint_every_s", s.checkpoint_every_s, closed(0.0, 1e7, "seconds of wall time (0: not by time)"));
         r.reject_unknown();
     }
     top.reject_unknown();
@@ -420,8 +421,9 @@ std::string scene_to_toml(const Scene& s) {
                        num(s.sigma_a_hot_gas_per_m));
     out += fmt::format("[time]\nduration_s = {}\nfps = {}\ncfl = {}\npressure_tolerance = {}\n\n", num(s.duration_s),
                        num(s.fps), num(s.cfl), num(s.pressure_tolerance));
-    out += fmt::format("[output]\nemission_bands = {}\nadapt_white_K = {}\ncheckpoint_every_frames = {}\n",
-                       s.emission_bands, num(s.adapt_white_K), s.checkpoint_every_frames);
+    out += fmt::format("[output]\nemission_bands = {}\nadapt_white_K = {}\ncheckpoint_every_frames = {}\n"
+                       "checkpoint_every_s = {}\n",
+                       s.emission_bands, num(s.adapt_white_K), s.checkpoint_every_frames, num(s.checkpoint_every_s));
     return out;
 }
 
