@@ -106,9 +106,10 @@ TEST_CASE("with expansion rho_f/rho_h = 5 the blue core's area is the fuel flux 
     check_expanding_core_area(0.3);
 }
 
-// Not met yet: with expansion 5 and S/v_f = 0.5 the core's area comes out about 10 %
-// above the fuel flux over S, and at 0.7 the core lies flat on the nozzle, unsteady
-// (docs/simulator.md, Limitations). Expected to fail until the solver meets it.
+// Not met yet: with expansion 5 and S/v_f = 0.5 the core's area comes out 11 % above
+// the fuel flux over S at this resolution (worse on finer grids), and at 0.7 the core
+// lies flat on the nozzle (docs/simulator.md, Limitations). Expected to fail until the
+// solver meets it.
 TEST_CASE("with expansion rho_f/rho_h = 5 and fast burning (S/v_f >= 0.5) the area relation holds",
           "[sim][nozzle][!shouldfail]") {
     for (double ratio : {0.5, 0.7}) check_expanding_core_area(ratio);
