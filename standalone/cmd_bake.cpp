@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -92,6 +93,11 @@ FrameInput read_frame(const std::string& path, const BakeOptions& o) {
     } else if (auto metaf = in.file.metadata->getMetadata<openvdb::FloatMetadata>(sigma_meta_key)) {
         in.sigma_a_per_density = double(metaf->value());
     }
+    if (!(std::isfinite(in.sigma_a_per_density) && in.sigma_a_per_density >= 0.0))
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("{}: metadata {} = {} is not a finite absorption >= 0 (1/m); "
+                                "--sigma-a-per-density overrides it",
+                                path, sigma_meta_key, in.sigma_a_per_density));
     return in;
 }
 

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -118,4 +119,41 @@ TEST_CASE("overflowing emission is exit 5 and an overflowing exposure exit 2", "
     CHECK(!fs::exists(dir / "out.vdb"));
     // The good volume bakes.
     CHECK(run_pyre(dir, "bake in.vdb -o out.vdb").code == 0);
+}
+
+TEST_CASE("degenerate voxel sizes are exit 3 naming the file, the grid and the size", "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("voxel_size");
+    write_volume(dir / "good.vdb", "", 0.0f);
+    std::string bytes;
+    {
+        std::ifstream in(dir / "good.vdb", std::ios::binary);
+        std::stringstream s;
+        s << in.rdbuf();
+        bytes = s.str();
+    }
+    // The transform's voxel size and scale are stored as doubles: every 0.05 of the
+    // file's maps replaced by the degenerate value (the inverse scales keep theirs, as
+    // in a corrupt file).
+    const double written = 0.05;
+    std::string pattern(sizeof written, '\0');
+    std::memcpy(pattern.data(), &written, sizeof written);
+    REQUIRE(bytes.find(pattern) != std::string::npos);
+    for (const double h : {0.0, -0.05, std::numeric_limits<double>::quiet_NaN(), 1e-300, 1e300}) {
+        INFO("voxel size " << h);
+        std::string mutant = bytes;
+        std::string value(sizeof h, '\0');
+        std::memcpy(value.data(), &h, sizeof h);
+        for (auto at = mutant.find(pattern); at != std::string::npos; at = mutant.find(pattern, at + 1))
+            mutant.replace(at, pattern.size(), value);
+        std::ofstream(dir / "in.vdb", std::ios::binary) << mutant;
+        for (const char* command : {"render in.vdb -o out.exr --width 16 --height 16", "bake in.vdb -o out.vdb"}) {
+            const Run r = run_pyre(dir, command);
+            INFO(command << ": " << r.err);
+            CHECK(r.code == 3);
+            CHECK_THAT(r.err, Catch::Contains("in.vdb") && Catch::Contains("has voxels of") &&
+                                  Catch::Contains("between 1 nm and 1000 km"));
+        }
+        CHECK(!fs::exists(dir / "out.exr"));
+        CHECK(!fs::exists(dir / "out.vdb"));
+    }
 }

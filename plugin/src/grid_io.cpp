@@ -180,6 +180,8 @@ static typename GridT::Ptr require_grid(const VdbFile& file, const std::string& 
         throw Error(ErrorKind::InputFile, file.path + ": grid '" + name + "' holds " +
                                               base->valueType() + " values, expected " +
                                               expected);
+    const openvdb::Vec3d h = grid->voxelSize();
+    detail::require_voxel_size(file.path, name, {h[0], h[1], h[2]});
     return grid;
 }
 

@@ -1,5 +1,8 @@
 #include "medium_source.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 #include <cstdlib>
 
 namespace pyre::detail {
@@ -38,6 +41,17 @@ Error not_axis_aligned(const std::string& path, const std::string& grid) {
                  path + ": grid '" + grid +
                      "' has a rotated, non-uniform or non-linear transform; the marcher needs "
                      "axis-aligned cubic voxels");
+}
+
+void require_voxel_size(const std::string& path, const std::string& grid, const double (&size_m)[3]) {
+    for (const double h : size_m)
+        if (!(std::isfinite(h) && h >= kMinVoxelSize_m && h <= kMaxVoxelSize_m)) {
+            char text[160];
+            std::snprintf(text, sizeof text, "%.6g x %.6g x %.6g m", size_m[0], size_m[1], size_m[2]);
+            throw Error(ErrorKind::InputFile, path + ": grid '" + grid + "' has voxels of " + text +
+                                                  ": a voxel must be a finite length between 1 nm and 1000 km "
+                                                  "(a corrupt transform, or a file in other units)");
+        }
 }
 
 }  // namespace pyre::detail

@@ -56,4 +56,13 @@ std::optional<Vec3> vec3_value(const VdbMetaValue& value);
 // The error for a grid whose voxels are rotated, non-uniform or on a non-linear map.
 Error not_axis_aligned(const std::string& path, const std::string& grid);
 
+// The voxel sizes a medium accepts: finite and within [kMinVoxelSize_m,
+// kMaxVoxelSize_m]. Beyond them the file is corrupt or its units are wrong, and the
+// box, step and camera built from them would be meaningless.
+inline constexpr double kMinVoxelSize_m = 1e-9;  // 1 nm
+inline constexpr double kMaxVoxelSize_m = 1e6;   // 1000 km
+// Throws pyre::Error(InputFile) naming the file, the grid and the size when one of
+// the voxel's edge lengths is not a finite length in that range.
+void require_voxel_size(const std::string& path, const std::string& grid, const double (&size_m)[3]);
+
 }  // namespace pyre::detail

@@ -43,6 +43,7 @@ class NativeMediumSource final : public detail::MediumSource {
         for (const auto& name : grids) {
             const detail::VdbGridInfo& g = info(name);
             const auto& vs = g.voxel_size_m;
+            detail::require_voxel_size(path_, name, {vs[0], vs[1], vs[2]});
             if (!(vs[0] > 0.0) || std::abs(vs[0] - vs[1]) > 1e-6 * vs[0] ||
                 std::abs(vs[0] - vs[2]) > 1e-6 * vs[0])
                 throw detail::not_axis_aligned(path_, name);

@@ -21,6 +21,7 @@ using openvdb::CoordBBox;
 void require_axis_aligned(const std::string& path, const openvdb::GridBase& grid) {
     const auto& xform = grid.transform();
     const auto vs = xform.voxelSize();
+    detail::require_voxel_size(path, grid.getName(), {vs[0], vs[1], vs[2]});
     bool ok = xform.isLinear() && std::abs(vs[0] - vs[1]) <= 1e-6 * vs[0] &&
               std::abs(vs[0] - vs[2]) <= 1e-6 * vs[0] && vs[0] > 0.0;
     if (ok) {
