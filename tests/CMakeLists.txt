@@ -1,12 +1,13 @@
 include(Catch)
 
 # pyre_add_test(NAME LABELS labels... SOURCES... [LIBS ...]): one Catch2 executable, its
-# cases registered with CTest under LABELS: `unit` (in-process, fast), `cli` (runs the
-# pyre command), `external` plus the tool's own label (`povray`, `ociocheck`), for
-# cases that need a program from outside pyre. A case whose tool is missing exits 77
+# cases registered with CTest under LABELS: `unit` (in-process), `cli` (runs the pyre
+# command), `external` plus the tool's own label (`povray`, `ociocheck`), for cases
+# that need a program from outside pyre, and `slow` for measurements of minutes. A case whose tool is missing exits 77
 # (external_tool.hpp), which CTest counts as skipped; .ci/run fails on any skip.
+# SLOW_CASES regex: cases of the executable whose names match get the label `slow` too.
 function(pyre_add_test name)
-  cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SLOW_CASES" "LABELS;SOURCES;LIBS" ${ARGN})
   if(NOT ARG_LABELS)
     message(FATAL_ERROR "pyre_add_test(${name}): LABELS is required (unit, cli or external + tool)")
   endif()
@@ -30,8 +31,15 @@ function(pyre_add_test name)
   # Catch's PROPERTIES cannot carry a list value (it is flattened into one command
   # line), so the labels are set by a CTest include file read after the discovered list.
   set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  set(slow_cases "")
+  if(ARG_SLOW_CASES)
+    string(CONCAT slow_cases "  foreach(t IN LISTS ${name}_TESTS)\n    if(t MATCHES \"${ARG_SLOW_CASES}\")\n"
+                   "      set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${ARG_LABELS};slow\")\n    endif()\n"
+                   "  endforeach()\n")
+  endif()
   file(WRITE "${labels_file}"
-       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\")\nendif()\n")
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${ARG_LABELS}\")\n"
+       "${slow_cases}" "endif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
@@ -58,21 +66,33 @@ pyre_add_test(test_povray LABELS external povray
               SOURCES test_povray_export.cpp test_povray_validate.cpp test_povray_exr.cpp
               LIBS pyre_test_main pyre_povray pyre_cli_support PkgConfig::OpenImageIO)
 pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES test_ociocheck.cpp LIBS pyre_test_main)
-pyre_add_test(test_simulate_cli LABELS cli SOURCES test_simulate_cli.cpp test_simulate_base.cpp
+pyre_add_test(test_simulate_cli LABELS cli SOURCES test_simulate_cli.cpp
+              LIBS pyre_test_main pyre_simulate_io pyre_cli_support)
+# The default scene to frame 24, baked and rendered: the smooth base's measurements.
+pyre_add_test(test_simulate_base LABELS cli slow SOURCES test_simulate_base.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support)
 
 # A renderer host that knows pyre only through pyre.h and dlopen().
 add_executable(host_dlopen host_dlopen.c)
 target_include_directories(host_dlopen PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
 target_link_libraries(host_dlopen PRIVATE ${CMAKE_DL_LIBS} m OpenMP::OpenMP_C)
+if(PYRE_SANITIZE)
+  # The plugin it loads is C++ with UBSan's vptr checks: link the host with the C++
+  # driver so that the sanitizer's C++ runtime is in the process.
+  set_target_properties(host_dlopen PROPERTIES LINKER_LANGUAGE CXX)
+endif()
 pyre_add_test(test_render_abi LABELS unit SOURCES test_render_abi.cpp LIBS pyre_test_main ${CMAKE_DL_LIBS})
 add_dependencies(test_render_abi host_dlopen pyre_plugin)
 target_compile_definitions(test_render_abi PRIVATE PYRE_HOST_BINARY="$<TARGET_FILE:host_dlopen>"
                            PYRE_PLUGIN_PATH="$<TARGET_FILE:pyre_plugin>")
 pyre_add_test(test_render_cli LABELS cli SOURCES test_render_cli.cpp LIBS pyre_test_main pyre_cli_support OpenEXR::OpenEXR
               PkgConfig::OpenImageIO)
-pyre_add_test(test_sim LABELS unit SOURCES test_sim_front.cpp test_sim_projection.cpp test_sim_level_set.cpp test_sim_fire.cpp
-              test_sim_nozzle.cpp
+pyre_add_test(test_sim LABELS unit SOURCES test_sim_projection.cpp test_sim_level_set.cpp test_sim_fire.cpp
               LIBS pyre_test_main pyre_sim)
-pyre_add_test(test_blue_core LABELS cli SOURCES test_blue_core.cpp
+# Nguyen02's front relations measured on planar fronts and nozzles: minutes each, so
+# also labelled `slow` (the sanitizer build leaves them out: the short simulator tests
+# run the same solver code under it).
+pyre_add_test(test_sim_relations LABELS unit slow SOURCES test_sim_front.cpp test_sim_nozzle.cpp
+              LIBS pyre_test_main pyre_sim)
+pyre_add_test(test_blue_core LABELS cli SLOW_CASES "flame base renders blue" SOURCES test_blue_core.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)
