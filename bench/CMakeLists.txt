@@ -1,14 +1,14 @@
 # Benchmarks: built with the project, run by scripts/bench.sh (see README.md).
 add_executable(bench_povray bench_povray.cpp)
-target_link_libraries(bench_povray PRIVATE pyre_povray pyre_vdb pyre_warnings)
+target_link_libraries(bench_povray PRIVATE pyre_povray pyre_openvdb pyre_warnings)
 target_compile_definitions(bench_povray PRIVATE PYRE_BINARY="$<TARGET_FILE:pyre>")
 add_dependencies(bench_povray pyre)
 add_executable(bench_simulate bench_simulate.cpp)
-target_link_libraries(bench_simulate PRIVATE pyre_sim pyre_scene pyre_vdb pyre_warnings)
+target_link_libraries(bench_simulate PRIVATE pyre_sim pyre_scene pyre_simulate_io pyre_warnings)
 add_executable(bench_bake bench_bake.cpp)
-target_link_libraries(bench_bake PRIVATE pyre_vdb TBB::tbb pyre_warnings)
+target_link_libraries(bench_bake PRIVATE pyre_bake TBB::tbb pyre_warnings)
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE pyre_vdb pyre_cli_support pyre_procedural pyre_warnings)
+target_link_libraries(bench_render PRIVATE pyre_render pyre_bake pyre_cli_support pyre_procedural pyre_warnings)
 
 # `ctest -L bench` runs every benchmark through scripts/bench.sh, one at a time (they
 # time themselves against their peers). They are not tests: scripts/pyre.sh test and CI

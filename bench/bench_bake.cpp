@@ -4,9 +4,9 @@
 // with the same writer and compression, measured in the same run. Medians of N runs.
 //
 // Usage: bench_bake [--size N] [--runs R] [--work DIR] [--bands B] [--memory-only]
-#include "pyre/colour_pipeline.hpp"
-#include "pyre/emission_baker.hpp"
-#include "pyre/grid_io.hpp"
+#include "pyre/colour/colour_pipeline.hpp"
+#include "pyre/bake/emission_baker.hpp"
+#include "pyre/openvdb/grid_io.hpp"
 
 #include <openvdb/tools/Dense.h>
 #include <omp.h>

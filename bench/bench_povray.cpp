@@ -8,15 +8,15 @@
 // scene, pyre as `pyre render IN.vdb -o OUT.exr --step S --half` (its default camera,
 // which the exported scene reproduces; both write half-float EXR, POV-Ray's kind).
 // Prints medians over --repeats runs and the ratio POV-Ray / pyre.
-#include "povray/dense_volume.hpp"
-#include "povray/image_compare.hpp"
-#include "povray/pov_scene.hpp"
-#include "povray/povray_runner.hpp"
-#include "povray/synthetic_volume.hpp"
-#include "povray/validation.hpp"
-#include "pyre/error.hpp"
-#include "pyre/grid_io.hpp"
-#include "pyre/grid_medium.hpp"
+#include "validation/povray/dense_volume.hpp"
+#include "validation/povray/image_compare.hpp"
+#include "validation/povray/pov_scene.hpp"
+#include "validation/povray/povray_runner.hpp"
+#include "validation/povray/synthetic_volume.hpp"
+#include "validation/povray/validation.hpp"
+#include "pyre/core/error.hpp"
+#include "pyre/openvdb/grid_io.hpp"
+#include "pyre/medium/grid_medium.hpp"
 
 #include <omp.h>
 #include <sys/resource.h>

@@ -4,11 +4,11 @@
 // time including loading, and the wall methods' time and error against `exact`.
 //
 // usage: bench_render [--work DIR] [--repeats N] [--size W]
-#include "procedural_fire.hpp"
-#include "pyre/colour_pipeline.hpp"
-#include "pyre/emission_baker.hpp"
-#include "pyre/grid_io.hpp"
-#include "pyre/render.hpp"
+#include "procedural/procedural_fire.hpp"
+#include "pyre/colour/colour_pipeline.hpp"
+#include "pyre/bake/emission_baker.hpp"
+#include "pyre/openvdb/grid_io.hpp"
+#include "pyre/render/render.hpp"
 
 #include <omp.h>
 

@@ -7,9 +7,9 @@
 //
 // --write-scene writes the scene simulated as a scene file (and exits), so that
 // `pyre simulate` can be timed on exactly the same set-up with output.
-#include "pyre/error.hpp"
+#include "pyre/core/error.hpp"
 #include "sim/fire_solver.hpp"
-#include "sim/scene_file.hpp"
+#include "scene/scene_file.hpp"
 
 #include <sys/resource.h>
 

@@ -1,66 +1,84 @@
-# The render-stage module: the C++ core (colour, grids, medium, camera, marcher,
-# walls) as pyre_core, and the shared plugin library with the C ABI over it.
+# The render-stage module: one static library per folder of src/, layered so that
+# dependencies point one way (docs/architecture.md):
+#
+#   pyre_plugin (abi/) ─► pyre_render (render/) ─► pyre_medium (medium/) ─► pyre_colour (colour/)
+#        │                                               │                       │
+#        └─► pyre_openvdb (openvdb/) ◄─ pyre_bake (bake/) └─► pyre_io (io/) ─────┴─► pyre_core (core/)
+#
+# Public headers are in include/pyre/<folder>/, one folder per library; private headers
+# in src/<folder>/, included as "<folder>/name.hpp". Only pyre_openvdb and pyre_bake
+# link OpenVDB.
 
 set(PYRE_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 pyre_embed_text(${PYRE_GENERATED_DIR}/cie1931_2deg_cmf.cpp cie1931_2deg_cmf_csv
                 ${CMAKE_CURRENT_SOURCE_DIR}/data/cie1931_2deg_cmf.csv)
 pyre_embed_text(${PYRE_GENERATED_DIR}/default_ocio_config.cpp default_ocio_config
                 ${PROJECT_SOURCE_DIR}/ocio/config.ocio)
+configure_file(src/core/version.cpp.in ${PYRE_GENERATED_DIR}/version.cpp @ONLY)
 
-configure_file(src/version.cpp.in ${PYRE_GENERATED_DIR}/version.cpp @ONLY)
+# The private headers of src/, for the libraries of this folder (and white-box tests).
+add_library(pyre_private_headers INTERFACE)
+target_include_directories(pyre_private_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
-# Shared infrastructure and pyre's own VDB decoder (pyre_core does not link OpenVDB).
-set(PYRE_CORE_SOURCES
-  src/output_file.cpp
-  src/page_memory.cpp
-  src/vdb_probe.cpp
-  src/vdb_decoder.cpp
-  src/vdb_tree.cpp
-  ${PYRE_GENERATED_DIR}/version.cpp
-)
-# Colour science: Planck, CIE observer, temperature table, OCIO pipeline, baker.
-set(PYRE_COLOUR_SOURCES
-  src/spectrum.cpp
-  src/chemiluminescence.cpp
-  src/colour.cpp
-  src/temperature_table.cpp
-  src/colour_pipeline.cpp
-  ${PYRE_GENERATED_DIR}/cie1931_2deg_cmf.cpp
-  ${PYRE_GENERATED_DIR}/default_ocio_config.cpp
-)
-# The render stage: medium, camera, marcher, walls.
-set(PYRE_RENDER_SOURCES
-  src/ray.cpp
-  src/camera.cpp
-  src/grid_medium.cpp
-  src/medium_source.cpp
-  src/medium_source_native.cpp
-  src/marcher.cpp
-  src/walls.cpp
-  src/render.cpp
-)
+# pyre_library(NAME SOURCES... [PUBLIC libs...] [PRIVATE libs...])
+function(pyre_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE pyre_private_headers pyre_warnings ${ARG_PRIVATE})
+endfunction()
 
-add_library(pyre_core STATIC ${PYRE_CORE_SOURCES} ${PYRE_COLOUR_SOURCES} ${PYRE_RENDER_SOURCES})
-target_include_directories(pyre_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(pyre_core
-  PUBLIC PkgConfig::OpenColorIO OpenMP::OpenMP_CXX
-  PRIVATE pyre_warnings)
-# pyre's own VDB decoder inflates zip and blosc chunks.
-target_link_libraries(pyre_core PRIVATE ZLIB::ZLIB PkgConfig::Blosc)
+# Errors, the atomic writer, page memory, rays and boxes, the version.
+pyre_library(pyre_core
+  SOURCES src/core/output_file.cpp src/core/page_memory.cpp src/core/ray.cpp
+          ${PYRE_GENERATED_DIR}/version.cpp
+  PUBLIC OpenMP::OpenMP_CXX)
 
-# Reading and writing through OpenVDB: grid I/O, the emission baker, and the medium
-# from OpenVDB grids (any linear axis-aligned transforms).
-add_library(pyre_vdb STATIC src/grid_io.cpp src/vdb_reader.cpp src/emission_baker.cpp
-            src/medium_source_openvdb.cpp)
-target_link_libraries(pyre_vdb PUBLIC pyre_core OpenVDB::openvdb PRIVATE pyre_warnings)
+# Colour science: Planck, the CIE observer, temperature tables, chemiluminescence, the
+# OCIO pipeline and the Kirchhoff kernel.
+pyre_library(pyre_colour
+  SOURCES src/colour/spectrum.cpp src/colour/chemiluminescence.cpp src/colour/colour.cpp
+          src/colour/temperature_table.cpp src/colour/colour_pipeline.cpp
+          ${PYRE_GENERATED_DIR}/cie1931_2deg_cmf.cpp ${PYRE_GENERATED_DIR}/default_ocio_config.cpp
+  PUBLIC pyre_core
+  PRIVATE PkgConfig::OpenColorIO)
+
+# pyre's own VDB decoder (no OpenVDB): probe, tree decoder, zip and blosc chunks.
+pyre_library(pyre_io
+  SOURCES src/io/vdb_probe.cpp src/io/vdb_decoder.cpp src/io/vdb_tree.cpp
+  PUBLIC pyre_core
+  PRIVATE ZLIB::ZLIB PkgConfig::Blosc)
+
+# The participating medium: GridMedium, its sources (pyre's decoder) and brick map.
+pyre_library(pyre_medium
+  SOURCES src/medium/grid_medium.cpp src/medium/medium_source.cpp src/medium/medium_source_native.cpp
+  PUBLIC pyre_colour
+  PRIVATE pyre_io)
+
+# The camera, the marcher of Nilsson & Kinner 2013, walls, and whole images.
+pyre_library(pyre_render
+  SOURCES src/render/camera.cpp src/render/marcher.cpp src/render/walls.cpp src/render/render.cpp
+  PUBLIC pyre_medium)
+
+# Reading and writing through OpenVDB: grid I/O and the medium from OpenVDB grids (any
+# linear axis-aligned transforms).
+pyre_library(pyre_openvdb
+  SOURCES src/openvdb/grid_io.cpp src/openvdb/vdb_reader.cpp src/openvdb/medium_source_openvdb.cpp
+  PUBLIC pyre_medium OpenVDB::openvdb
+  PRIVATE pyre_io)
+
+# The emission baker: temperature (and σa) to colour-managed emission grids.
+pyre_library(pyre_bake
+  SOURCES src/bake/emission_baker.cpp
+  PUBLIC pyre_colour pyre_openvdb)
 
 # The render-stage plugin: a shared library whose only exported symbol is
 # pyre_plugin_api() (include/pyre/pyre.h); everything else, the static C++ core
 # included, is hidden.
-add_library(pyre_plugin SHARED src/plugin_abi.cpp)
-target_link_libraries(pyre_plugin PRIVATE pyre_vdb pyre_warnings)
+add_library(pyre_plugin SHARED src/abi/plugin_abi.cpp)
+target_link_libraries(pyre_plugin PRIVATE pyre_render pyre_openvdb pyre_warnings)
 set_target_properties(pyre_plugin PROPERTIES OUTPUT_NAME pyre C_VISIBILITY_PRESET hidden
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_options(pyre_plugin PRIVATE -Wl,--exclude-libs,ALL
-                    -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/pyre_plugin.map)
-set_target_properties(pyre_plugin PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/pyre_plugin.map)
+                    -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/abi/pyre_plugin.map)
+set_target_properties(pyre_plugin PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/abi/pyre_plugin.map)

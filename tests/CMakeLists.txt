@@ -20,7 +20,7 @@ function(pyre_add_test name)
     endif()
   endforeach()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE Catch2::Catch2 pyre_vdb pyre_warnings ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 pyre_bake pyre_render pyre_warnings ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     PYRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -43,37 +43,37 @@ function(pyre_add_test name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
-add_library(pyre_test_main OBJECT test_main.cpp)
+add_library(pyre_test_main OBJECT support/test_main.cpp)
 target_link_libraries(pyre_test_main PRIVATE Catch2::Catch2)
 
-pyre_add_test(test_infrastructure LABELS unit SOURCES test_frames.cpp test_grid_io.cpp test_output_file.cpp
+pyre_add_test(test_infrastructure LABELS unit SOURCES cli_support/test_frames.cpp openvdb/test_grid_io.cpp core/test_output_file.cpp
               LIBS pyre_test_main pyre_cli_support)
-target_include_directories(test_infrastructure PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
-pyre_add_test(test_scene_file LABELS unit SOURCES test_scene_file.cpp LIBS pyre_test_main pyre_scene)
-pyre_add_test(test_colour LABELS unit SOURCES test_colour.cpp test_colour_pipeline.cpp test_colour_image.cpp
-              test_display_view.cpp
+target_link_libraries(test_infrastructure PRIVATE pyre_private_headers)
+pyre_add_test(test_scene_file LABELS unit SOURCES scene/test_scene_file.cpp LIBS pyre_test_main pyre_scene)
+pyre_add_test(test_colour LABELS unit SOURCES colour/test_colour.cpp colour/test_colour_pipeline.cpp colour/test_colour_image.cpp
+              cli_support/test_display_view.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)
-pyre_add_test(test_bake LABELS unit SOURCES test_bake.cpp LIBS pyre_test_main)
-pyre_add_test(test_bake_cli LABELS cli SOURCES test_bake_cli.cpp test_bake_mutants.cpp test_bad_values_cli.cpp
-              test_full_disk_cli.cpp
+pyre_add_test(test_bake LABELS unit SOURCES bake/test_bake.cpp LIBS pyre_test_main)
+pyre_add_test(test_bake_cli LABELS cli SOURCES cli/test_bake_cli.cpp cli/test_bake_mutants.cpp cli/test_bad_values_cli.cpp
+              cli/test_full_disk_cli.cpp
               LIBS pyre_test_main)
-pyre_add_test(test_vdb_decoder LABELS unit SOURCES test_vdb_decoder.cpp test_vdb_decoder_layout.cpp LIBS pyre_test_main)
-target_include_directories(test_vdb_decoder PRIVATE ${PROJECT_SOURCE_DIR}/plugin/src)
-pyre_add_test(test_render LABELS unit SOURCES test_render_marcher.cpp test_render_geometry.cpp test_render_walls.cpp
-              test_render_spectral.cpp test_render_room.cpp test_grid_loading.cpp test_medium_readers.cpp
+pyre_add_test(test_vdb_decoder LABELS unit SOURCES io/test_vdb_decoder.cpp io/test_vdb_decoder_layout.cpp LIBS pyre_test_main)
+target_link_libraries(test_vdb_decoder PRIVATE pyre_private_headers pyre_io)
+pyre_add_test(test_render LABELS unit SOURCES render/test_render_marcher.cpp render/test_render_geometry.cpp render/test_render_walls.cpp
+              render/test_render_spectral.cpp render/test_render_room.cpp medium/test_grid_loading.cpp medium/test_medium_readers.cpp
               LIBS pyre_test_main)
 pyre_add_test(test_povray LABELS external povray
-              SOURCES test_povray_export.cpp test_povray_validate.cpp test_povray_exr.cpp
+              SOURCES validation/test_povray_export.cpp validation/test_povray_validate.cpp validation/test_povray_exr.cpp
               LIBS pyre_test_main pyre_povray pyre_cli_support PkgConfig::OpenImageIO)
-pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES test_ociocheck.cpp LIBS pyre_test_main)
-pyre_add_test(test_simulate_cli LABELS cli SOURCES test_simulate_cli.cpp
+pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES colour/test_ociocheck.cpp LIBS pyre_test_main)
+pyre_add_test(test_simulate_cli LABELS cli SOURCES cli/test_simulate_cli.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support)
 # The default scene to frame 24, baked and rendered: the smooth base's measurements.
-pyre_add_test(test_simulate_base LABELS cli slow SOURCES test_simulate_base.cpp
+pyre_add_test(test_simulate_base LABELS cli slow SOURCES cli/test_simulate_base.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support)
 
 # A renderer host that knows pyre only through pyre.h and dlopen().
-add_executable(host_dlopen host_dlopen.c)
+add_executable(host_dlopen abi/host_dlopen.c)
 target_include_directories(host_dlopen PRIVATE ${PROJECT_SOURCE_DIR}/plugin/include)
 target_link_libraries(host_dlopen PRIVATE ${CMAKE_DL_LIBS} m OpenMP::OpenMP_C)
 if(PYRE_SANITIZE)
@@ -81,18 +81,18 @@ if(PYRE_SANITIZE)
   # driver so that the sanitizer's C++ runtime is in the process.
   set_target_properties(host_dlopen PROPERTIES LINKER_LANGUAGE CXX)
 endif()
-pyre_add_test(test_render_abi LABELS unit SOURCES test_render_abi.cpp LIBS pyre_test_main ${CMAKE_DL_LIBS})
+pyre_add_test(test_render_abi LABELS unit SOURCES abi/test_render_abi.cpp LIBS pyre_test_main ${CMAKE_DL_LIBS})
 add_dependencies(test_render_abi host_dlopen pyre_plugin)
 target_compile_definitions(test_render_abi PRIVATE PYRE_HOST_BINARY="$<TARGET_FILE:host_dlopen>"
                            PYRE_PLUGIN_PATH="$<TARGET_FILE:pyre_plugin>")
-pyre_add_test(test_render_cli LABELS cli SOURCES test_render_cli.cpp LIBS pyre_test_main pyre_cli_support OpenEXR::OpenEXR
+pyre_add_test(test_render_cli LABELS cli SOURCES cli/test_render_cli.cpp LIBS pyre_test_main pyre_cli_support OpenEXR::OpenEXR
               PkgConfig::OpenImageIO)
-pyre_add_test(test_sim LABELS unit SOURCES test_sim_projection.cpp test_sim_level_set.cpp test_sim_fire.cpp
-              LIBS pyre_test_main pyre_sim)
+pyre_add_test(test_sim LABELS unit SOURCES sim/test_sim_projection.cpp sim/test_sim_level_set.cpp sim/test_sim_fire.cpp
+              LIBS pyre_test_main pyre_sim pyre_simulate_io)
 # Nguyen02's front relations measured on planar fronts and nozzles: minutes each, so
 # also labelled `slow` (the sanitizer build leaves them out: the short simulator tests
 # run the same solver code under it).
-pyre_add_test(test_sim_relations LABELS unit slow SOURCES test_sim_front.cpp test_sim_nozzle.cpp
-              LIBS pyre_test_main pyre_sim)
-pyre_add_test(test_blue_core LABELS cli SLOW_CASES "flame base renders blue" SOURCES test_blue_core.cpp
+pyre_add_test(test_sim_relations LABELS unit slow SOURCES sim/test_sim_front.cpp sim/test_sim_nozzle.cpp
+              LIBS pyre_test_main pyre_sim pyre_simulate_io)
+pyre_add_test(test_blue_core LABELS cli SLOW_CASES "flame base renders blue" SOURCES cli/test_blue_core.cpp
               LIBS pyre_test_main pyre_cli_support PkgConfig::OpenImageIO OpenEXR::OpenEXR)

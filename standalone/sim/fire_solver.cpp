@@ -1,7 +1,7 @@
 #include "sim/fire_solver.hpp"
 
-#include "pyre/error.hpp"
-#include "pyre/page_memory.hpp"
+#include "pyre/core/error.hpp"
+#include "pyre/core/page_memory.hpp"
 #include "sim/advection.hpp"
 #include "sim/combustion.hpp"
 #include "sim/forces.hpp"
@@ -10,8 +10,6 @@
 #include "sim/mac_grid.hpp"
 #include "sim/pressure_solver.hpp"
 #include "sim/sources.hpp"
-
-#include <openvdb/tools/SignedFloodFill.h>
 
 #include <algorithm>
 #include <cmath>
@@ -284,89 +282,34 @@ StepStats FireSolver::advance_frame() {
     return stats;
 }
 
-namespace {
-
-openvdb::math::Transform::Ptr centred_transform(const Scene& scene, double h_m) {
-    // Voxel centres at (index + 1/2) h from the domain origin.
-    openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(h_m);
-    xf->postTranslate(openvdb::Vec3d(scene.origin_m[0] + 0.5 * h_m, scene.origin_m[1] + 0.5 * h_m,
-                                     scene.origin_m[2] + 0.5 * h_m));
-    return xf;
-}
-
-// A sparse float grid of `values` on `dims`: voxels active where keep(value).
-template <typename Keep>
-openvdb::FloatGrid::Ptr sparse_grid(const std::string& name, Dims dims, const std::vector<float>& values,
-                                    float background, Keep keep, openvdb::math::Transform::Ptr xf) {
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(background);
-    grid->setName(name);
-    grid->setTransform(xf);
-    openvdb::FloatGrid::Accessor acc = grid->getAccessor();
-    std::size_t n = 0;
-    for (int k = 0; k < dims.nz; ++k)
-        for (int j = 0; j < dims.ny; ++j)
-            for (int i = 0; i < dims.nx; ++i, ++n)
-                if (keep(values[n])) acc.setValue(openvdb::Coord(i, j, k), values[n]);
-    return grid;
-}
-
-}  // namespace
-
-openvdb::GridPtrVec FireSolver::output_grids() const {
+FrameOutput FireSolver::output() const {
     const State& s = *state_;
-    openvdb::initialize();
-    const Scene& sc = s.scene;
-    const auto xf_scalar = centred_transform(sc, s.scalar_h_m);
-    const auto xf_vel = centred_transform(sc, s.dx_m);
-    const std::size_t ns = s.scalar_cells.count();
+    FrameOutput out;
+    out.origin_m = s.scene.origin_m;
+    out.scalar_cells = s.scalar_cells;
+    out.scalar_h_m = s.scalar_h_m;
+    out.velocity_cells = s.cells;
+    out.velocity_h_m = s.dx_m;
+    out.T_air_K = s.scene.T_air_K;
+    out.band_m = s.band_m;
 
     // density = sigma_a / (1 1/m): soot plus the hot-gas term (docs/simulator.md).
-    std::vector<float> density(ns), flame(ns);
+    const std::size_t ns = s.scalar_cells.count();
+    out.sigma_a_per_m.resize(ns);
+    out.flame.resize(ns);
 #pragma omp parallel for schedule(static) if (parallel_worth(ns))
     for (std::size_t n = 0; n < ns; ++n) {
-        density[n] = s.combustion.sigma_a_per_m(s.soot[n], s.T_K[n]);
-        flame[n] = s.combustion.flame(s.T_K[n]);
+        out.sigma_a_per_m[n] = s.combustion.sigma_a_per_m(s.soot[n], s.T_K[n]);
+        out.flame[n] = s.combustion.flame(s.T_K[n]);
     }
-    constexpr float kDensityFloor = 1e-4f;  // 1/m: below this a voxel is left inactive
-    auto g_density = sparse_grid("density", s.scalar_cells, density, 0.0f, [](float v) { return v > kDensityFloor; },
-                                 xf_scalar);
-    g_density->setGridClass(openvdb::GRID_FOG_VOLUME);
-    g_density->insertMeta("pyre:sigma_a_per_density", openvdb::FloatMetadata(float(kSigmaAPerDensityPerM)));
-    const float T_air = float(sc.T_air_K);
-    auto g_T = sparse_grid("temperature", s.scalar_cells, s.T_K.data(), T_air,
-                           [T_air](float v) { return v > T_air + 1.0f; }, xf_scalar);
-    auto g_flame = sparse_grid("flame", s.scalar_cells, flame, 0.0f, [](float v) { return v > 0.0f; }, xf_scalar);
-
-    // fuel = -phi (OpenVDB's sign: negative inside the blue core), narrow band.
-    std::vector<float> fuel(s.cells.count());
-    for (std::size_t n = 0; n < fuel.size(); ++n) fuel[n] = -s.phi[n];
-    const float band = s.band_m;
-    auto g_fuel = sparse_grid("fuel", s.cells, fuel, band, [band](float v) { return std::fabs(v) < band; }, xf_vel);
-    g_fuel->setGridClass(openvdb::GRID_LEVEL_SET);
-    openvdb::tools::signedFloodFill(g_fuel->tree());  // inactive inside: -band
-
-    openvdb::Vec3SGrid::Ptr g_vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
-    g_vel->setName("vel");
-    g_vel->setTransform(xf_vel);
-    g_vel->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
-    {
-        auto acc = g_vel->getAccessor();
-        constexpr float kSpeedFloor = 1e-4f;  // m/s
-        for (int k = 0; k < s.cells.nz; ++k)
-            for (int j = 0; j < s.cells.ny; ++j)
-                for (int i = 0; i < s.cells.nx; ++i) {
-                    const Vec3f v = s.u.cell_centred(i, j, k);
-                    if (std::fabs(v[0]) + std::fabs(v[1]) + std::fabs(v[2]) > kSpeedFloor)
-                        acc.setValue(openvdb::Coord(i, j, k), openvdb::Vec3s(v[0], v[1], v[2]));
-                }
-    }
-    openvdb::GridPtrVec grids;
-    grids.push_back(g_density);
-    grids.push_back(g_T);
-    grids.push_back(g_fuel);
-    grids.push_back(g_flame);
-    grids.push_back(g_vel);
-    return grids;
+    out.T_K = s.T_K.data();
+    out.phi_m = s.phi.data();
+    out.velocity_m_per_s.resize(s.cells.count());
+    std::size_t n = 0;
+    for (int k = 0; k < s.cells.nz; ++k)
+        for (int j = 0; j < s.cells.ny; ++j)
+            for (int i = 0; i < s.cells.nx; ++i, ++n) out.velocity_m_per_s[n] = s.u.cell_centred(i, j, k);
+    return out;
 }
 
 namespace {

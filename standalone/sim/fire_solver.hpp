@@ -5,10 +5,9 @@
 #include "sim/diagnostics.hpp"
 #include "sim/scene.hpp"
 
-#include <openvdb/openvdb.h>
-
 #include <iosfwd>
 #include <memory>
+#include <vector>
 
 namespace pyre::sim {
 
@@ -22,6 +21,23 @@ struct StepStats {
     int pressure_iterations_max = 0;   // MGPCG iterations, worst sub-step
     double pressure_residual_max = 0;  // relative residual reached, worst sub-step
     double max_speed_m_per_s = 0;      // incl. the expansion speed
+};
+
+// One frame as written out, on the solver's two lattices, x fastest. Voxel centres sit
+// at (index + 1/2) × voxel size from the domain origin.
+struct FrameOutput {
+    Vec3d origin_m{0.0, 0.0, 0.0};
+    Dims scalar_cells;         // the temperature lattice
+    double scalar_h_m = 0;
+    Dims velocity_cells;       // the velocity (and level-set) lattice
+    double velocity_h_m = 0;
+    double T_air_K = 0;        // the ambient temperature: the temperature grid's background
+    double band_m = 0;         // the level set's narrow band half-width
+    std::vector<float> sigma_a_per_m;   // soot plus the hot-gas term (the `density` grid)
+    std::vector<float> T_K;             // temperature
+    std::vector<float> flame;           // 0-1
+    std::vector<float> phi_m;           // Nguyen's level set, > 0 in the fuel (velocity lattice)
+    std::vector<Vec3f> velocity_m_per_s;  // cell-centred (velocity lattice)
 };
 
 class FireSolver {
@@ -41,11 +57,9 @@ public:
     double time_s() const;
     const Scene& scene() const;
 
-    // The current frame's grids (sparse: active voxels only), named and typed as in
-    // docs/simulator.md, "Output grids": density, temperature (K), fuel (level set, metres, negative in
-    // the blue core), flame (0-1), vel (vec3s, m/s). Transforms put voxel centres at
-    // (index + 1/2) * voxel size from the domain origin.
-    openvdb::GridPtrVec output_grids() const;
+    // The current frame's output fields, dense (docs/simulator.md, "Output grids"); the
+    // command line writes them as sparse grids (simulate_io/frame_grids.hpp).
+    FrameOutput output() const;
 
     // The current frame's dense fields (valid until the next advance_frame or load_state).
     FrameFields fields() const;

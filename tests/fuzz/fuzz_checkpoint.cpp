@@ -2,10 +2,10 @@
 // (standalone/checkpoint.hpp) on any bytes as DIR/.checkpoint/state.pyrecp: the header,
 // the checksums and, for a scene of at most 16^3 velocity cells, the solver state loaded
 // into a solver of that scene.
-#include "checkpoint.hpp"
-#include "pyre/error.hpp"
+#include "simulate_io/checkpoint.hpp"
+#include "pyre/core/error.hpp"
 #include "sim/fire_solver.hpp"
-#include "sim/scene_file.hpp"
+#include "scene/scene_file.hpp"
 
 #include <filesystem>
 #include <fstream>

@@ -3,8 +3,8 @@
 // spaces, displays and views it needs. Failures must be pyre::Error (OCIO's exceptions
 // are turned into it); anything else is a finding.
 #include "fuzz_input_file.hpp"
-#include "pyre/colour_pipeline.hpp"
-#include "pyre/error.hpp"
+#include "pyre/colour/colour_pipeline.hpp"
+#include "pyre/core/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     pyre::fuzz::InputFile input(data, size);

@@ -1,8 +1,8 @@
 // libFuzzer harness: the scene parser (standalone/sim/scene_file.hpp) on any text. A
 // scene that parses must write back (scene_to_toml) to text that parses to the same
 // scene: a mismatch aborts, a finding like a crash.
-#include "pyre/error.hpp"
-#include "sim/scene_file.hpp"
+#include "pyre/core/error.hpp"
+#include "scene/scene_file.hpp"
 
 #include <cstdlib>
 #include <exception>

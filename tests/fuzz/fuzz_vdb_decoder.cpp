@@ -3,7 +3,7 @@
 // `pyre bake` runs before OpenVDB reads a file) and decodes up to 32^3 voxels densely.
 // Errors are exceptions; anything else (a crash, a sanitizer report) is a finding.
 #include "fuzz_input_file.hpp"
-#include "vdb_decoder.hpp"
+#include "io/vdb_decoder.hpp"
 
 #include <algorithm>
 #include <exception>

@@ -1,0 +1,568 @@
+// OpenVDB files read without OpenVDB (see vdb_decoder.hpp): the header, metadata, grid
+// descriptors and transforms here (after io/Archive.cc, io/GridDescriptor.cc,
+// MetaMap::readMeta, math/Maps.h), the trees in vdb_tree.cpp.
+#include "io/vdb_decoder.hpp"
+
+#include "io/file_window.hpp"
+#include "io/vdb_tree.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+
+namespace pyre::detail {
+
+namespace {
+
+constexpr std::int64_t kVdbMagic = 0x56444220;
+constexpr std::uint32_t kFirstFileVersion = 222;  // per-grid compression, node metadata byte
+constexpr std::uint32_t kLastFileVersion = 224;   // what OpenVDB 10 to 12 write
+constexpr char kUniqueNameSeparator = '\x1e';     // GridDescriptor's "name\x1eN"
+constexpr const char* kHalfFloatSuffix = "_HalfFloat";
+
+struct GridRecord {
+    VdbGridInfo info;
+    std::string unique_name;
+    std::string instance_parent;  // unique name of the grid whose tree this one shares
+    std::string tree_type;        // e.g. "Tree_float_5_4_3", without "_HalfFloat"
+    std::uint32_t compression = 0;
+    std::size_t tree_pos = 0;       // the topology's first byte
+    std::size_t end_pos = 0;        // one past the grid's last byte
+    bool tree_located = false;      // false when the transform's size is unknown
+    std::string transform_problem;  // why the transform is not read; empty when it is
+};
+
+// MetaMap::readMeta: int32 count, then name, type name, uint32 size and value bytes.
+VdbMetadata read_metadata(ByteCursor& c) {
+    VdbMetadata out;
+    const auto count = c.read<std::uint32_t>();
+    for (std::uint32_t i = 0; i < count; ++i) {
+        std::string name = c.read_string();
+        const std::string type = c.read_string();
+        const auto size = c.read<std::uint32_t>();
+        const unsigned char* p = c.take(size);
+        VdbMetaValue value;
+        const auto as = [&](auto v) {
+            if (size != sizeof(v)) return;
+            std::memcpy(&v, p, sizeof v);
+            value = v;
+        };
+        if (type == "bool" && size == 1) {
+            value = p[0] != 0;
+        } else if (type == "int32") {
+            as(std::int32_t{});
+        } else if (type == "int64") {
+            as(std::int64_t{});
+        } else if (type == "float") {
+            as(float{});
+        } else if (type == "double") {
+            as(double{});
+        } else if (type == "string") {
+            value = std::string(reinterpret_cast<const char*>(p), size);
+        } else if (type == "vec3d") {
+            as(std::array<double, 3>{});
+        }
+        out.emplace_back(std::move(name), std::move(value));
+    }
+    return out;
+}
+
+// "Tree_vec3s_5_4_3" -> "vec3s" (OpenVDB's valueType()); the type itself when it does
+// not look like a tree type name.
+std::string value_type_of(const std::string& tree_type) {
+    if (tree_type.rfind("Tree_", 0) != 0) return tree_type;
+    if (tree_type.rfind("Tree_mask_", 0) == 0) return "bool";  // MaskGrid::valueType()
+    std::string s = tree_type.substr(5);
+    for (;;) {
+        const auto sep = s.rfind('_');
+        if (sep == std::string::npos || sep + 1 == s.size() ||
+            s.find_first_not_of("0123456789", sep + 1) != std::string::npos)
+            break;
+        s.resize(sep);
+    }
+    return s.empty() ? tree_type : s;
+}
+
+// Value components of the trees decoded: float and vec3s of the 5-4-3 layout.
+int components_of(const std::string& tree_type) {
+    if (tree_type == "Tree_float_5_4_3") return 1;
+    if (tree_type == "Tree_vec3s_5_4_3") return 3;
+    return 0;
+}
+
+// parse(data, n) over the file's bytes [pos, pos + n), read through `file`: n is first
+// at most `guess`, then twice as many while the parse runs past the bytes read
+// (VdbTruncated) and [pos, end) goes on. The bytes are valid during the parse only.
+template <class Parse>
+auto parse_part(FileWindow& file, std::size_t pos, std::size_t end, std::size_t guess,
+                Parse&& parse) {
+    for (std::size_t n = std::min(guess, end - pos);; n = std::min(2 * n, end - pos)) {
+        try {
+            return parse(file.bytes(pos, n), n);
+        } catch (const VdbTruncated&) {
+            if (n == end - pos) throw;
+        }
+    }
+}
+
+std::array<double, 3> read_vec3d(ByteCursor& c) {
+    std::array<double, 3> v;
+    for (double& x : v) x = c.read<double>();
+    return v;
+}
+
+// math::Transform::read: the map's type name, then its data (math/Maps.h). Only the
+// axis-aligned linear maps become voxel_size_m/world_origin_m; for the others the
+// problem is recorded and, where the map's size is known, the tree is still located
+// (tree_pos: `base` is the file position of the cursor's byte 0).
+void read_transform(ByteCursor& c, std::size_t base, GridRecord& g) {
+    const std::string type = c.read_string();
+    std::array<double, 3> scale{1.0, 1.0, 1.0}, translation{0.0, 0.0, 0.0};
+    if (type == "ScaleMap" || type == "UniformScaleMap") {
+        scale = read_vec3d(c);
+        c.take(4 * 24);  // voxel size, inverse scale, 1/scale^2, 1/(2 scale)
+    } else if (type == "ScaleTranslateMap" || type == "UniformScaleTranslateMap") {
+        translation = read_vec3d(c);
+        scale = read_vec3d(c);
+        c.take(4 * 24);
+    } else if (type == "TranslationMap") {
+        translation = read_vec3d(c);
+    } else if (type == "AffineMap" || type == "UnitaryMap") {
+        // A Mat4d, row-major, applied to row vectors: world = index * M.
+        double m[16];
+        for (double& x : m) x = c.read<double>();
+        const bool axis_aligned = type == "AffineMap" && m[1] == 0 && m[2] == 0 && m[4] == 0 &&
+                                  m[6] == 0 && m[8] == 0 && m[9] == 0 && m[3] == 0 && m[7] == 0 &&
+                                  m[11] == 0 && m[15] == 1;
+        if (!axis_aligned) {
+            g.transform_problem = "has a rotated or sheared transform (" + type + ")";
+        } else {
+            scale = {m[0], m[5], m[10]};
+            translation = {m[12], m[13], m[14]};
+        }
+    } else {
+        g.transform_problem = "has a " + type + " transform, not an axis-aligned linear map";
+        return;  // its size is unknown: the tree cannot be found
+    }
+    g.tree_pos = base + c.pos();
+    g.tree_located = true;
+    if (!g.transform_problem.empty()) return;
+    for (int a = 0; a < 3; ++a) {
+        if (!(scale[a] > 0.0) || !std::isfinite(scale[a]) || !std::isfinite(translation[a])) {
+            g.transform_problem = "has a mirrored, degenerate or non-finite voxel size";
+            return;
+        }
+    }
+    g.info.voxel_size_m = scale;
+    g.info.world_origin_m = translation;
+}
+
+// The dense destination of VdbDecoder::fill: index points lo + (x, y, z).
+struct DenseTarget {
+    std::array<int, 3> lo, n;
+    float* dst;
+    std::size_t stride, offset;
+    float scale;
+    float* at(std::int64_t x, std::int64_t y, std::int64_t z) const {
+        return dst +
+               ((std::size_t(z) * std::size_t(n[1]) + std::size_t(y)) * std::size_t(n[0]) +
+                std::size_t(x)) *
+                   stride +
+               offset;
+    }
+    // The part of the cube [origin, origin + dim) inside the target, in target-local
+    // coordinates [b0, b1); false when they do not meet.
+    bool clip(const std::array<int, 3>& origin, int dim, std::array<std::int64_t, 3>& b0,
+              std::array<std::int64_t, 3>& b1) const {
+        for (int k = 0; k < 3; ++k) {
+            b0[k] = std::max<std::int64_t>(origin[k], lo[k]) - lo[k];
+            b1[k] =
+                std::min<std::int64_t>(std::int64_t(origin[k]) + dim, std::int64_t(lo[k]) + n[k]) -
+                lo[k];
+            if (b0[k] >= b1[k]) return false;
+        }
+        return true;
+    }
+};
+
+// scale · value at every point of the local box [b0, b1).
+template <int NC>
+void fill_box(const DenseTarget& t, const std::array<std::int64_t, 3>& b0,
+              const std::array<std::int64_t, 3>& b1, const std::array<float, 3>& value) {
+    float v[NC];
+    for (int c = 0; c < NC; ++c) v[c] = t.scale * value[c];
+    const std::int64_t ny = b1[1] - b0[1], rows = (b1[2] - b0[2]) * ny, nx = b1[0] - b0[0];
+#pragma omp parallel for schedule(static) if (rows * nx > 32768)
+    for (std::int64_t r = 0; r < rows; ++r) {
+        float* p = t.at(b0[0], b0[1] + r % ny, b0[2] + r / ny);
+        for (std::int64_t x = 0; x < nx; ++x, p += t.stride)
+            for (int c = 0; c < NC; ++c) p[c] = v[c];
+    }
+}
+
+// A decoded leaf (x-major values) into the target.
+template <int NC>
+void write_leaf(const DenseTarget& t, const VdbLeaf& leaf, const float* values,
+                const std::array<std::int64_t, 3>& b0, const std::array<std::int64_t, 3>& b1) {
+    const std::array<std::int64_t, 3> shift{std::int64_t(t.lo[0]) - leaf.origin[0],
+                                            std::int64_t(t.lo[1]) - leaf.origin[1],
+                                            std::int64_t(t.lo[2]) - leaf.origin[2]};
+    for (std::int64_t z = b0[2]; z < b1[2]; ++z) {
+        for (std::int64_t y = b0[1]; y < b1[1]; ++y) {
+            float* p = t.at(b0[0], y, z);
+            const std::int64_t yz = ((y + shift[1]) << 3) | (z + shift[2]);
+            for (std::int64_t x = b0[0]; x < b1[0]; ++x, p += t.stride) {
+                const float* v = values + (((x + shift[0]) << 6) | yz) * NC;
+                for (int c = 0; c < NC; ++c) p[c] = t.scale * v[c];
+            }
+        }
+    }
+}
+
+template <int NC>
+void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& grid, int fd) {
+    std::array<std::int64_t, 3> b0{}, b1{};
+    const auto& bg = tree.coding.background;
+    const auto is_background = [&](const std::array<float, 3>& v) {
+        return std::memcmp(v.data(), bg.data(), sizeof(float) * NC) == 0;
+    };
+    // The background where no node is: skipped when it is +0 (dst comes zeroed).
+    if (!is_background({0.0f, 0.0f, 0.0f})) {
+        const std::array<std::int64_t, 3> zero{0, 0, 0}, all{t.n[0], t.n[1], t.n[2]};
+        fill_box<NC>(t, zero, all, bg);
+    }
+    for (const VdbTile& tile : tree.tiles)
+        if (!is_background(tile.value) && t.clip(tile.origin, 1 << tile.log2_dim, b0, b1))
+            fill_box<NC>(t, b0, b1, tile.value);
+
+    std::vector<const VdbLeaf*> hits;
+    for (const VdbLeaf& leaf : tree.leaves)
+        if (t.clip(leaf.origin, 8, b0, b1)) hits.push_back(&leaf);
+    const std::string where = "grid '" + grid + "' leaf buffers";
+    std::string error;
+    // Tasks of consecutive leaves, whose records lie one after another in the file: each
+    // is one read, into its thread's window.
+    constexpr std::size_t leaves_per_task = 16;
+    const long tasks = static_cast<long>((hits.size() + leaves_per_task - 1) / leaves_per_task);
+#pragma omp parallel
+    {
+        FileWindow file(fd, 0);
+        VdbScratch scratch;
+        std::vector<float> values(512 * NC);
+        std::array<std::int64_t, 3> c0{}, c1{};
+#pragma omp for schedule(dynamic, 1)
+        for (long k = 0; k < tasks; ++k) {
+            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
+            const std::size_t i1 = std::min(hits.size(), i0 + leaves_per_task);
+            file.set_limit(hits[i1 - 1]->buffer_pos + hits[i1 - 1]->buffer_size);
+            try {
+                for (std::size_t i = i0; i < i1; ++i) {
+                    const VdbLeaf& leaf = *hits[i];
+                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size,
+                                    tree.coding, leaf, values.data(), scratch, where);
+                    t.clip(leaf.origin, 8, c0, c1);
+                    write_leaf<NC>(t, leaf, values.data(), c0, c1);
+                }
+            } catch (const std::exception& e) {
+#pragma omp critical(pyre_vdb_fill_error)
+                if (error.empty()) error = e.what();
+            }
+        }
+    }
+    if (!error.empty()) throw std::runtime_error(error);
+}
+
+}  // namespace
+
+// A grid's tree: its topology parsed, its leaf buffers located. Positions are the
+// file's.
+struct ParsedGrid {
+    VdbTree tree;
+};
+
+struct VdbDecoder::Impl {
+    explicit Impl(const std::string& path) : file(path) {}
+
+    ReadableFile file;
+    VdbMetadata file_metadata;
+    std::vector<GridRecord> records;  // sorted by name (stable), as grids
+    std::vector<VdbGridInfo> grids;
+    // By record, parsed on first use; one lock per record, so that grids parse in parallel.
+    mutable std::vector<std::unique_ptr<ParsedGrid>> trees;
+    mutable std::unique_ptr<std::mutex[]> tree_mutexes;
+
+    void read_header();
+    const GridRecord& record(const VdbGridInfo& grid) const;
+    // need_map: the grid's map must be one this decoder reads (for sampling); without
+    // it, any map whose size is known will do (for verify).
+    const ParsedGrid& tree(const VdbGridInfo& grid, bool need_map = true) const;
+};
+
+void VdbDecoder::Impl::read_header() {
+    const std::size_t size = file.size();
+    FileWindow window(file.fd(), size, 64 << 10);
+    constexpr std::size_t guess = 4096;  // a descriptor, a grid's metadata and transform
+    const std::string header_where = "the file header";
+    const std::string metadata_where = "the file metadata";
+    struct Header {
+        bool has_grid_offsets = false;
+        VdbMetadata metadata;
+        std::size_t end = 0;
+    };
+    const Header header = parse_part(window, 0, size, 64 << 10, [&](const unsigned char* p, std::size_t n) {
+        ByteCursor c(p, n, 0, header_where);
+        if (c.read<std::int64_t>() != kVdbMagic)
+            throw std::runtime_error("not a VDB file (no OpenVDB magic number)");
+        const auto version = c.read<std::uint32_t>();
+        if (version < kFirstFileVersion || version > kLastFileVersion)
+            throw VdbUnsupported("file format version " + std::to_string(version) +
+                                 " (read: " + std::to_string(kFirstFileVersion) + " to " +
+                                 std::to_string(kLastFileVersion) + ")");
+        c.take(2 * 4);  // library major and minor version
+        Header h;
+        h.has_grid_offsets = c.read<std::uint8_t>() != 0;
+        c.take(36);  // UUID
+        ByteCursor m(p, n, c.pos(), metadata_where);
+        h.metadata = read_metadata(m);
+        h.end = m.pos();
+        return h;
+    });
+    file_metadata = header.metadata;
+    if (!header.has_grid_offsets) throw VdbUnsupported("a file written to a stream (no grid offsets)");
+
+    const std::string descriptors_where = "the grid descriptors";
+    const auto grid_count = parse_part(window, header.end, size, 4, [&](const unsigned char* p, std::size_t n) {
+        ByteCursor d(p, n, 0, descriptors_where);
+        const auto count = d.read<std::int32_t>();
+        if (count < 0) d.corrupt("a negative grid count");
+        return count;
+    });
+    std::size_t descriptor_pos = header.end + 4;
+    for (std::int32_t i = 0; i < grid_count; ++i) {
+        // GridDescriptor::read, then seekToEnd for the next one.
+        const std::size_t start = descriptor_pos;
+        GridRecord g = parse_part(window, start, size, guess, [&](const unsigned char* p, std::size_t n) {
+            ByteCursor d(p, n, 0, descriptors_where);
+            GridRecord r;
+            r.unique_name = d.read_string();
+            r.info.name = r.unique_name.substr(0, r.unique_name.find(kUniqueNameSeparator));
+            r.tree_type = d.read_string();
+            const std::string suffix = kHalfFloatSuffix;
+            if (r.tree_type.size() > suffix.size() &&
+                r.tree_type.compare(r.tree_type.size() - suffix.size(), suffix.size(), suffix) == 0) {
+                r.info.half = true;
+                r.tree_type.resize(r.tree_type.size() - suffix.size());
+            }
+            r.info.value_type = value_type_of(r.tree_type);
+            r.instance_parent = d.read_string();
+            const auto grid_pos = d.read<std::int64_t>();
+            (void)d.read<std::int64_t>();  // block position: the buffers follow the topology
+            const auto end_pos = d.read<std::int64_t>();
+            if (grid_pos < std::int64_t(start + d.pos()) || end_pos < grid_pos ||
+                std::uint64_t(end_pos) <= start)
+                d.corrupt("grid '" + r.info.name + "' has offsets out of order");
+            r.tree_pos = std::size_t(grid_pos);  // the grid's header, for now
+            r.end_pos = std::size_t(end_pos);
+            return r;
+        });
+        if (g.end_pos > size)
+            throw std::runtime_error("truncated: grid '" + g.info.name + "' ends at byte " +
+                                     std::to_string(g.end_pos) + " of a " + std::to_string(size) +
+                                     "-byte file");
+
+        // Archive::readGrid: compression flags, metadata, transform; the tree follows.
+        const std::string grid_where = "grid '" + g.info.name + "' metadata and transform";
+        const std::size_t grid_pos = g.tree_pos;
+        g = parse_part(window, grid_pos, g.end_pos, guess, [&](const unsigned char* p, std::size_t n) {
+            GridRecord r = g;
+            ByteCursor h(p, n, 0, grid_where);
+            r.compression = h.read<std::uint32_t>();
+            r.info.metadata = read_metadata(h);
+            // Archive::readGrid removes the delayed-load table; so does this reader.
+            r.info.metadata.erase(
+                std::remove_if(r.info.metadata.begin(), r.info.metadata.end(),
+                               [](const auto& e) { return e.first == "file_delayed_load"; }),
+                r.info.metadata.end());
+            r.tree_pos = 0;
+            read_transform(h, grid_pos, r);
+            return r;
+        });
+        descriptor_pos = g.end_pos;
+        records.push_back(std::move(g));
+    }
+    // io::File keeps the descriptors in a multimap by name.
+    std::stable_sort(records.begin(), records.end(), [](const GridRecord& a, const GridRecord& b) {
+        return a.info.name < b.info.name;
+    });
+    for (const auto& g : records) grids.push_back(g.info);
+    trees.resize(records.size());
+    tree_mutexes = std::make_unique<std::mutex[]>(records.size());
+}
+
+const GridRecord& VdbDecoder::Impl::record(const VdbGridInfo& grid) const {
+    if (grids.empty() || &grid < grids.data() || &grid >= grids.data() + grids.size())
+        throw std::invalid_argument("grid '" + grid.name + "' is not one of this file's");
+    return records[std::size_t(&grid - grids.data())];
+}
+
+const ParsedGrid& VdbDecoder::Impl::tree(const VdbGridInfo& grid, bool need_map) const {
+    const GridRecord& g = record(grid);
+    const std::string name = "grid '" + g.info.name + "'";
+    if (!g.transform_problem.empty() && (need_map || !g.tree_located))
+        throw VdbUnsupported(name + " " + g.transform_problem);
+    const int components = components_of(g.tree_type);
+    if (components == 0)
+        throw VdbUnsupported(name + " has value type " + g.info.value_type + " (" + g.tree_type +
+                             "; read: float and vec3s 5-4-3 trees)");
+    std::size_t owner = std::size_t(&g - records.data());
+    if (!g.instance_parent.empty()) {  // an instance: the parent's tree (Archive::connectInstance)
+        const auto it = std::find_if(records.begin(), records.end(), [&](const GridRecord& r) {
+            return r.unique_name == g.instance_parent;
+        });
+        if (it == records.end() || !it->instance_parent.empty() || it->tree_type != g.tree_type)
+            throw std::runtime_error(name + " is an instance of a missing or mismatched grid");
+        if (!it->tree_located || (need_map && !it->transform_problem.empty()))
+            throw VdbUnsupported(name + " shares the tree of grid '" + it->info.name + "', which " +
+                                 it->transform_problem);
+        owner = std::size_t(it - records.begin());
+    }
+    std::lock_guard<std::mutex> lock(tree_mutexes[owner]);
+    if (!trees[owner]) {
+        const GridRecord& o = records[owner];
+        VdbValueCoding coding;
+        coding.components = components;
+        coding.half = o.info.half;
+        coding.compression = o.compression;
+        auto parsed = std::make_unique<ParsedGrid>();
+        FileWindow window(file.fd(), o.end_pos);
+        std::size_t topology_bytes = 0;
+        parsed->tree = parse_part(window, o.tree_pos, o.end_pos, std::size_t(1) << 20,
+                                  [&](const unsigned char* p, std::size_t n) {
+                                      return read_vdb_topology(p, n, coding, o.info.name, &topology_bytes);
+                                  });
+        locate_vdb_leaves(parsed->tree, window, o.tree_pos + topology_bytes, o.end_pos, o.info.name);
+        trees[owner] = std::move(parsed);
+    }
+    return *trees[owner];
+}
+
+VdbDecoder::VdbDecoder(const std::string& path) : impl_(std::make_unique<Impl>(path)) {
+    impl_->read_header();
+}
+
+VdbDecoder::~VdbDecoder() = default;
+
+const VdbMetadata& VdbDecoder::file_metadata() const {
+    return impl_->file_metadata;
+}
+
+const std::vector<VdbGridInfo>& VdbDecoder::grids() const {
+    return impl_->grids;
+}
+
+const VdbGridInfo* VdbDecoder::find(const std::string& name) const {
+    for (const auto& g : impl_->grids)
+        if (g.name == name) return &g;
+    return nullptr;
+}
+
+VdbIndexBox VdbDecoder::active_box(const VdbGridInfo& grid) const {
+    const VdbTree& tree = impl_->tree(grid).tree;
+    std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{INT_MIN, INT_MIN, INT_MIN};
+    const auto expand = [&](const std::array<int, 3>& a, const std::array<int, 3>& b) {
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = std::min(lo[k], a[k]);
+            hi[k] = std::max(hi[k], b[k]);
+        }
+    };
+    for (const VdbLeaf& leaf : tree.leaves) {
+        // Word x of the mask holds bits (y << 3) | z.
+        int x0 = 8, x1 = -1;
+        std::uint64_t yz = 0;
+        for (int x = 0; x < 8; ++x) {
+            if (!leaf.value_mask[x]) continue;
+            x0 = std::min(x0, x);
+            x1 = x;
+            yz |= leaf.value_mask[x];
+        }
+        if (x1 < 0) continue;
+        int y0 = 8, y1 = -1;
+        unsigned z_bits = 0;
+        for (int y = 0; y < 8; ++y) {
+            const unsigned row = unsigned(yz >> (8 * y)) & 0xffu;
+            if (!row) continue;
+            y0 = std::min(y0, y);
+            y1 = y;
+            z_bits |= row;
+        }
+        const int z0 = __builtin_ctz(z_bits), z1 = 31 - __builtin_clz(z_bits);
+        const auto& o = leaf.origin;
+        expand({o[0] + x0, o[1] + y0, o[2] + z0}, {o[0] + x1, o[1] + y1, o[2] + z1});
+    }
+    for (const VdbTile& tile : tree.tiles) {
+        if (!tile.active) continue;
+        const int d = (1 << tile.log2_dim) - 1;
+        const auto& o = tile.origin;
+        expand(o, {o[0] + d, o[1] + d, o[2] + d});
+    }
+    VdbIndexBox box;
+    if (hi[0] >= lo[0]) {
+        box.min = lo;
+        box.max = hi;
+    }
+    return box;
+}
+
+void VdbDecoder::fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array<int, 3> n,
+                      float* dst, std::size_t stride, std::size_t offset, float scale) const {
+    const ParsedGrid& parsed = impl_->tree(grid);
+    if (n[0] <= 0 || n[1] <= 0 || n[2] <= 0) return;
+    const DenseTarget t{lo, n, dst, stride, offset, scale};
+    if (parsed.tree.coding.components == 1)
+        fill_tree<1>(parsed.tree, t, grid.name, impl_->file.fd());
+    else
+        fill_tree<3>(parsed.tree, t, grid.name, impl_->file.fd());
+}
+
+void VdbDecoder::verify(const VdbGridInfo& grid) const {
+    const VdbTree& tree = impl_->tree(grid, /*need_map=*/false).tree;
+    const std::string where = "grid '" + grid.name + "' leaf buffers";
+    const int nc = tree.coding.components;
+    std::string error;
+    constexpr std::size_t leaves_per_task = 16;
+    const long tasks = static_cast<long>((tree.leaves.size() + leaves_per_task - 1) / leaves_per_task);
+#pragma omp parallel
+    {
+        FileWindow file(impl_->file.fd(), 0);
+        VdbScratch scratch;
+        std::vector<float> values(512 * std::size_t(nc));
+#pragma omp for schedule(dynamic, 1)
+        for (long k = 0; k < tasks; ++k) {
+            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
+            const std::size_t i1 = std::min(tree.leaves.size(), i0 + leaves_per_task);
+            file.set_limit(tree.leaves[i1 - 1].buffer_pos + tree.leaves[i1 - 1].buffer_size);
+            try {
+                for (std::size_t i = i0; i < i1; ++i) {
+                    const VdbLeaf& leaf = tree.leaves[i];
+                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size, tree.coding,
+                                    leaf, values.data(), scratch, where);
+                }
+            } catch (const std::exception& e) {
+#pragma omp critical(pyre_vdb_verify_error)
+                if (error.empty()) error = e.what();
+            }
+        }
+    }
+    if (!error.empty()) throw std::runtime_error(error);
+}
+
+const VdbMetaValue* find_meta(const VdbMetadata& metadata, const std::string& key) {
+    for (const auto& [name, value] : metadata)
+        if (name == key) return &value;
+    return nullptr;
+}
+
+}  // namespace pyre::detail

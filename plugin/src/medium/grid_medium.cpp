@@ -1,0 +1,582 @@
+#include "pyre/medium/grid_medium.hpp"
+
+#include "colour/kirchhoff.hpp"
+
+#include "pyre/colour/chemiluminescence.hpp"
+#include "pyre/core/error.hpp"
+#include "pyre/core/page_memory.hpp"
+#include "pyre/colour/temperature_table.hpp"
+#include "medium/medium_source.hpp"
+#include "medium/trilinear.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <utility>
+#include <variant>
+
+namespace pyre {
+
+namespace {
+
+// `v` resized to `n` zeros: huge pages (LatticeData's allocator), first touched and
+// zeroed on all cores, a huge page at a time (a serial zero fill of a large lattice is
+// a visible share of the load time).
+void allocate_zeroed(LatticeData& v, std::size_t n) {
+    LatticeData().swap(v);
+    v.resize(n);  // uninitialised
+    float* p = v.data();
+    constexpr long chunk = 1L << 19;  // floats (2 MiB)
+    const long chunks = (static_cast<long>(n) + chunk - 1) / chunk;
+#pragma omp parallel for schedule(static)
+    for (long c = 0; c < chunks; ++c) {
+        const long begin = c * chunk;
+        const long end = std::min(static_cast<long>(n), begin + chunk);
+        std::memset(p + begin, 0, static_cast<std::size_t>(end - begin) * sizeof(float));
+    }
+}
+
+// The black-body band table for `bands`, built once per band set (frames of a
+// sequence share it; building it integrates the observer table once per band).
+const TemperatureTable& band_table(const SpectralBands& bands) {
+    static std::mutex mutex;
+    static std::vector<std::pair<std::array<double, 3>, std::unique_ptr<TemperatureTable>>> cache;
+    const std::array<double, 3> key{double(bands.count), bands.lambda_min_nm, bands.lambda_max_nm};
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& entry : cache)
+        if (entry.first == key) return *entry.second;
+    cache.emplace_back(key, std::make_unique<TemperatureTable>(TemperatureTable::blackbody_bands(bands)));
+    return *cache.back().second;
+}
+
+}  // namespace
+
+std::vector<std::string> GridMedium::grids_needed(const MediumOptions& options,
+                                                  const std::vector<std::string>& names_in_file) {
+    const auto in_file = [&](const std::string& name) {
+        return std::find(names_in_file.begin(), names_in_file.end(), name) != names_in_file.end();
+    };
+    std::vector<std::string> names{options.density_grid};
+    const bool core = !options.emission_core_grid.empty() && in_file(options.emission_core_grid);
+    if (options.mode == MediumMode::Rgb) {
+        names.push_back(options.emission_grid);
+        if (core) names.push_back(options.emission_core_grid);
+        return names;
+    }
+    SpectralBands bands = options.bands;
+    if (bands.count == 0) bands.count = 16;
+    if (bands.count >= 1 && bands.lambda_max_nm > bands.lambda_min_nm) {
+        const auto band_names = bands.grid_names();
+        if (std::all_of(band_names.begin(), band_names.end(), in_file)) {
+            names.insert(names.end(), band_names.begin(), band_names.end());
+            return names;
+        }
+    }
+    names.push_back(options.temperature_grid);
+    if (core) names.push_back(options.emission_core_grid);  // unfolded into the bands
+    return names;
+}
+
+namespace {
+
+// Metadata `key` of `grid` when it has a non-zero / non-empty value there, else the file's.
+std::optional<double> lookup_numeric(const detail::MediumSource& source, const std::string& grid,
+                                     const std::string& key) {
+    if (!grid.empty()) {
+        const auto v = detail::numeric_value(source.metadata(grid, key));
+        if (v && *v != 0.0) return v;
+    }
+    return detail::numeric_value(source.metadata("", key));
+}
+
+std::string lookup_string(const detail::MediumSource& source, const std::string& grid,
+                          const std::string& key) {
+    if (!grid.empty()) {
+        std::string v = detail::string_value(source.metadata(grid, key));
+        if (!v.empty()) return v;
+    }
+    return detail::string_value(source.metadata("", key));
+}
+
+// The domain box of the file metadata: none when neither corner is there; throws
+// Error(InputFile) naming the file and key when one corner is missing, not a vec3d, not
+// finite, or not above the other on every axis.
+std::optional<Box> read_domain_box(const detail::MediumSource& source) {
+    const detail::VdbMetaValue lo_value = source.metadata("", domain_min_key);
+    const detail::VdbMetaValue hi_value = source.metadata("", domain_max_key);
+    const bool has_lo = !std::holds_alternative<std::monostate>(lo_value);
+    const bool has_hi = !std::holds_alternative<std::monostate>(hi_value);
+    if (!has_lo && !has_hi) return std::nullopt;
+    const auto corner = [&](const detail::VdbMetaValue& value, const char* key) {
+        const std::optional<Vec3> v = detail::vec3_value(value);
+        if (!v || !std::isfinite(v->x) || !std::isfinite(v->y) || !std::isfinite(v->z))
+            throw Error(ErrorKind::InputFile,
+                        source.path() + ": metadata '" + key +
+                            "' is missing or not three finite numbers (vec3d, metres); the "
+                            "simulation domain needs both '" + domain_min_key + "' and '" +
+                            domain_max_key + "'");
+        return *v;
+    };
+    const Box box{corner(lo_value, domain_min_key), corner(hi_value, domain_max_key)};
+    if (box.empty())
+        throw Error(ErrorKind::InputFile,
+                    source.path() + ": metadata '" + domain_min_key + "' must lie below '" +
+                        domain_max_key + "' on every axis (the simulation domain is empty)");
+    return box;
+}
+
+// `name` when the file has it with value type `expected`; throws naming the file, the
+// grid and the grids it has when it is missing, or its type when it is another.
+std::string require_grid(const detail::MediumSource& source, const std::string& name,
+                         const char* expected) {
+    const std::string type = source.value_type(name);
+    if (type.empty())
+        throw Error(ErrorKind::InputFile, source.path() + ": no grid named '" + name +
+                                              "'; the file has " + source.describe_grids());
+    if (type != expected)
+        throw Error(ErrorKind::InputFile, source.path() + ": grid '" + name + "' holds " + type +
+                                              " values, expected " + expected);
+    return name;
+}
+
+// Throws Error(Numerical) naming the file, the grid, how many voxels hold a non-finite
+// (or, when `non_negative`, negative) value among channels [offset, offset + width) and
+// where the first one lies, so that a bad value is never rendered as a NaN pixel.
+void require_valid_values(const std::string& path, const std::string& grid, const DenseLattice& L,
+                          const float* values, std::size_t stride, std::size_t offset, int width,
+                          bool non_negative) {
+    const long n = long(L.nx) * long(L.ny) * long(L.nz);
+    long bad = 0, first = n;
+#pragma omp parallel for schedule(static) reduction(+ : bad) reduction(min : first)
+    for (long v = 0; v < n; ++v) {
+        const float* x = values + std::size_t(v) * stride + offset;
+        bool ok = true;
+        for (int c = 0; c < width; ++c) ok = ok && std::isfinite(x[c]) && (!non_negative || x[c] >= 0.0f);
+        if (!ok) {
+            ++bad;
+            first = std::min(first, v);
+        }
+    }
+    if (bad == 0) return;
+    const long i = first % L.nx, j = (first / L.nx) % L.ny, k = first / (long(L.nx) * L.ny);
+    const Vec3 at = L.world_origin + Vec3{double(i), double(j), double(k)} * L.voxel_size_m;
+    char where[160];
+    std::snprintf(where, sizeof where, "first at (%.6g, %.6g, %.6g) m", at.x, at.y, at.z);
+    throw Error(ErrorKind::Numerical, path + ": grid '" + grid + "' holds " + std::to_string(bad) + " " +
+                                          (non_negative ? "non-finite or negative" : "non-finite") + " value" +
+                                          (bad == 1 ? "" : "s") + " of " + std::to_string(n) +
+                                          " voxels (" + where + ")");
+}
+
+}  // namespace
+
+GridMedium GridMedium::from_source(const detail::MediumSource& source, const MediumOptions& options) {
+    GridMedium medium;
+    medium.mode_ = options.mode;
+    const std::string& path = source.path();
+    const auto has = [&](const std::string& name) { return !source.value_type(name).empty(); };
+
+    // Which grids: density (optional) and the emission source.
+    std::string density, emission, temperature, core;
+    std::vector<std::string> band_grids;
+    if (has(options.density_grid)) density = require_grid(source, options.density_grid, "float");
+    if (options.mode == MediumMode::Rgb) {
+        if (!has(options.emission_grid)) {
+            std::string hint;
+            if (has(options.temperature_grid))
+                hint = " (it has '" + options.temperature_grid +
+                       "': bake it with `pyre bake`, or render with --mode spectral)";
+            throw Error(ErrorKind::InputFile, path + ": no grid named '" + options.emission_grid +
+                                                  "' for rgb mode" + hint + "; the file has " +
+                                                  source.describe_grids());
+        }
+        emission = require_grid(source, options.emission_grid, "vec3s");
+        if (!options.emission_core_grid.empty() && has(options.emission_core_grid))
+            core = require_grid(source, options.emission_core_grid, "vec3s");
+        medium.channel_names_ = {"sigma_a", "emission.r", "emission.g", "emission.b"};
+    } else {
+        medium.bands_ = options.bands;
+        if (medium.bands_.count == 0) medium.bands_.count = 16;
+        if (medium.bands_.count < 1 || !(medium.bands_.lambda_max_nm > medium.bands_.lambda_min_nm))
+            throw Error(ErrorKind::InvalidArgument, "--wavelengths: need at least one band and "
+                                                    "a range with min < max");
+        const auto names = medium.bands_.grid_names();
+        if (std::all_of(names.begin(), names.end(), has)) {
+            for (const auto& name : names) band_grids.push_back(require_grid(source, name, "float"));
+        } else {
+            if (!has(options.temperature_grid))
+                throw Error(ErrorKind::InputFile,
+                            path + ": spectral mode needs the band grids (" + names.front() +
+                                " …) or a grid named '" + options.temperature_grid +
+                                "'; the file has " + source.describe_grids());
+            temperature = require_grid(source, options.temperature_grid, "float");
+            // Band grids hold the chemiluminescence already; from temperature it is
+            // unfolded from emission_core below.
+            if (!options.emission_core_grid.empty() && has(options.emission_core_grid))
+                core = require_grid(source, options.emission_core_grid, "vec3s");
+        }
+        medium.channel_names_ = {"sigma_a"};
+        for (const auto& name : names) medium.channel_names_.push_back(name);
+    }
+
+    // σa per density: option, else the metadata (grid, then file), else 1/m.
+    if (options.sigma_a_per_density_per_m) {
+        medium.sigma_a_per_density_ = *options.sigma_a_per_density_per_m;
+    } else {
+        medium.sigma_a_per_density_ =
+            lookup_numeric(source, density, "pyre:sigma_a_per_density").value_or(1.0);
+    }
+    if (!std::isfinite(medium.sigma_a_per_density_) || medium.sigma_a_per_density_ < 0.0)
+        throw Error(ErrorKind::InvalidArgument,
+                    "--sigma-a-per-density: must be finite and >= 0 (got " +
+                        std::to_string(medium.sigma_a_per_density_) + ")");
+    for (const char* key : {"pyre:emission_colour_space", "pyre:colour_space", "pyre:colorspace"}) {
+        medium.colour_space_ = lookup_string(source, emission, key);
+        if (!medium.colour_space_.empty()) break;
+    }
+    medium.adapting_white_K_ =
+        detail::numeric_value(source.metadata("", "pyre:adapting_white_K")).value_or(0.0);
+    medium.domain_box_ = read_domain_box(source);
+
+    // The lattice: the union of the read grids' active boxes in the first grid's space.
+    std::vector<std::string> read;
+    if (!emission.empty()) read.push_back(emission);
+    if (!temperature.empty()) read.push_back(temperature);
+    read.insert(read.end(), band_grids.begin(), band_grids.end());
+    if (!core.empty()) read.push_back(core);
+    if (!density.empty()) read.push_back(density);
+    const detail::LatticePlacement frame = source.placement(read);
+    if (frame.box.empty()) {
+        std::string names;
+        for (const auto& g : read) names += (names.empty() ? "" : ", ") + g;
+        throw Error(ErrorKind::InputFile,
+                    path + ": grids " + names + " have no active voxels: the medium is empty");
+    }
+    DenseLattice& L = medium.lattice_;
+    // Extents in 64 bits: a legal file may hold voxels near both ends of the int range.
+    std::int64_t extent[3];
+    for (int a = 0; a < 3; ++a) extent[a] = std::int64_t(frame.box.max[a]) - std::int64_t(frame.box.min[a]) + 1;
+    const double voxels = double(extent[0]) * double(extent[1]) * double(extent[2]);
+    L.channel_count = static_cast<int>(medium.channel_names_.size());
+    if (voxels * L.channel_count * sizeof(float) > 16.0e9)
+        throw Error(ErrorKind::InputFile, path + ": active region " + std::to_string(extent[0]) + "x" +
+                                              std::to_string(extent[1]) + "x" + std::to_string(extent[2]) +
+                                              " is too large for the dense render cache");
+    L.nx = int(extent[0]);
+    L.ny = int(extent[1]);
+    L.nz = int(extent[2]);
+    L.voxel_size_m = frame.voxel_size_m;
+    L.world_origin = frame.world_origin;
+    allocate_zeroed(L.data, static_cast<std::size_t>(voxels) * L.channel_count);
+    const std::size_t nc = static_cast<std::size_t>(L.channel_count);
+    float* data = L.data.data();
+
+    medium.has_density_ = !density.empty();
+    const auto require_valid = [&](const std::string& grid, const float* values, std::size_t stride,
+                                   std::size_t offset, int width, bool non_negative) {
+        require_valid_values(path, grid, L, values, stride, offset, width, non_negative);
+    };
+    if (!density.empty()) {
+        // Checked before σa scales it: σa = 0 would hide nothing (0 × NaN is NaN) but
+        // a negative density would turn into a negative σa.
+        source.fill(density, frame, data, nc, 0, 1.0f);
+        require_valid(density, data, nc, 0, 1, /*non_negative=*/true);
+        const float k = static_cast<float>(medium.sigma_a_per_density_);
+        const long n = static_cast<long>(voxels);
+#pragma omp parallel for schedule(static)
+        for (long v = 0; v < n; ++v) data[static_cast<std::size_t>(v) * nc] *= k;
+    }
+    if (!emission.empty()) {
+        source.fill(emission, frame, data, nc, 1, 1.0f);
+        require_valid(emission, data, nc, 1, 3, /*non_negative=*/false);  // wide-gamut RGB may be < 0
+    }
+    // The chemiluminescence, resampled onto the lattice (three floats per voxel).
+    LatticeData core_rgb;
+    if (!core.empty()) {
+        allocate_zeroed(core_rgb, static_cast<std::size_t>(voxels) * 3);
+        source.fill(core, frame, core_rgb.data(), 3, 0, 1.0f);
+        require_valid(core, core_rgb.data(), 3, 0, 3, /*non_negative=*/false);
+    }
+    if (!core.empty() && !emission.empty()) {
+        // rgb: emission + emission_core, the march still fetches four channels.
+        const long n = static_cast<long>(voxels);
+        const float* c = core_rgb.data();
+#pragma omp parallel for schedule(static)
+        for (long v = 0; v < n; ++v)
+            for (int k = 0; k < 3; ++k) data[static_cast<std::size_t>(v) * nc + 1 + k] += c[v * 3 + k];
+    }
+    for (std::size_t b = 0; b < band_grids.size(); ++b) {
+        source.fill(band_grids[b], frame, data, nc, 1 + b, 1.0f);
+        require_valid(band_grids[b], data, nc, 1 + b, 1, /*non_negative=*/true);
+    }
+    if (!temperature.empty()) {
+        // Emission = σa × Planck per band (kirchhoff.hpp), through the black-body band table.
+        const double scale =
+            options.spectral_emission_scale
+                ? *options.spectral_emission_scale
+                : detail::numeric_value(source.metadata("", "pyre:emission_scale")).value_or(1.0);
+        const TemperatureTable& table = band_table(medium.bands_);
+        // Kelvin per grid unit (Blender's 0–1 = 0–1000 K grids carry 1000).
+        const float kelvin_per_unit = static_cast<float>(
+            detail::numeric_value(source.metadata("", "pyre:temperature_scale")).value_or(1.0));
+        LatticeData T;
+        allocate_zeroed(T, static_cast<std::size_t>(voxels));
+        source.fill(temperature, frame, T.data(), 1, 0, kelvin_per_unit);
+        require_valid(temperature, T.data(), 1, 0, 1, /*non_negative=*/true);
+        const long n = static_cast<long>(voxels);
+        const int bands = medium.bands_.count;
+        const float fscale = static_cast<float>(scale);
+#pragma omp parallel for schedule(static)
+        for (long v = 0; v < n; ++v) {
+            float* out = data + v * nc;
+            const float t = T[static_cast<std::size_t>(v)];
+            if (!(t > 0.0f) || out[0] == 0.0f) {  // T vetted above: finite and >= 0
+                for (int b = 0; b < bands; ++b) out[1 + b] = 0.0f;
+                continue;
+            }
+            kirchhoff_emission(table, t, out[0] * fscale, out + 1);
+        }
+        if (!core.empty()) {
+            // emission_core = w × c (c: the baker's RGB per unit radiance, its scale
+            // included), w = S·δ|∇φ|: w recovered by projection onto c, then spread
+            // over the bands by the chemiluminescence spectrum, at this render's scale.
+            double c[3];
+            const char* keys[3] = {"pyre:core_rgb_per_radiance_r", "pyre:core_rgb_per_radiance_g",
+                                   "pyre:core_rgb_per_radiance_b"};
+            for (int k = 0; k < 3; ++k) {
+                const auto value = detail::numeric_value(source.metadata(core, keys[k]));
+                if (!value)
+                    throw Error(ErrorKind::InputFile,
+                                path + ": grid '" + core + "' has no " + keys[k] +
+                                    " metadata, so spectral mode cannot spread it over wavelengths; "
+                                    "re-bake it with pyre bake, or render with --mode rgb");
+                c[k] = *value;
+            }
+            const double cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+            if (cc > 0.0) {
+                const std::vector<double> fractions =
+                    Chemiluminescence::methane_air_stoichiometric().band_fractions(medium.bands_);
+                std::vector<float> k(static_cast<std::size_t>(bands));
+                for (int b = 0; b < bands; ++b)
+                    k[static_cast<std::size_t>(b)] = static_cast<float>(scale * fractions[static_cast<std::size_t>(b)] / cc);
+                const float c0 = float(c[0]), c1 = float(c[1]), c2 = float(c[2]);
+                const float* e = core_rgb.data();
+#pragma omp parallel for schedule(static)
+                for (long v = 0; v < n; ++v) {
+                    const float* q = e + v * 3;
+                    const float w_cc = q[0] * c0 + q[1] * c1 + q[2] * c2;  // w × |c|²
+                    if (w_cc == 0.0f) continue;
+                    float* out = data + v * nc;
+                    for (int b = 0; b < bands; ++b) out[1 + b] += w_cc * k[static_cast<std::size_t>(b)];
+                }
+            }
+        }
+    }
+    medium.finish();
+    return medium;
+}
+
+GridMedium GridMedium::from_lattice(DenseLattice lattice, std::vector<std::string> channel_names,
+                                    std::string colour_space) {
+    if (lattice.nx < 1 || lattice.ny < 1 || lattice.nz < 1 || lattice.channel_count < 2 ||
+        !(lattice.voxel_size_m > 0.0) ||
+        lattice.data.size() != static_cast<std::size_t>(lattice.nx) * lattice.ny * lattice.nz *
+                                   lattice.channel_count ||
+        channel_names.size() != static_cast<std::size_t>(lattice.channel_count))
+        throw Error(ErrorKind::InvalidArgument, "GridMedium::from_lattice: inconsistent lattice");
+    GridMedium medium;
+    medium.mode_ = lattice.channel_count == 4 ? MediumMode::Rgb : MediumMode::Spectral;
+    medium.lattice_ = std::move(lattice);
+    medium.channel_names_ = std::move(channel_names);
+    medium.colour_space_ = std::move(colour_space);
+    medium.has_density_ = true;
+    if (medium.mode_ == MediumMode::Spectral) medium.bands_.count = medium.lattice_.channel_count - 1;
+    medium.finish();
+    return medium;
+}
+
+void GridMedium::finish() {
+    const DenseLattice& L = lattice_;
+    const double h = L.voxel_size_m;
+    bounds_.lo = L.world_origin - Vec3(0.5 * h, 0.5 * h, 0.5 * h);
+    bounds_.hi = L.world_origin + Vec3((L.nx - 0.5) * h, (L.ny - 0.5) * h, (L.nz - 0.5) * h);
+    constexpr int B = BrickMap::brick_voxels;
+    BrickMap& M = bricks_;
+    M.bx = (L.nx + B - 1) / B;
+    M.by = (L.ny + B - 1) / B;
+    M.bz = (L.nz + B - 1) / B;
+    // A sample in brick k's region touches voxels [kB − 1, kB + B] per axis: the brick's
+    // maxima over that box, one axis at a time (max and "any" are exact in any order).
+    const auto window = [](int k, int n) {
+        return std::pair<int, int>(std::max(0, k * B - 1), std::min(n - 1, k * B + B));
+    };
+    const int nc = L.channel_count;
+    // x: per row (y, z) and brick column kx.
+    const std::size_t row_count = static_cast<std::size_t>(L.ny) * L.nz;
+    std::vector<float> sx(row_count * M.bx);
+    std::vector<std::uint8_t> ex(row_count * M.bx);
+#pragma omp parallel for schedule(static)
+    for (long r = 0; r < static_cast<long>(row_count); ++r) {
+        const float* row = L.data.data() + static_cast<std::size_t>(r) * L.nx * nc;
+        for (int kx = 0; kx < M.bx; ++kx) {
+            const auto [x0, x1] = window(kx, L.nx);
+            float smax = 0.0f;
+            unsigned emits = 0;  // no early exit: the loop stays branch-free
+            for (int x = x0; x <= x1; ++x) {
+                const float* v = row + static_cast<std::size_t>(x) * nc;
+                smax = std::max(smax, std::abs(v[0]));
+                for (int c = 1; c < nc; ++c) emits |= v[c] != 0.0f ? 1u : 0u;
+            }
+            sx[static_cast<std::size_t>(r) * M.bx + kx] = smax;
+            ex[static_cast<std::size_t>(r) * M.bx + kx] = emits ? 1 : 0;
+        }
+    }
+    // y, then z: the same window maxima over the per-column results. The input is
+    // [outer][n along the axis][inner], the output [outer][bricks along it][inner].
+    const auto reduce_axis = [&](const std::vector<float>& s_in, const std::vector<std::uint8_t>& e_in,
+                                 std::size_t outer, int n, int bricks, std::size_t inner,
+                                 std::vector<float>& s_out, std::vector<std::uint8_t>& e_out) {
+        s_out.resize(outer * bricks * inner);
+        e_out.resize(s_out.size());
+#pragma omp parallel for schedule(static)
+        for (long ok = 0; ok < static_cast<long>(outer) * bricks; ++ok) {
+            const std::size_t o = static_cast<std::size_t>(ok) / bricks;
+            const auto [t0, t1] = window(static_cast<int>(ok % bricks), n);
+            for (std::size_t in = 0; in < inner; ++in) {
+                float smax = 0.0f;
+                std::uint8_t emits = 0;
+                for (int t = t0; t <= t1; ++t) {
+                    const std::size_t i = (o * n + t) * inner + in;
+                    smax = std::max(smax, s_in[i]);
+                    emits |= e_in[i];
+                }
+                s_out[static_cast<std::size_t>(ok) * inner + in] = smax;
+                e_out[static_cast<std::size_t>(ok) * inner + in] = emits;
+            }
+        }
+    };
+    std::vector<float> sy;
+    std::vector<std::uint8_t> ey;
+    reduce_axis(sx, ex, L.nz, L.ny, M.by, M.bx, sy, ey);
+    // z: the bricks, in BrickMap::index order ([kz][ky][kx]).
+    reduce_axis(sy, ey, 1, L.nz, M.bz, static_cast<std::size_t>(M.by) * M.bx, M.max_sigma_a, M.emits);
+    M.none_empty = true;
+    for (std::size_t b = 0; b < M.max_sigma_a.size() && M.none_empty; ++b) M.none_empty = !M.empty(b);
+}
+
+int GridMedium::channel_index(const std::string& name) const {
+    for (std::size_t c = 0; c < channel_names_.size(); ++c)
+        if (channel_names_[c] == name) return static_cast<int>(c);
+    return -1;
+}
+
+void GridMedium::sample(const Vec3& p, float* out) const {
+    const int nc = lattice_.channel_count;
+    if (!bounds_.contains(p)) {
+        for (int c = 0; c < nc; ++c) out[c] = 0.0f;
+        return;
+    }
+    const detail::LatticeFrame f(lattice_);
+    const double inv_h = 1.0 / lattice_.voxel_size_m;
+    detail::trilinear_index<0>(lattice_.data.data(), f, nc,
+                               static_cast<float>((p.x - lattice_.world_origin.x) * inv_h),
+                               static_cast<float>((p.y - lattice_.world_origin.y) * inv_h),
+                               static_cast<float>((p.z - lattice_.world_origin.z) * inv_h), out);
+}
+
+void GridMedium::value_range(int channel, const Vec3& lo, const Vec3& hi, float* vmin,
+                             float* vmax) const {
+    const DenseLattice& L = lattice_;
+    if (channel < 0 || channel >= L.channel_count)
+        throw Error(ErrorKind::InvalidArgument, "value_range: no channel " + std::to_string(channel));
+    const double inv_h = 1.0 / L.voxel_size_m;
+    int a[3], b[3];
+    const int n[3] = {L.nx, L.ny, L.nz};
+    bool outside = false;
+    for (int axis = 0; axis < 3; ++axis) {
+        const double qlo = (std::max(lo[axis], bounds_.lo[axis]) - L.world_origin[axis]) * inv_h;
+        const double qhi = (std::min(hi[axis], bounds_.hi[axis]) - L.world_origin[axis]) * inv_h;
+        if (qhi < qlo) outside = true;
+        a[axis] = std::clamp(static_cast<int>(std::floor(qlo)), 0, n[axis] - 1);
+        b[axis] = std::clamp(static_cast<int>(std::floor(qhi)) + 1, 0, n[axis] - 1);
+    }
+    // Outside the box every sample is zero.
+    const bool touches_outside = outside || !(bounds_.contains(lo) && bounds_.contains(hi));
+    float mn = touches_outside ? 0.0f : std::numeric_limits<float>::infinity();
+    float mx = touches_outside ? 0.0f : -std::numeric_limits<float>::infinity();
+    if (!outside)
+        for (int z = a[2]; z <= b[2]; ++z)
+            for (int y = a[1]; y <= b[1]; ++y)
+                for (int x = a[0]; x <= b[0]; ++x) {
+                    const float v = L.voxel(x, y, z)[channel];
+                    mn = std::min(mn, v);
+                    mx = std::max(mx, v);
+                }
+    *vmin = mn;
+    *vmax = mx;
+}
+
+void GridMedium::ray_extents(const Ray& ray, double t_min, double t_max,
+                             std::vector<RayExtent>& out) const {
+    out.clear();
+    const BoxHit hit = intersect(ray, bounds_, t_min, t_max);
+    if (!hit.hit) return;
+    const DenseLattice& L = lattice_;
+    const BrickMap& M = bricks_;
+    constexpr int B = BrickMap::brick_voxels;
+    // Brick space: g = (p − lo)/(B·h), brick k covers [k, k + 1) per axis.
+    const double scale = 1.0 / (B * L.voxel_size_m);
+    const int nb[3] = {M.bx, M.by, M.bz};
+    int cell[3], step[3];
+    double t_next[3], t_delta[3];
+    const double t_mid_start = hit.t_enter;
+    for (int a = 0; a < 3; ++a) {
+        const double d = ray.direction[a] * scale;
+        // Position slightly inside the chord to pick the first brick robustly.
+        const double g = (ray.origin[a] + ray.direction[a] * t_mid_start - bounds_.lo[a]) * scale;
+        int c = static_cast<int>(std::floor(g));
+        if (d < 0.0 && g == std::floor(g)) c -= 1;  // on a boundary, moving down
+        cell[a] = std::clamp(c, 0, nb[a] - 1);
+        if (d > 0.0) {
+            step[a] = 1;
+            t_delta[a] = 1.0 / d;
+            t_next[a] = t_mid_start + (cell[a] + 1 - g) / d;
+        } else if (d < 0.0) {
+            step[a] = -1;
+            t_delta[a] = -1.0 / d;
+            t_next[a] = t_mid_start + (cell[a] - g) / d;
+        } else {
+            step[a] = 0;
+            t_delta[a] = std::numeric_limits<double>::infinity();
+            t_next[a] = std::numeric_limits<double>::infinity();
+        }
+    }
+    double t = hit.t_enter;
+    while (t < hit.t_exit) {
+        int axis = 0;
+        if (t_next[1] < t_next[axis]) axis = 1;
+        if (t_next[2] < t_next[axis]) axis = 2;
+        const double t_end = std::min(t_next[axis], hit.t_exit);
+        const std::size_t b = M.index(cell[0], cell[1], cell[2]);
+        if (!M.empty(b) && t_end > t) {
+            if (!out.empty() && out.back().t1 >= t) {
+                out.back().t1 = t_end;
+                out.back().max_sigma_a = std::max(out.back().max_sigma_a, M.max_sigma_a[b]);
+            } else {
+                out.push_back({t, t_end, M.max_sigma_a[b]});
+            }
+        }
+        t = std::max(t, t_end);
+        cell[axis] += step[axis];
+        if (cell[axis] < 0 || cell[axis] >= nb[axis]) break;
+        t_next[axis] += t_delta[axis];
+    }
+}
+
+}  // namespace pyre

@@ -1,0 +1,345 @@
+// `pyre bake IN -o OUT [options]`: the standalone emission baker. Reads temperature
+// (K) and density from any VDB, adds `emission` (vec3s, colour-managed black-body
+// emission) and optional spectral band grids, keeps every input grid and its
+// metadata, writes atomically. Frames in parallel when there are enough of them,
+// voxels in parallel within a frame otherwise.
+#include "cli_support/blackbody_strip.hpp"
+#include "cli/commands.hpp"
+#include "cli/number_checks.hpp"
+#include "cli_support/frames.hpp"
+#include "cli_support/image_io.hpp"
+#include "procedural/procedural_fire.hpp"
+#include "cli_support/progress.hpp"
+#include "pyre/colour/colour_pipeline.hpp"
+#include "pyre/bake/emission_baker.hpp"
+#include "pyre/core/error.hpp"
+#include "pyre/openvdb/grid_io.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+namespace fs = std::filesystem;
+
+namespace pyre::cli {
+namespace {
+
+struct BakeOptions {
+    std::string input, output, frames;
+    std::string temperature_grid = "temperature";
+    std::string density_grid;  // empty: "density" when present
+    double temperature_scale = 1.0;
+    double sigma_a_per_density = -1.0;  // < 0: the file's pyre:sigma_a_per_density, else 1
+    std::string colour_space;
+    std::string adapt = "auto";
+    double exposure_EV = 0.0;
+    std::optional<double> normalise_K;  // none: physical units
+    int bands = 0;
+    std::string invalid = "error";
+    std::string preview_strip;  // PNG of black-body colours, empty: none
+    double core_radiance = Chemiluminescence::default_sheet_radiance_W_per_m2_sr;
+    std::string fuel_grid;  // empty: "fuel" when present
+};
+
+constexpr const char* sigma_meta_key = "pyre:sigma_a_per_density";
+
+// One frame's inputs, read and checked.
+struct FrameInput {
+    VdbFile file;
+    openvdb::FloatGrid::Ptr temperature;
+    openvdb::FloatGrid::Ptr density;  // may be null
+    openvdb::FloatGrid::Ptr fuel;     // the level set of the blue core, may be null
+    double sigma_a_per_density = 1.0;
+};
+
+FrameInput read_frame(const std::string& path, const BakeOptions& o) {
+    FrameInput in;
+    if (path == procedural_fire_input) {
+        ProceduralFire fire = make_procedural_fire();
+        in.file.path = path;
+        in.file.grids = {fire.temperature, fire.density};
+        in.file.metadata = std::make_shared<openvdb::MetaMap>(fire.metadata);
+    } else {
+        in.file = read_vdb(path);
+    }
+    if (!in.file.find(o.temperature_grid))
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("{}: no temperature grid '{}' (--temperature-grid); the file has {}",
+                                path, o.temperature_grid, in.file.describe_grids()));
+    in.temperature = require_float_grid(in.file, o.temperature_grid);
+    const std::string density_name = o.density_grid.empty() ? "density" : o.density_grid;
+    if (!o.density_grid.empty() || in.file.find(density_name))
+        in.density = require_float_grid(in.file, density_name);
+    const std::string fuel_name = o.fuel_grid.empty() ? "fuel" : o.fuel_grid;
+    if (!o.fuel_grid.empty() && !in.file.find(fuel_name))
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("{}: no fuel level set '{}' (--fuel-grid); the file has {}", path, fuel_name,
+                                in.file.describe_grids()));
+    if (o.core_radiance > 0.0 && in.file.find(fuel_name)) in.fuel = require_float_grid(in.file, fuel_name);
+    in.sigma_a_per_density = 1.0;
+    if (o.sigma_a_per_density >= 0.0) {
+        in.sigma_a_per_density = o.sigma_a_per_density;
+    } else if (auto meta = in.file.metadata->getMetadata<openvdb::DoubleMetadata>(sigma_meta_key)) {
+        in.sigma_a_per_density = meta->value();
+    } else if (auto metaf = in.file.metadata->getMetadata<openvdb::FloatMetadata>(sigma_meta_key)) {
+        in.sigma_a_per_density = double(metaf->value());
+    }
+    if (!(std::isfinite(in.sigma_a_per_density) && in.sigma_a_per_density >= 0.0))
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("{}: metadata {} = {} is not a finite absorption >= 0 (1/m); "
+                                "--sigma-a-per-density overrides it",
+                                path, sigma_meta_key, in.sigma_a_per_density));
+    return in;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+    if (a == procedural_fire_input) return false;
+    std::error_code ec;
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+// Grids a previous bake added: replaced, not duplicated.
+bool is_baked_grid(const std::string& name) {
+    return name == "emission" || name == "emission_core" ||
+           (name.rfind("emission_", 0) == 0 && name.size() > 11 && name.compare(name.size() - 2, 2, "nm") == 0);
+}
+
+// Runs `body(i)` for every frame: frames in parallel when there are at least as many
+// as threads (each frame then single-threaded inside), else one after another with
+// voxel parallelism inside. The first error is rethrown after all workers stop.
+template <typename Body>
+void for_each_frame(size_t count, Body body) {
+    const int threads = omp_get_max_threads();
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    const auto run = [&](size_t i) {
+        try {
+            body(i);
+        } catch (...) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            if (!error) error = std::current_exception();
+        }
+    };
+    if (count >= static_cast<size_t>(threads) && threads > 1) {
+        // One level of parallelism: the per-frame loops inside run on their own thread.
+        const int levels = omp_get_max_active_levels();
+        omp_set_max_active_levels(1);
+#pragma omp parallel for schedule(dynamic, 1)
+        for (long i = 0; i < static_cast<long>(count); ++i) {
+            bool failed;
+            {
+                std::lock_guard<std::mutex> lock(error_mutex);
+                failed = static_cast<bool>(error);
+            }
+            if (!failed) run(static_cast<size_t>(i));
+        }
+        omp_set_max_active_levels(levels);
+    } else {
+        for (size_t i = 0; i < count && !error; ++i) run(i);
+    }
+    if (error) std::rethrow_exception(error);
+}
+
+int run_bake(const BakeOptions& o, const GlobalOptions& global) {
+    const bool verbose = !global.quiet;
+    const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
+    if (verbose && !pipeline.fallback_notice().empty())
+        std::fprintf(stderr, "pyre bake: note: %s\n", pipeline.fallback_notice().c_str());
+
+    BakeSettings settings;
+    settings.temperature_grid = o.temperature_grid;
+    settings.density_grid = o.density_grid.empty() ? "density" : o.density_grid;
+    settings.density_required = !o.density_grid.empty();
+    settings.temperature_scale = o.temperature_scale;
+    settings.sigma_a_per_density_per_m = o.sigma_a_per_density >= 0.0 ? o.sigma_a_per_density : 1.0;
+    settings.colour_space = o.colour_space.empty()
+                                ? pipeline.scene_linear_space()
+                                : pipeline.require_colour_space(o.colour_space, "--colorspace");
+    settings.adaptation = Adaptation::parse(o.adapt, "--adapt");
+    settings.exposure_EV = o.exposure_EV;
+    if (o.normalise_K && !(*o.normalise_K > 0.0))
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("--normalise {}: expected a temperature in kelvin (omit the option for physical units)",
+                                *o.normalise_K));
+    settings.normalise_temperature_K = o.normalise_K.value_or(0.0);
+    settings.bands = o.bands;
+    settings.invalid_temperatures =
+        o.invalid == "zero" ? InvalidTemperaturePolicy::Zero : InvalidTemperaturePolicy::Error;
+    settings.core_radiance_W_per_m2_sr = o.core_radiance;
+    settings.fuel_grid = o.fuel_grid.empty() ? "fuel" : o.fuel_grid;
+
+    const std::vector<FramePaths> plan = plan_frames(o.input, o.output, o.frames);
+    if (!o.preview_strip.empty()) require_output_directory(o.preview_strip);
+    for (const auto& f : plan) {
+        std::string ext = fs::path(f.output).extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+        if (ext != ".vdb")
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("-o {}: pyre bake writes OpenVDB files, so the output must end in .vdb "
+                                    "(pyre render makes EXR and PNG images of it)",
+                                    f.output));
+        if (same_file(f.input, f.output))
+            throw Error(ErrorKind::OutputFile,
+                        fmt::format("{}: output equals the input; pyre bake never overwrites its input",
+                                    f.output));
+        require_output_directory(f.output);
+        std::error_code ec;
+        if (f.input != procedural_fire_input && !fs::exists(f.input, ec))
+            throw Error(ErrorKind::InputFile, fmt::format("{}: no such file", f.input));
+    }
+
+    // The adapting white: fixed, none, or one emission-weighted temperature for the
+    // whole sequence (a survey pass first, so colours do not flicker between frames).
+    std::optional<double> adapting_K;
+    if (settings.adaptation.mode == Adaptation::Mode::Blackbody)
+        adapting_K = settings.adaptation.temperature_K;
+    if (settings.adaptation.mode == Adaptation::Mode::Auto) {
+        TemperatureSurvey total;
+        std::mutex total_mutex;
+        Progress progress("survey", static_cast<long>(plan.size()), global.quiet || plan.size() < 2);
+        for_each_frame(plan.size(), [&](size_t i) {
+            const FrameInput in = read_frame(plan[i].input, o);
+            const TemperatureSurvey s = survey_temperature(*in.temperature, in.density.get(),
+                                                           o.temperature_scale, in.sigma_a_per_density);
+            if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
+                throw Error(ErrorKind::Numerical,
+                            fmt::format("{}: grid '{}' has invalid temperatures ({}); use "
+                                        "--invalid-temperatures zero to bake them as no emission",
+                                        plan[i].input, o.temperature_grid, s.describe_invalid()));
+            std::lock_guard<std::mutex> lock(total_mutex);
+            total += s;
+            progress.advance();
+        });
+        progress.finish();
+        adapting_K = auto_adapting_temperature_K(total);
+        if (verbose) {
+            if (adapting_K)
+                std::fprintf(stderr, "pyre bake: auto adaptation: emission-weighted temperature %.1f K\n",
+                             *adapting_K);
+            else
+                std::fprintf(stderr, "pyre bake: auto adaptation: nothing emits (all below %.0f K); "
+                                     "no adaptation\n", TemperatureTable::cutoff_K);
+        }
+    }
+
+    const EmissionBaker baker(pipeline, settings, adapting_K);
+    Progress progress("bake", static_cast<long>(plan.size()), global.quiet);
+    std::mutex report_mutex;
+    std::uint64_t voxels = 0, invalid = 0;
+    bool warned_density = false;
+    for_each_frame(plan.size(), [&](size_t i) {
+        FrameInput in = read_frame(plan[i].input, o);
+        if (!in.density && verbose) {
+            std::lock_guard<std::mutex> lock(report_mutex);
+            if (!warned_density)
+                std::fprintf(stderr, "pyre bake: note: %s has no 'density' grid: sigma_a = %g 1/m "
+                                     "wherever temperature is active\n",
+                             plan[i].input.c_str(), in.sigma_a_per_density);
+            warned_density = true;
+        }
+        BakedEmission baked;
+        try {
+            baked = baker.bake(*in.temperature, in.density.get(), in.sigma_a_per_density, plan[i].input);
+        } catch (const InvalidTemperatures& e) {
+            throw Error(e.kind(), std::string(e.what()) + "; --invalid-temperatures zero bakes them as no emission");
+        }
+        if (in.fuel) baker.add_core(*in.fuel, baked, plan[i].input);
+        openvdb::GridCPtrVec grids;
+        for (const auto& g : in.file.grids)
+            if (!is_baked_grid(g->getName())) grids.push_back(g);
+        grids.push_back(baked.emission);
+        if (baked.emission_core) grids.push_back(baked.emission_core);
+        for (const auto& g : baked.bands) grids.push_back(g);
+        openvdb::MetaMap meta = *in.file.metadata;
+        baker.annotate(meta);
+        meta.removeMeta(sigma_meta_key);
+        meta.insertMeta(sigma_meta_key, openvdb::DoubleMetadata(in.sigma_a_per_density));
+        write_vdb_atomic(plan[i].output, grids, meta);
+        std::lock_guard<std::mutex> lock(report_mutex);
+        voxels += baked.survey.active_voxels;
+        invalid += baked.survey.invalid_count();
+        if (baked.survey.invalid_count() > 0 && verbose)
+            std::fprintf(stderr, "pyre bake: %s: %s baked as no emission\n", plan[i].input.c_str(),
+                         baked.survey.describe_invalid().c_str());
+        progress.advance();
+    });
+    progress.finish();
+    if (!o.preview_strip.empty())
+        write_display_png(o.preview_strip, blackbody_strip(pipeline, adapting_K), pipeline, "", "", 0.0,
+                          {{"pyre:content", "black bodies 800-3000 K, 2 K per column; top: no "
+                                            "adaptation, bottom: adapted " +
+                                                (adapting_K ? fmt::format("from {:.1f} K to D65", *adapting_K)
+                                                            : std::string("(none)"))},
+                           {"pyre:ocio_config", pipeline.description()}});
+    if (verbose)
+        std::fprintf(stderr, "pyre bake: %zu frame(s), %llu active voxels, emission in '%s', "
+                             "adaptation %s, scale %g\n",
+                     plan.size(), static_cast<unsigned long long>(voxels), baker.colour_space().c_str(),
+                     adapting_K ? fmt::format("{:.1f} K -> D65", *adapting_K).c_str() : "none",
+                     baker.emission_scale());
+    return 0;
+}
+
+}  // namespace
+
+CommandRun add_bake_command(CLI::App& app, const GlobalOptions& global) {
+    auto o = std::make_shared<BakeOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "bake", "Bake black-body emission from temperature (K) and density into colour-managed "
+                "`emission` (vec3s) and optional spectral band grids");
+    cmd->add_option("input", o->input,
+                    "Input .vdb, a frame pattern (fire.####.vdb, fire.%04d.vdb), or builtin:fire "
+                    "(a procedural fire volume)")
+        ->required();
+    cmd->add_option("-o,--output", o->output, "Output .vdb or frame pattern (never the input)")->required();
+    cmd->add_option("--frames", o->frames, "Frame range A-B for frame patterns");
+    cmd->add_option("--temperature-grid", o->temperature_grid, "Temperature grid (float)")
+        ->capture_default_str();
+    cmd->add_option("--temperature-scale", o->temperature_scale,
+                    "Kelvin per grid unit (1000 for Blender's 0-1 = 0-1000 K)")
+        ->capture_default_str();
+    cmd->add_option("--density-grid", o->density_grid,
+                    "Density grid (float); default 'density' when present, else sigma_a is uniform");
+    cmd->add_option("--sigma-a-per-density", o->sigma_a_per_density,
+                    "Absorption per unit density, 1/m (default: the file's pyre:sigma_a_per_density, else 1)");
+    cmd->add_option("--colorspace", o->colour_space,
+                    "OCIO colour space of `emission` (default: the config's scene_linear)");
+    cmd->add_option("--adapt", o->adapt,
+                    "Chromatic adaptation: auto (one emission-weighted temperature per sequence), "
+                    "none, or a black-body temperature in K adapted to D65")
+        ->capture_default_str();
+    cmd->add_option("--exposure", o->exposure_EV, "Brightness scale in EV (x 2^EV)")->capture_default_str();
+    cmd->add_option("--normalise,--normalize", o->normalise_K,
+                    "Scale so that sigma_a = 1/m at this temperature (K) has Y = 1 (default: physical "
+                    "units, W m^-3 sr^-1)");
+    cmd->add_option("--bands", o->bands, "Also write N spectral band grids over 380-780 nm (0-400)")
+        ->capture_default_str();
+    cmd->add_option("--invalid-temperatures", o->invalid,
+                    "NaN/Inf/negative temperatures: error (fail, with counts) or zero (no emission, reported)")
+        ->check(CLI::IsMember({"error", "zero"}))
+        ->capture_default_str();
+    cmd->add_option("--preview-strip", o->preview_strip,
+                    "Also write a PNG of black-body colours 800-3000 K through the config's default "
+                    "display/view: top row unadapted, bottom row with this bake's adaptation");
+    cmd->add_option("--core-radiance", o->core_radiance,
+                    "Chemiluminescence of the reaction sheet {fuel = 0} into `emission_core` and the band "
+                    "grids: total sheet radiance along its normal, W m^-2 sr^-1 (0: none; default: the "
+                    "methane-air value of docs/blue_core.md)")
+        ->check(cli::NonNegativeNumber)
+        ->capture_default_str();
+    cmd->add_option("--fuel-grid", o->fuel_grid,
+                    "Fuel level set (float, m, zero on the reaction sheet); default 'fuel' when present");
+    return [o, &global]() { return run_bake(*o, global); };
+}
+
+}  // namespace pyre::cli

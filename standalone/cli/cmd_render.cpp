@@ -1,0 +1,519 @@
+// `pyre render IN -o OUT.(exr|png) [options]`: the report's ray marcher over a VDB
+// (rgb: baked `emission` (+ `emission_core`) + `density`; spectral: band grids or
+// `temperature` (+ `emission_core` spread over the bands)), with the
+// POV-Ray camera conventions, optional fire-lit walls, EXR (raw integral, float, with
+// metadata) or PNG (through the OCIO display/view, with one metered exposure per
+// sequence by default) output, and frame patterns.
+#include "cli/commands.hpp"
+#include "cli/number_checks.hpp"
+#include "cli_support/display_exposure.hpp"
+#include "cli/enum_option.hpp"
+#include "cli_support/frames.hpp"
+#include "cli_support/image_io.hpp"
+#include "cli_support/progress.hpp"
+#include "pyre/colour/colour_pipeline.hpp"
+#include "pyre/core/error.hpp"
+#include "pyre/medium/grid_medium.hpp"
+#include "pyre/core/output_file.hpp"
+#include "pyre/core/page_memory.hpp"
+#include "pyre/render/render.hpp"
+#include "pyre/colour/spectrum.hpp"
+#include "pyre/core/version.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace pyre::cli {
+namespace {
+
+struct RenderOptions {
+    std::string input, output, frames;
+    int width = 512, height = 512;
+    std::string eye, look_at, up = "0,1,0";
+    double fov_deg = 40.0;
+    double step_m = 0.0;  // 0: half a voxel
+    double sigma_a_per_density = -1.0;
+    Quadrature quadrature = Quadrature::Exact;
+    MarchOrder order = MarchOrder::FrontToBack;
+    MediumMode mode = MediumMode::Rgb;
+    std::string wavelengths = "16";
+    WallMethod walls = WallMethod::None;
+    std::string wall_faces = "floor,sides";
+    double wall_albedo = 0.5;
+    double wall_opening = 0.25;
+    bool wall_attenuate = false;
+    std::string exposure = "auto";  // EV, or auto (display_exposure.hpp)
+    // --exposure auto holds a sequence's float images until its exposure is known when
+    // they fit in this many MiB (1 GiB: 1000 frames of 320x480, 70 of 1920x1080);
+    // beyond it, the frames are metered in a pass of their own and loaded again.
+    double exposure_memory_MiB = 1024.0;
+    std::string display, view, colour_space;
+    bool jitter = false;
+    std::uint64_t seed = 0;
+    double min_transmittance = 1e-4;
+    double ambient_sigma_a = 0.0;
+    bool no_skip = false;
+    bool half = false;  // EXR of 16-bit halves
+    std::string emission_grid = "emission", density_grid = "density",
+                temperature_grid = "temperature", emission_core_grid = "emission_core";
+    bool no_emission_core = false;
+};
+
+// The view a PNG gets when --view is not given: this one when the display has it (pyre's
+// config does), else the display's default view.
+constexpr const char* png_default_view = "Tone mapped";
+
+// Max pixels per side and in all: beyond these an image is a typo, not a render.
+constexpr int max_side_px = 32768;
+constexpr double max_pixels = 2.5e8;
+
+Vec3 parse_vec3(const std::string& text, const char* option) {
+    std::stringstream ss(text);
+    Vec3 v;
+    char c1 = 0, c2 = 0;
+    if (!(ss >> v.x >> c1 >> v.y >> c2 >> v.z) || c1 != ',' || c2 != ',' || !ss.eof() ||
+        !std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("{} '{}': expected three finite numbers X,Y,Z", option, text));
+    return v;
+}
+
+// --wavelengths N | A-B | A-B:N  (A-B alone: 16 bands over [A, B] nm).
+SpectralBands parse_wavelengths(const std::string& text) {
+    SpectralBands bands;
+    bands.count = 16;
+    const auto bad = [&] {
+        return Error(ErrorKind::InvalidArgument,
+                     fmt::format("--wavelengths '{}': expected N, A-B or A-B:N (nm, 360 <= A < B "
+                                 "<= 830, 1 <= N <= 400)", text));
+    };
+    try {
+        const auto dash = text.find('-');
+        if (dash == std::string::npos) {
+            std::size_t used = 0;
+            bands.count = std::stoi(text, &used);
+            if (used != text.size()) throw bad();
+        } else {
+            const auto colon = text.find(':');
+            std::size_t used = 0;
+            bands.lambda_min_nm = std::stod(text.substr(0, dash), &used);
+            if (used != dash) throw bad();
+            const std::string hi = text.substr(dash + 1, colon == std::string::npos ? std::string::npos : colon - dash - 1);
+            bands.lambda_max_nm = std::stod(hi, &used);
+            if (used != hi.size()) throw bad();
+            if (colon != std::string::npos) {
+                bands.count = std::stoi(text.substr(colon + 1), &used);
+                if (used != text.size() - colon - 1) throw bad();
+            }
+        }
+    } catch (const std::invalid_argument&) {
+        throw bad();
+    } catch (const std::out_of_range&) {
+        throw bad();
+    }
+    if (bands.count < 1 || bands.count > 400 || !(bands.lambda_min_nm >= 360.0) ||
+        !(bands.lambda_max_nm <= 830.0) || !(bands.lambda_min_nm < bands.lambda_max_nm))
+        throw bad();
+    return bands;
+}
+
+std::array<bool, 6> parse_wall_faces(const std::string& text) {
+    std::array<bool, 6> on{};
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        if (item == "floor") on[static_cast<int>(BoxFace::YLow)] = true;
+        else if (item == "ceiling") on[static_cast<int>(BoxFace::YHigh)] = true;
+        else if (item == "sides") {
+            for (BoxFace f : {BoxFace::XLow, BoxFace::XHigh, BoxFace::ZLow, BoxFace::ZHigh})
+                on[static_cast<int>(f)] = true;
+        } else if (item == "all") {
+            on.fill(true);
+        } else {
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--wall-faces '{}': expected a comma list of floor, ceiling, "
+                                    "sides, all", text));
+        }
+    }
+    return on;
+}
+
+enum class OutputKind { Exr, Png };
+
+OutputKind output_kind(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext == ".exr") return OutputKind::Exr;
+    if (ext == ".png") return OutputKind::Png;
+    throw Error(ErrorKind::InvalidArgument,
+                fmt::format("-o '{}': the output must end in .exr or .png", path));
+}
+
+// Everything checked before any frame is rendered, so bad options leave no output.
+struct Plan {
+    RenderSettings settings;
+    MediumOptions medium;
+    std::unique_ptr<ColourPipeline> pipeline;
+    std::vector<FramePaths> frames;
+    OutputKind kind = OutputKind::Exr;  // every frame's (one pattern, one extension)
+    std::optional<double> exposure_EV;  // --exposure EV; none: auto
+    std::string display, view;          // PNG: resolved
+};
+
+std::optional<double> parse_exposure(const std::string& text) {
+    if (text == "auto") return std::nullopt;
+    std::size_t used = 0;
+    double ev = 0.0;
+    try {
+        ev = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used == 0 || used != text.size() || !std::isfinite(ev) || std::abs(ev) > 64.0)
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("--exposure '{}': expected auto or a number of EV in [-64, 64]", text));
+    return ev;
+}
+
+Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
+    Plan p;
+    p.frames = plan_frames(o.input, o.output, o.frames);
+    p.exposure_EV = parse_exposure(o.exposure);
+    for (const auto& f : p.frames) {
+        p.kind = output_kind(f.output);
+        if (fs::exists(f.input) && fs::exists(f.output) && fs::equivalent(f.input, f.output))
+            throw Error(ErrorKind::OutputFile, f.output + ": the output would overwrite the input");
+        require_output_directory(f.output);
+    }
+    if (o.width < 1 || o.height < 1 || o.width > max_side_px || o.height > max_side_px ||
+        double(o.width) * o.height > max_pixels)
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("--width/--height {}x{}: each side must lie in 1..{} and the image "
+                                "hold at most {:.0f} pixels", o.width, o.height, max_side_px, max_pixels));
+    if (!(o.step_m >= 0.0))  // 0 = automatic; CLI11 rejects an explicit 0 or negative step
+        throw Error(ErrorKind::InvalidArgument, fmt::format("--step {}: the step must be > 0 metres", o.step_m));
+    p.settings.march.quadrature = o.quadrature;
+    p.settings.march.order = o.order;
+    p.settings.march.step_m = o.step_m;
+    p.settings.march.min_transmittance = o.min_transmittance;
+    p.settings.march.ambient_sigma_a_per_m = o.ambient_sigma_a;
+    p.settings.march.skip_empty = !o.no_skip;
+    p.settings.jitter = o.jitter;
+    p.settings.seed = o.seed;
+    p.settings.walls.method = o.walls;
+    p.settings.walls.enabled = parse_wall_faces(o.wall_faces);
+    p.settings.walls.albedo.fill(static_cast<float>(o.wall_albedo));
+    p.settings.walls.tree_opening = o.wall_opening;
+    if (o.wall_attenuate && p.settings.walls.method != WallMethod::Exact)
+        throw Error(ErrorKind::InvalidArgument, "--wall-attenuate needs --walls exact");
+    p.settings.walls.attenuate = o.wall_attenuate;
+    p.medium.mode = o.mode;
+    if (p.medium.mode == MediumMode::Spectral) p.medium.bands = parse_wavelengths(o.wavelengths);
+    if (o.sigma_a_per_density >= 0.0) p.medium.sigma_a_per_density_per_m = o.sigma_a_per_density;
+    p.medium.emission_grid = o.emission_grid;
+    p.medium.density_grid = o.density_grid;
+    p.medium.temperature_grid = o.temperature_grid;
+    p.medium.emission_core_grid = o.no_emission_core ? std::string() : o.emission_core_grid;
+    if (!o.eye.empty()) parse_vec3(o.eye, "--eye");
+    if (!o.look_at.empty()) parse_vec3(o.look_at, "--look-at");
+    parse_vec3(o.up, "--up");
+    if (!(o.fov_deg > 0.0 && o.fov_deg < 180.0))
+        throw Error(ErrorKind::InvalidArgument,
+                    fmt::format("--fov {}: the horizontal field of view must lie in (0, 180) degrees", o.fov_deg));
+
+    p.pipeline = std::make_unique<ColourPipeline>(ColourPipeline::load(g.ocio_config));
+    if (p.kind == OutputKind::Png) {
+        const std::string display = o.display.empty() ? p.pipeline->default_display() : o.display;
+        const auto displays = p.pipeline->displays();
+        if (std::find(displays.begin(), displays.end(), display) == displays.end())
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--display '{}': not a display of {}; it has: {}", display,
+                                    p.pipeline->description(), fmt::join(displays, ", ")));
+        const auto views = p.pipeline->views(display);
+        if (!o.view.empty() && std::find(views.begin(), views.end(), o.view) == views.end())
+            throw Error(ErrorKind::InvalidArgument,
+                        fmt::format("--view '{}': not a view of display '{}' in {}; views: {}", o.view,
+                                    display, p.pipeline->description(), fmt::join(views, ", ")));
+        p.display = display;
+        p.view = !o.view.empty() ? o.view
+                 : std::find(views.begin(), views.end(), png_default_view) != views.end()
+                     ? std::string(png_default_view)
+                     : p.pipeline->default_view(display);
+    }
+    if (!o.colour_space.empty()) p.pipeline->require_colour_space(o.colour_space, "--colorspace");
+    return p;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string vec_str(const Vec3& v) { return fmt::format("{:.9g},{:.9g},{:.9g}", v.x, v.y, v.z); }
+
+// One camera for the whole sequence: given, or framing the first frame.
+// One camera for the whole sequence: given, or framing the first frame (its room when
+// there are walls, else its medium).
+Camera sequence_camera(const RenderOptions& o, const GridMedium& first, bool walls_on) {
+    const Vec3 eye = o.eye.empty() ? Vec3() : parse_vec3(o.eye, "--eye");
+    const Vec3 look = o.look_at.empty() ? Vec3() : parse_vec3(o.look_at, "--look-at");
+    return camera_from_view(walls_on ? wall_room(first).box : first.bounds(), o.width, o.height, o.fov_deg,
+                            o.eye.empty() ? nullptr : &eye, o.look_at.empty() ? nullptr : &look,
+                            parse_vec3(o.up, "--up"));
+}
+
+// A frame's settings and output colour space: the emission's (file metadata), else the
+// config's scene_linear.
+struct FrameColour {
+    RenderSettings settings;
+    std::string space;
+};
+
+FrameColour frame_colour(const Plan& plan, const RenderOptions& o, const GridMedium& medium) {
+    FrameColour f{plan.settings, medium.colour_space()};
+    if (medium.mode() == MediumMode::Spectral && !o.colour_space.empty()) f.space = o.colour_space;
+    if (f.space.empty()) f.space = plan.pipeline->scene_linear_space();
+    if (medium.mode() == MediumMode::Spectral) {
+        // The baker's adaptation, so both modes land in the same colours.
+        const double white_K = medium.adapting_white_K();
+        const std::optional<XYZ> white = white_K > 0.0 ? std::optional<XYZ>(blackbody_xyz(white_K)) : std::nullopt;
+        f.settings.spectral_to_rgb = spectral_to_rgb_matrix(medium.bands(), plan.pipeline->rgb_from_xyz(f.space, white));
+        f.settings.spectral_colour_space = f.space;
+    }
+    return f;
+}
+
+// Adds a preview render of `medium` (display_exposure.hpp's size, the same camera) to
+// the meter.
+void meter_frame(ExposureMeter& meter, const Plan& plan, const RenderOptions& o, const GridMedium& medium,
+                 const Camera& camera) {
+    const FrameColour f = frame_colour(plan, o, medium);
+    const auto [w, h] = exposure_preview_size(o.width, o.height);
+    const Camera preview(camera.eye(), camera.look_at(), camera.up_hint(), camera.hfov_deg(), w, h);
+    meter.add(render(medium, preview, f.settings), plan.pipeline->luminance_weights(f.space));
+}
+
+int run_render(const RenderOptions& o, const GlobalOptions& g) {
+    Plan plan = make_plan(o, g);
+    // The image, its encoding and the decoder's node buffers, on huge pages already
+    // faulted in, for the worker threads too: here a fresh 4 KiB page costs 5-13 µs the
+    // first time it is touched, and these buffers alone span ~3000 of them at 512x512.
+    detail::share_one_malloc_arena();
+    // Float RGB pixels and their half-float encoding, plus 4 MiB, all faulted in.
+    const std::size_t pixels = std::size_t(o.width) * std::size_t(o.height);
+    const std::size_t heap_bytes = pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20);
+    const detail::HeapReservation heap(heap_bytes, heap_bytes);
+    std::optional<Camera> camera;
+    const auto load = [&](const FramePaths& frame) {
+        // pyre's own VDB decoder; what it does not read goes through OpenVDB.
+        GridMedium medium = GridMedium::load(frame.input, plan.medium, &read_medium_with_openvdb);
+        if (!camera) camera = sequence_camera(o, medium, plan.settings.walls.method != WallMethod::None);
+        return medium;
+    };
+    // PNG without --exposure EV: one exposure for the whole run, metered on a preview
+    // render of every frame (display_exposure.hpp) before any PNG is written.
+    const bool auto_exposure = plan.kind == OutputKind::Png && !plan.exposure_EV;
+    ExposureMeter meter;
+    std::optional<double> png_exposure_EV = plan.exposure_EV;
+
+    struct Rendered {
+        const FramePaths* frame;
+        Image image;
+        RenderStats stats;
+        double load_s;
+        ImageMetadata meta;  // all but the exposure's
+        std::optional<std::string> walls;  // the room lit, when there are walls
+    };
+    const auto render_frame = [&](const FramePaths& frame, bool add_to_meter) {
+        const auto load_start = std::chrono::steady_clock::now();
+        const GridMedium medium = load(frame);
+        const double load_s = seconds_since(load_start);
+        const bool walls_on = plan.settings.walls.method != WallMethod::None;
+        const WallRoom room = wall_room(medium);
+        if (add_to_meter) meter_frame(meter, plan, o, medium, *camera);
+        const auto [settings, space] = frame_colour(plan, o, medium);
+        const long tiles = static_cast<long>((o.width + settings.tile_px - 1) / settings.tile_px) *
+                           ((o.height + settings.tile_px - 1) / settings.tile_px);
+        Progress progress(fmt::format("render {}", fs::path(frame.output).filename().string()), tiles, g.quiet);
+        RenderStats stats;
+        Image image = render(medium, *camera, settings, &stats, [&](long, long) { progress.advance(1); });
+        progress.finish();
+        image.colour_space = space;
+        // EXR: the raw integral, times 2^EV only for an explicit --exposure EV.
+        if (plan.kind == OutputKind::Exr && plan.exposure_EV) {
+            const float gain = static_cast<float>(std::exp2(*plan.exposure_EV));
+            for (float& v : image.pixels) v *= gain;
+        }
+        ImageMetadata meta{
+            {"pyre:version", version_string()},
+            {"pyre:source", frame.input},
+            {"pyre:camera_eye", vec_str(camera->eye())},
+            {"pyre:camera_look_at", vec_str(camera->look_at())},
+            {"pyre:camera_up", vec_str(camera->up_hint())},
+            {"pyre:camera_hfov_deg", fmt::format("{:.9g}", camera->hfov_deg())},
+            {"pyre:step_m", fmt::format("{:.9g}", stats.step_m)},
+            {"pyre:quadrature", name_of(kQuadratureNames, o.quadrature)},
+            {"pyre:mode", name_of(kMediumModeNames, o.mode)},
+            {"pyre:bands", medium.mode() == MediumMode::Spectral
+                               ? fmt::format("{} over {}-{} nm", medium.bands().count,
+                                             medium.bands().lambda_min_nm, medium.bands().lambda_max_nm)
+                               : std::string("rgb")},
+            {"pyre:walls", name_of(kWallMethodNames, o.walls)},
+            {"pyre:wall_box", walls_on ? describe_wall_room(room) : std::string("none")},
+            {"pyre:sigma_a_per_density", fmt::format("{:.9g}", medium.sigma_a_per_density())},
+            {"pyre:samples", fmt::format("{}", stats.samples)},
+            {"pyre:ocio_config", plan.pipeline->description()},
+        };
+        std::optional<std::string> walls;
+        if (walls_on)
+            walls = describe_wall_room(room) + (room.from_domain ? "" : " (the file records no simulation domain)");
+        return Rendered{&frame, std::move(image), stats, load_s, std::move(meta), std::move(walls)};
+    };
+    const auto write_frame = [&](Rendered& r) {
+        const double exposure_EV = plan.kind == OutputKind::Png ? *png_exposure_EV : plan.exposure_EV.value_or(0.0);
+        r.meta.emplace_back("pyre:exposure_EV", fmt::format("{:.9g}", exposure_EV));
+        r.meta.emplace_back("pyre:exposure",
+                            auto_exposure ? fmt::format("auto: emission-weighted mean luminance {:.9g} of {} "
+                                                        "frame(s) shown at Y = {}", meter.weighted_mean_luminance(),
+                                                        plan.frames.size(), auto_exposure_target_Y)
+                                          : std::string(plan.exposure_EV ? "given" : "none (raw)"));
+        const auto write_start = std::chrono::steady_clock::now();
+        if (plan.kind == OutputKind::Exr)
+            write_exr(r.frame->output, r.image, r.meta, o.half ? ExrPixel::Half : ExrPixel::Float);
+        else
+            write_display_png(r.frame->output, r.image, *plan.pipeline, plan.display, plan.view, exposure_EV, r.meta);
+        if (!g.quiet)
+            std::fprintf(stderr,
+                         "pyre render: %s (%dx%d, %s, step %.4g m, %.3g M samples; load %.3f s, "
+                         "march %.3f s, write %.3f s)\n",
+                         r.frame->output.c_str(), r.image.width, r.image.height, name_of(kMediumModeNames, o.mode), r.stats.step_m,
+                         double(r.stats.samples) / 1e6, r.load_s, r.stats.seconds, seconds_since(write_start));
+        if (!g.quiet && r.walls)
+            std::fprintf(stderr, "pyre render: walls (%s) on the %s\n", name_of(kWallMethodNames, o.walls), r.walls->c_str());
+    };
+    const auto metered = [&] {
+        png_exposure_EV = meter.exposure_EV().value_or(0.0);
+        if (!g.quiet)
+            std::fprintf(stderr,
+                         "pyre render: exposure auto: %.4f EV (emission-weighted mean luminance %.6g over %zu "
+                         "frame(s)%s)\n",
+                         *png_exposure_EV, meter.weighted_mean_luminance(), plan.frames.size(),
+                         meter.exposure_EV() ? "" : "; nothing emits: 0 EV");
+    };
+
+    if (!auto_exposure) {
+        for (const FramePaths& frame : plan.frames) {
+            Rendered r = render_frame(frame, false);
+            write_frame(r);
+        }
+    } else if (double(plan.frames.size() * pixels * 3 * sizeof(float)) <= o.exposure_memory_MiB * 1048576.0) {
+        // Every frame rendered and metered, held, then written with the one exposure.
+        std::vector<Rendered> held;
+        held.reserve(plan.frames.size());
+        for (const FramePaths& frame : plan.frames) held.push_back(render_frame(frame, true));
+        metered();
+        for (Rendered& r : held) write_frame(r);
+    } else {
+        // Too many pixels to hold: a metering pass over every frame first, then each
+        // frame is loaded again, rendered and written.
+        const auto meter_start = std::chrono::steady_clock::now();
+        for (const FramePaths& frame : plan.frames) {
+            const GridMedium medium = load(frame);  // sets the camera on the first frame
+            meter_frame(meter, plan, o, medium, *camera);
+        }
+        metered();
+        if (!g.quiet) std::fprintf(stderr, "pyre render: metering pass %.3f s\n", seconds_since(meter_start));
+        for (const FramePaths& frame : plan.frames) {
+            Rendered r = render_frame(frame, false);
+            write_frame(r);
+        }
+    }
+    return 0;
+}
+
+}  // namespace
+
+CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
+    auto o = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "render", "Render a VDB with the ray marcher of Nilsson & Kinner 2013 (EXR or PNG)");
+    cmd->add_option("input", o->input, "Input .vdb or frame pattern (fire.####.vdb)")->required();
+    cmd->add_option("-o,--output", o->output, "Output .exr (raw float) or .png (display view, tone mapped)")->required();
+    cmd->add_option("--frames", o->frames, "Frame range A-B for frame patterns");
+    cmd->add_option("--width", o->width, "Image width in pixels")->capture_default_str();
+    cmd->add_option("--height", o->height, "Image height in pixels")->capture_default_str();
+    cmd->add_option("--eye", o->eye, "Camera position X,Y,Z (m); default frames the volume from +z");
+    cmd->add_option("--look-at", o->look_at, "Point looked at X,Y,Z (default: the volume's centre)");
+    cmd->add_option("--up", o->up, "Up vector X,Y,Z (need not be orthogonal)")->capture_default_str();
+    cmd->add_option("--fov", o->fov_deg, "Horizontal field of view over the full width (degrees)")->capture_default_str();
+    cmd->add_option("--step", o->step_m, "Ray-march step in metres (default: half a voxel)")
+        ->check(cli::PositiveNumber);
+    cmd->add_option("--sigma-a-per-density", o->sigma_a_per_density,
+                    "sigma_a = density x this (1/m); default: file metadata, else 1 (absorption only)")
+        ->check(cli::NonNegativeNumber);
+    cmd->add_option("--quadrature", o->quadrature, "exact (per step) or eq5 (the report's literal Eq. 5)")
+        ->transform(cli::enum_names(kQuadratureNames))
+        ->default_str(name_of(kQuadratureNames, o->quadrature));
+    cmd->add_option("--order", o->order, "front-to-back or back-to-front (Eq. 5 as written)")
+        ->transform(cli::enum_names(kMarchOrderNames))
+        ->default_str(name_of(kMarchOrderNames, o->order));
+    cmd->add_option("--mode", o->mode, "rgb (baked emission) or spectral (bands or temperature)")
+        ->transform(cli::enum_names(kMediumModeNames))
+        ->default_str(name_of(kMediumModeNames, o->mode));
+    cmd->add_option("--wavelengths", o->wavelengths, "Spectral bands: N, A-B (nm) or A-B:N")->capture_default_str();
+    cmd->add_option("--walls", o->walls, "Fire-lit walls: none, exact, mean-point or tree")
+        ->transform(cli::enum_names(kWallMethodNames))
+        ->default_str(name_of(kWallMethodNames, o->walls));
+    cmd->add_option("--wall-faces", o->wall_faces, "Walls lit: floor, ceiling, sides, all (comma list)")
+        ->capture_default_str();
+    cmd->add_option("--wall-albedo", o->wall_albedo, "Lambertian albedo of the walls (0-1)")->capture_default_str();
+    cmd->add_option("--wall-opening", o->wall_opening, "tree walls: opening size/distance (smaller = exact-er)")
+        ->capture_default_str();
+    cmd->add_flag("--wall-attenuate", o->wall_attenuate,
+                  "exact walls: attenuate the fire's light through the medium on its way to the walls");
+    cmd->add_option("--exposure", o->exposure,
+                    "Exposure: EV, or auto = one for the whole sequence, the emission-weighted mean "
+                    "luminance sum(Y^2)/sum(Y) of every frame (128 px previews) shown at display white "
+                    "(Y = 1). auto applies to PNG only: EXR stays raw unless EV is given")
+        ->capture_default_str();
+    cmd->add_option("--exposure-memory", o->exposure_memory_MiB,
+                    "auto exposure: hold a sequence's frames in memory up to this many MiB until it is "
+                    "metered; beyond, a metering pass loads every frame first (0: always)")
+        ->capture_default_str()->check(cli::NonNegativeNumber);
+    cmd->add_option("--display", o->display, "OCIO display for PNG (default: the config's)");
+    cmd->add_option("--view", o->view,
+                    "OCIO view for PNG (default: 'Tone mapped', a hue-preserving soft clip, when the "
+                    "display has it, else the display's default)");
+    cmd->add_option("--colorspace", o->colour_space, "Spectral mode: output colour space (default: scene_linear)");
+    cmd->add_flag("--jitter", o->jitter, "Seeded per-pixel jitter of the step lattice (removes banding)");
+    cmd->add_option("--seed", o->seed, "Jitter seed")->capture_default_str();
+    cmd->add_option("--min-transmittance", o->min_transmittance, "Stop marching below this (0: never)")
+        ->capture_default_str()->check(CLI::Range(0.0, 0.999));
+    cmd->add_option("--ambient-sigma-a", o->ambient_sigma_a,
+                    "Homogeneous absorber between the eye and the volume (1/m)")->check(cli::NonNegativeNumber);
+    cmd->add_flag("--no-skip-empty", o->no_skip, "March empty space too (same image, more samples)");
+    cmd->add_flag("--half", o->half,
+                  "EXR of 16-bit half floats, as POV-Ray and most renderers write (default 32-bit)");
+    cmd->add_option("--emission-grid", o->emission_grid, "rgb emission grid (vec3s)")->capture_default_str();
+    cmd->add_option("--density-grid", o->density_grid, "Density grid (float)")->capture_default_str();
+    cmd->add_option("--temperature-grid", o->temperature_grid, "Temperature grid, K (spectral)")->capture_default_str();
+    cmd->add_option("--emission-core-grid", o->emission_core_grid,
+                    "Chemiluminescence grid (vec3s) folded in at load: added to emission (rgb), spread "
+                    "over the bands (spectral from temperature); band grids already hold it")
+        ->capture_default_str();
+    cmd->add_flag("--no-emission-core", o->no_emission_core, "Leave the chemiluminescence grid out");
+    return [o, &global]() -> int { return run_render(*o, global); };
+}
+
+}  // namespace pyre::cli

@@ -1,0 +1,82 @@
+#include "cli_support/frames.hpp"
+
+#include "pyre/core/error.hpp"
+
+#include <cstdio>
+#include <regex>
+
+namespace pyre::cli {
+
+namespace {
+const std::regex& hash_pattern() {
+    static const std::regex re("#+");
+    return re;
+}
+const std::regex& printf_pattern() {
+    static const std::regex re("%0?([0-9]*)d");
+    return re;
+}
+}  // namespace
+
+bool is_frame_pattern(const std::string& path) {
+    return std::regex_search(path, hash_pattern()) || std::regex_search(path, printf_pattern());
+}
+
+std::string expand_frame(const std::string& path, int frame) {
+    std::smatch m;
+    int digits = 0;
+    if (std::regex_search(path, m, hash_pattern())) {
+        digits = static_cast<int>(m.length(0));
+    } else if (std::regex_search(path, m, printf_pattern())) {
+        digits = m[1].length() ? std::stoi(m[1].str()) : 1;
+    } else {
+        throw Error(ErrorKind::InvalidArgument,
+                    path + ": not a frame pattern (use fire.####.vdb or fire.%04d.vdb)");
+    }
+    char number[32];
+    std::snprintf(number, sizeof number, "%0*d", digits, frame);
+    return m.prefix().str() + number + m.suffix().str();
+}
+
+FrameRange parse_frame_range(const std::string& text) {
+    static const std::regex re("^\\s*([0-9]+)\\s*(?:-\\s*([0-9]+))?\\s*$");
+    std::smatch m;
+    if (!std::regex_match(text, m, re))
+        throw Error(ErrorKind::InvalidArgument,
+                    "--frames '" + text + "': expected A-B or A (non-negative integers)");
+    FrameRange range;
+    range.first = std::stoi(m[1].str());
+    range.last = m[2].matched ? std::stoi(m[2].str()) : range.first;
+    if (range.last < range.first)
+        throw Error(ErrorKind::InvalidArgument,
+                    "--frames '" + text + "': the last frame is before the first");
+    return range;
+}
+
+std::vector<FramePaths> plan_frames(const std::string& input, const std::string& output,
+                                    const std::string& frames_option) {
+    const bool in_pattern = is_frame_pattern(input);
+    const bool out_pattern = is_frame_pattern(output);
+    if (!in_pattern && !out_pattern) {
+        if (!frames_option.empty())
+            throw Error(ErrorKind::InvalidArgument,
+                        "--frames given but neither input nor output is a frame pattern");
+        return {{0, input, output}};
+    }
+    if (in_pattern != out_pattern)
+        throw Error(ErrorKind::InvalidArgument,
+                    (in_pattern ? "input '" + input + "' is a frame pattern but output '" +
+                                      output + "' is not"
+                                : "output '" + output + "' is a frame pattern but input '" +
+                                      input + "' is not"));
+    if (frames_option.empty())
+        throw Error(ErrorKind::InvalidArgument,
+                    "'" + input + "' is a frame pattern: give the frames with --frames A-B");
+    const FrameRange range = parse_frame_range(frames_option);
+    std::vector<FramePaths> plan;
+    for (int f = range.first; f <= range.last; ++f)
+        plan.push_back({f, expand_frame(input, f), expand_frame(output, f)});
+    return plan;
+}
+
+}  // namespace pyre::cli

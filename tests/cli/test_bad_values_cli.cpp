@@ -1,0 +1,159 @@
+// Non-finite and negative values, as a user meets them: NaN, Inf or negative density,
+// emission and temperature voxels in a VDB are exit 5 naming the file, the grid, the
+// count and the first voxel, in `pyre bake` and `pyre render`; a density so large that
+// the emission overflows is exit 5 too, and an exposure that overflows is exit 2. No
+// output is written.
+#include "support/scratch_dir.hpp"
+#include "pyre/openvdb/grid_io.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+    int code;
+    std::string err;
+};
+
+Run run_pyre(const fs::path& dir, const std::string& args) {
+    const fs::path err = dir / "err.txt";
+    const std::string cmd = "cd '" + dir.string() + "' && env -u OCIO '" + PYRE_BINARY + "' -q " + args + " 2>'" +
+                            err.string() + "'";
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(err);
+    std::stringstream s;
+    s << in.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+// 8^3 voxels of 1500 K, density 1 and emission 1, one voxel (3, 4, 5) replaced.
+void write_volume(const fs::path& path, const std::string& bad_grid, float bad_value) {
+    pyre::initialize_vdb();
+    openvdb::GridPtrVec grids;
+    for (const char* name : {"temperature", "density"}) {
+        auto g = openvdb::FloatGrid::create(0.0f);
+        g->setName(name);
+        g->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(7)), name[0] == 't' ? 1500.0f : 1.0f);
+        g->tree().voxelizeActiveTiles();
+        if (bad_grid == name) g->tree().setValue(openvdb::Coord(3, 4, 5), bad_value);
+        g->setTransform(openvdb::math::Transform::createLinearTransform(0.05));
+        grids.push_back(g);
+    }
+    auto e = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    e->setName("emission");
+    e->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(7)), openvdb::Vec3s(1.0f));
+    e->tree().voxelizeActiveTiles();
+    if (bad_grid == "emission") e->tree().setValue(openvdb::Coord(3, 4, 5), openvdb::Vec3s(0.0f, bad_value, 0.0f));
+    e->setTransform(openvdb::math::Transform::createLinearTransform(0.05));
+    grids.push_back(e);
+    openvdb::GridCPtrVec c(grids.begin(), grids.end());
+    pyre::write_vdb_atomic(path.string(), c, openvdb::MetaMap());
+}
+
+}  // namespace
+
+TEST_CASE("NaN, Inf and negative voxels are exit 5 naming file, grid, count and voxel", "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("bad_values");
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    struct Case {
+        std::string grid;
+        float value;
+    };
+    for (const Case& c : {Case{"density", nan}, Case{"density", inf}, Case{"density", -1.0f}}) {
+        INFO(c.grid << " = " << c.value);
+        write_volume(dir / "in.vdb", c.grid, c.value);
+        const Run bake = run_pyre(dir, "bake in.vdb -o out.vdb --adapt none");
+        INFO("bake: " << bake.err);
+        CHECK(bake.code == 5);
+        CHECK_THAT(bake.err, Catch::Contains("in.vdb") && Catch::Contains("grid 'density' holds 1 non-finite or negative") &&
+                                 Catch::Contains("first at voxel (3, 4, 5)"));
+        CHECK(!fs::exists(dir / "out.vdb"));
+        const Run render = run_pyre(dir, "render in.vdb -o out.png --width 16 --height 16");
+        INFO("render: " << render.err);
+        CHECK(render.code == 5);
+        CHECK_THAT(render.err, Catch::Contains("in.vdb: grid 'density' holds 1 non-finite or negative value of 512"));
+        CHECK(!fs::exists(dir / "out.png"));
+    }
+    for (float value : {nan, inf}) {
+        write_volume(dir / "in.vdb", "emission", value);
+        const Run render = run_pyre(dir, "render in.vdb -o out.exr --width 16 --height 16");
+        INFO("render: " << render.err);
+        CHECK(render.code == 5);
+        CHECK_THAT(render.err, Catch::Contains("in.vdb: grid 'emission' holds 1 non-finite value of 512 voxels") &&
+                                   Catch::Contains("first at (0.15, 0.2, 0.25) m"));
+        CHECK(!fs::exists(dir / "out.exr"));
+    }
+    // Temperature in spectral mode: the same policy as bake's.
+    write_volume(dir / "in.vdb", "temperature", nan);
+    const Run spectral = run_pyre(dir, "render in.vdb -o out.exr --mode spectral --width 16 --height 16");
+    INFO("spectral: " << spectral.err);
+    CHECK(spectral.code == 5);
+    CHECK_THAT(spectral.err, Catch::Contains("grid 'temperature' holds 1 non-finite or negative"));
+}
+
+TEST_CASE("overflowing emission is exit 5 and an overflowing exposure exit 2", "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("overflow");
+    write_volume(dir / "in.vdb", "density", 3e38f);
+    const Run big = run_pyre(dir, "bake in.vdb -o out.vdb --adapt none");
+    INFO(big.err);
+    CHECK(big.code == 5);
+    CHECK_THAT(big.err, Catch::Contains("overflows 32-bit floats in 1 voxels (first at voxel (3, 4, 5))"));
+    CHECK(!fs::exists(dir / "out.vdb"));
+    write_volume(dir / "in.vdb", "", 0.0f);
+    const Run exposure = run_pyre(dir, "bake in.vdb -o out.vdb --exposure 10000");
+    INFO(exposure.err);
+    CHECK(exposure.code == 2);
+    CHECK_THAT(exposure.err, Catch::Contains("--exposure: must lie in -64..64 EV"));
+    CHECK(!fs::exists(dir / "out.vdb"));
+    // The good volume bakes.
+    CHECK(run_pyre(dir, "bake in.vdb -o out.vdb").code == 0);
+}
+
+TEST_CASE("degenerate voxel sizes are exit 3 naming the file, the grid and the size", "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("voxel_size");
+    write_volume(dir / "good.vdb", "", 0.0f);
+    std::string bytes;
+    {
+        std::ifstream in(dir / "good.vdb", std::ios::binary);
+        std::stringstream s;
+        s << in.rdbuf();
+        bytes = s.str();
+    }
+    // The transform's voxel size and scale are stored as doubles: every 0.05 of the
+    // file's maps replaced by the degenerate value (the inverse scales keep theirs, as
+    // in a corrupt file).
+    const double written = 0.05;
+    std::string pattern(sizeof written, '\0');
+    std::memcpy(pattern.data(), &written, sizeof written);
+    REQUIRE(bytes.find(pattern) != std::string::npos);
+    for (const double h : {0.0, -0.05, std::numeric_limits<double>::quiet_NaN(), 1e-300, 1e300}) {
+        INFO("voxel size " << h);
+        std::string mutant = bytes;
+        std::string value(sizeof h, '\0');
+        std::memcpy(value.data(), &h, sizeof h);
+        for (auto at = mutant.find(pattern); at != std::string::npos; at = mutant.find(pattern, at + 1))
+            mutant.replace(at, pattern.size(), value);
+        std::ofstream(dir / "in.vdb", std::ios::binary) << mutant;
+        for (const char* command : {"render in.vdb -o out.exr --width 16 --height 16", "bake in.vdb -o out.vdb"}) {
+            const Run r = run_pyre(dir, command);
+            INFO(command << ": " << r.err);
+            CHECK(r.code == 3);
+            CHECK_THAT(r.err, Catch::Contains("in.vdb") && Catch::Contains("has voxels of") &&
+                                  Catch::Contains("between 1 nm and 1000 km"));
+        }
+        CHECK(!fs::exists(dir / "out.exr"));
+        CHECK(!fs::exists(dir / "out.vdb"));
+    }
+}
