@@ -165,7 +165,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
     settings.colour_space = o.colour_space.empty()
                                 ? pipeline.scene_linear_space()
                                 : pipeline.require_colour_space(o.colour_space, "--colorspace");
-    settings.adaptation = Adaptation::parse(o.adapt, "--adapt");
+    settings.adaptation = Adaptation::parse(o.adapt);
     settings.exposure_EV = o.exposure_EV;
     if (o.normalise_K && !(*o.normalise_K > 0.0))
         throw Error(ErrorKind::InvalidArgument,

@@ -3,7 +3,7 @@
 #include "cli/number_checks.hpp"
 #include "validation/povray/dense_volume.hpp"
 #include "validation/povray/pov_scene.hpp"
-#include "validation/povray/view_options.hpp"
+#include "cli/view_options.hpp"
 #include "pyre/core/error.hpp"
 #include "pyre/openvdb/grid_io.hpp"
 #include "pyre/medium/grid_medium.hpp"

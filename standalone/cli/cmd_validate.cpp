@@ -5,7 +5,7 @@
 #include "cli/enum_option.hpp"
 #include "validation/povray/synthetic_volume.hpp"
 #include "validation/povray/validation.hpp"
-#include "validation/povray/view_options.hpp"
+#include "cli/view_options.hpp"
 #include "pyre/core/error.hpp"
 #include "pyre/openvdb/grid_io.hpp"
 #include "pyre/medium/grid_medium.hpp"

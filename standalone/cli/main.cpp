@@ -10,6 +10,7 @@
 //   6  an external tool or configuration failed (OCIO config, povray)
 //   7  validation above tolerance (`pyre validate`)
 #include "cli/commands.hpp"
+#include "cli/parameter_flags.hpp"
 #include "cli/number_checks.hpp"
 #include "pyre/core/error.hpp"
 #include "pyre/core/version.hpp"
@@ -92,8 +93,12 @@ int main(int argc, char** argv) {
     }
     if (global.threads > 0) omp_set_num_threads(global.threads);
 
+    const std::string command = app.get_subcommands().front()->get_name();
     try {
-        for (auto* sub : app.get_subcommands()) return commands.at(sub->get_name())();
+        return commands.at(command)();
+    } catch (const pyre::InvalidParameter& e) {
+        std::fprintf(stderr, "pyre: error: %s\n", command_line_message(command, e).c_str());
+        return static_cast<int>(e.kind());
     } catch (const pyre::Error& e) {
         std::fprintf(stderr, "pyre: error: %s\n", e.what());
         return static_cast<int>(e.kind());

@@ -208,7 +208,8 @@ TEST_CASE("bake: active tiles, scaled temperatures and unaligned density", "[bak
 
 TEST_CASE("bake settings: bad values are named", "[bake][errors]") {
     const ColourPipeline p = ColourPipeline::embedded_default();
-    CHECK_THROWS_WITH(Adaptation::parse("warm"), Catch::Contains("--adapt") && Catch::Contains("warm"));
+    CHECK_THROWS_WITH(Adaptation::parse("warm"), Catch::Contains("BakeSettings::adaptation: 'warm'") &&
+                                                  !Catch::Contains("--"));
     CHECK_THROWS_WITH(Adaptation::parse("100"), Catch::Contains("outside"));
     CHECK(Adaptation::parse("2500").temperature_K == 2500.0);
     BakeSettings s;
@@ -216,5 +217,5 @@ TEST_CASE("bake settings: bad values are named", "[bake][errors]") {
     CHECK_THROWS_WITH(EmissionBaker(p, s, std::nullopt), Catch::Contains("NoSuchSpace") && Catch::Contains("ACEScg"));
     s = BakeSettings{};
     s.bands = 1000;
-    CHECK_THROWS_WITH(EmissionBaker(p, s, std::nullopt), Catch::Contains("--bands"));
+    CHECK_THROWS_WITH(EmissionBaker(p, s, std::nullopt), Catch::StartsWith("BakeSettings::bands: must be 0-400"));
 }

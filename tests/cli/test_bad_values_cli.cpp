@@ -157,3 +157,27 @@ TEST_CASE("degenerate voxel sizes are exit 3 naming the file, the grid and the s
         CHECK(!fs::exists(dir / "out.vdb"));
     }
 }
+
+TEST_CASE("the library's parameters reach the command line as its flags", "[cli][errors]") {
+    // The library names its settings' fields (MarchSettings::step_m, ...); the command
+    // line reports the flag that set each one, and only the flag.
+    const fs::path dir = pyre::test::scratch_dir("parameter_flags");
+    write_volume(dir / "in.vdb", "", 0.0f);
+    struct Case {
+        std::string args, message;
+    };
+    const Case cases[] = {
+        {"render in.vdb -o o.exr --up 0,0,0", "pyre: error: --up: zero or parallel to the view direction"},
+        {"render in.vdb -o o.exr --eye 0.2,0.2,0.2 --look-at 0.2,0.2,0.2", "pyre: error: --eye and --look-at: coincide"},
+        {"render in.vdb -o o.exr --step 1e-9", "pyre: error: --step: 1e-09 m: more than 10000 steps per voxel"},
+        {"bake in.vdb -o o.vdb --exposure 100", "pyre: error: --exposure: must lie in -64..64 EV"},
+        {"bake in.vdb -o o.vdb --adapt warm", "pyre: error: --adapt: 'warm' is not 'auto', 'none'"},
+    };
+    for (const Case& c : cases) {
+        const Run r = run_pyre(dir, c.args);
+        INFO(c.args << "\n" << r.err);
+        CHECK(r.code == 2);
+        CHECK_THAT(r.err, Catch::StartsWith(c.message));
+        CHECK_THAT(r.err, !Catch::Contains("::"));
+    }
+}

@@ -58,11 +58,11 @@ TEST_CASE("camera rays match hand-computed directions", "[render][camera]") {
     check_vec(oblique.pixel_ray(i, j).origin, Vec3(1, 2, 3));
 
     CHECK_THROWS_WITH(Camera(Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(0, 1, 0), 40, 4, 4),
-                      Catch::Contains("coincide"));
+                      Catch::Equals("Camera::eye, Camera::look_at: coincide"));
     CHECK_THROWS_WITH(Camera(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 2, 0), 40, 4, 4),
                       Catch::Contains("parallel"));
     CHECK_THROWS_WITH(Camera(Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 180, 4, 4),
-                      Catch::Contains("--fov"));
+                      Catch::StartsWith("Camera::hfov_deg: 180"));
     CHECK_THROWS_WITH(Camera(Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(0, 1, 0), 40, 0, 4),
                       Catch::Contains("image size"));
 }

@@ -265,7 +265,8 @@ TEST_CASE("bad march settings are named", "[render][errors]") {
     const GridMedium m = lumpy(8, 0.1);
     MarchSettings s;
     s.step_m = 0.0;
-    CHECK_THROWS_WITH(Marcher(m, s), Catch::Contains("--step") && Catch::Contains("> 0"));
+    CHECK_THROWS_WITH(Marcher(m, s), Catch::StartsWith("MarchSettings::step_m: ") && Catch::Contains("> 0") &&
+                                         !Catch::Contains("--"));
     s.step_m = -1.0;
     CHECK_THROWS_AS(Marcher(m, s), Error);
     s.step_m = std::nan("");

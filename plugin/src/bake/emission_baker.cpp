@@ -3,6 +3,7 @@
 #include "colour/kirchhoff.hpp"
 
 #include "pyre/core/error.hpp"
+#include "pyre/core/invalid_parameter.hpp"
 #include "pyre/core/version.hpp"
 
 #include <openvdb/tools/Interpolation.h>
@@ -32,17 +33,17 @@ constexpr openvdb::Index leaf_voxels = FloatLeaf::SIZE;
 // ---------------------------------------------------------------------------------------
 // Adaptation
 
-Adaptation Adaptation::parse(const std::string& text, const std::string& option) {
+Adaptation Adaptation::parse(const std::string& text) {
     if (text == "auto") return {Mode::Auto, 0.0};
     if (text == "none") return {Mode::None, 0.0};
     char* end = nullptr;
     const double T = std::strtod(text.c_str(), &end);
     if (text.empty() || end == text.c_str() || *end != '\0' || !std::isfinite(T))
-        throw Error(ErrorKind::InvalidArgument,
-                    option + ": '" + text + "' is not 'auto', 'none' or a temperature in kelvin");
+        throw InvalidParameter("BakeSettings::adaptation",
+                               "'" + text + "' is not 'auto', 'none' or a temperature in kelvin");
     if (T < TemperatureTable::cutoff_K || T > TemperatureTable::max_K)
-        throw Error(ErrorKind::InvalidArgument,
-                    option + ": adapting temperature " + text + " K is outside " +
+        throw InvalidParameter("BakeSettings::adaptation",
+                               "adapting temperature " + text + " K is outside " +
                         std::to_string(static_cast<int>(TemperatureTable::cutoff_K)) + "-" +
                         std::to_string(static_cast<int>(TemperatureTable::max_K)) + " K");
     return {Mode::Blackbody, T};
@@ -226,22 +227,22 @@ EmissionBaker::EmissionBaker(const ColourPipeline& pipeline, const BakeSettings&
       config_description_(pipeline.description()),
       core_spectrum_(Chemiluminescence::methane_air_stoichiometric()) {
     if (!(std::fabs(settings.exposure_EV) <= 64.0))
-        throw Error(ErrorKind::InvalidArgument, "--exposure: must lie in -64..64 EV (2^64 already overflows "
-                                                "physical emission in 32-bit floats)");
+        throw InvalidParameter("BakeSettings::exposure_EV", "must lie in -64..64 EV (2^64 already overflows "
+                                                            "physical emission in 32-bit floats)");
     if (!(settings.temperature_scale > 0.0) || !std::isfinite(settings.temperature_scale))
-        throw Error(ErrorKind::InvalidArgument, "--temperature-scale: must be > 0");
+        throw InvalidParameter("BakeSettings::temperature_scale", "must be > 0");
     if (!(settings.sigma_a_per_density_per_m >= 0.0) || !std::isfinite(settings.sigma_a_per_density_per_m))
-        throw Error(ErrorKind::InvalidArgument, "--sigma-a-per-density: must be >= 0 (1/m)");
+        throw InvalidParameter("BakeSettings::sigma_a_per_density_per_m", "must be >= 0 (1/m)");
     if (settings.bands < 0 || settings.bands > 400)
-        throw Error(ErrorKind::InvalidArgument, "--bands: must be 0-400 (380-780 nm, >= 1 nm per band)");
+        throw InvalidParameter("BakeSettings::bands", "must be 0-400 (380-780 nm, >= 1 nm per band)");
     if (settings.normalise_temperature_K != 0.0 &&
         (settings.normalise_temperature_K < TemperatureTable::cutoff_K ||
          settings.normalise_temperature_K > TemperatureTable::max_K))
-        throw Error(ErrorKind::InvalidArgument, "--normalise: temperature must lie in 500-40000 K");
+        throw InvalidParameter("BakeSettings::normalise_temperature_K", "must lie in 500-40000 K");
     if (!(settings.core_radiance_W_per_m2_sr >= 0.0) || !std::isfinite(settings.core_radiance_W_per_m2_sr))
-        throw Error(ErrorKind::InvalidArgument, "--core-radiance: must be a finite number >= 0 (W m^-2 sr^-1)");
+        throw InvalidParameter("BakeSettings::core_radiance_W_per_m2_sr", "must be a finite number >= 0 (W m^-2 sr^-1)");
     if (!(settings.core_smoothing_voxels >= 0.5 && settings.core_smoothing_voxels <= 8.0))
-        throw Error(ErrorKind::InvalidArgument, "--core-smoothing: must lie in 0.5-8 voxels");
+        throw InvalidParameter("BakeSettings::core_smoothing_voxels", "must lie in 0.5-8 voxels");
 
     const std::string space =
         settings.colour_space.empty() ? pipeline.scene_linear_space() : settings.colour_space;

@@ -4,6 +4,7 @@
 
 #include "pyre/colour/chemiluminescence.hpp"
 #include "pyre/core/error.hpp"
+#include "pyre/core/invalid_parameter.hpp"
 #include "pyre/core/page_memory.hpp"
 #include "pyre/colour/temperature_table.hpp"
 #include "medium/medium_source.hpp"
@@ -191,7 +192,7 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
             std::string hint;
             if (has(options.temperature_grid))
                 hint = " (it has '" + options.temperature_grid +
-                       "': bake it with `pyre bake`, or render with --mode spectral)";
+                       "': bake it with `pyre bake`, or render it in spectral mode)";
             throw Error(ErrorKind::InputFile, path + ": no grid named '" + options.emission_grid +
                                                   "' for rgb mode" + hint + "; the file has " +
                                                   source.describe_grids());
@@ -204,8 +205,7 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
         medium.bands_ = options.bands;
         if (medium.bands_.count == 0) medium.bands_.count = 16;
         if (medium.bands_.count < 1 || !(medium.bands_.lambda_max_nm > medium.bands_.lambda_min_nm))
-            throw Error(ErrorKind::InvalidArgument, "--wavelengths: need at least one band and "
-                                                    "a range with min < max");
+            throw InvalidParameter("MediumOptions::bands", "need at least one band and a range with min < max");
         const auto names = medium.bands_.grid_names();
         if (std::all_of(names.begin(), names.end(), has)) {
             for (const auto& name : names) band_grids.push_back(require_grid(source, name, "float"));
@@ -226,16 +226,18 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     }
 
     // σa per density: option, else the metadata (grid, then file), else 1/m.
+    const bool sigma_a_from_file = !options.sigma_a_per_density_per_m;
     if (options.sigma_a_per_density_per_m) {
         medium.sigma_a_per_density_ = *options.sigma_a_per_density_per_m;
     } else {
         medium.sigma_a_per_density_ =
             lookup_numeric(source, density, "pyre:sigma_a_per_density").value_or(1.0);
     }
-    if (!std::isfinite(medium.sigma_a_per_density_) || medium.sigma_a_per_density_ < 0.0)
-        throw Error(ErrorKind::InvalidArgument,
-                    "--sigma-a-per-density: must be finite and >= 0 (got " +
-                        std::to_string(medium.sigma_a_per_density_) + ")");
+    if (!std::isfinite(medium.sigma_a_per_density_) || medium.sigma_a_per_density_ < 0.0) {
+        const std::string got = "must be finite and >= 0 (got " + std::to_string(medium.sigma_a_per_density_) + ")";
+        if (sigma_a_from_file) throw Error(ErrorKind::InputFile, path + ": metadata pyre:sigma_a_per_density " + got);
+        throw InvalidParameter("MediumOptions::sigma_a_per_density_per_m", got);
+    }
     for (const char* key : {"pyre:emission_colour_space", "pyre:colour_space", "pyre:colorspace"}) {
         medium.colour_space_ = lookup_string(source, emission, key);
         if (!medium.colour_space_.empty()) break;
@@ -355,7 +357,7 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
                     throw Error(ErrorKind::InputFile,
                                 path + ": grid '" + core + "' has no " + keys[k] +
                                     " metadata, so spectral mode cannot spread it over wavelengths; "
-                                    "re-bake it with pyre bake, or render with --mode rgb");
+                                    "re-bake it with pyre bake, or render it in rgb mode");
                 c[k] = *value;
             }
             const double cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];

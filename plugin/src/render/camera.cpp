@@ -2,6 +2,7 @@
 
 #include "pyre/core/constants.hpp"
 #include "pyre/core/error.hpp"
+#include "pyre/core/invalid_parameter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,20 +27,19 @@ Camera::Camera(const Vec3& eye, const Vec3& look_at, const Vec3& up, double hfov
     if (!finite(eye) || !finite(look_at) || !finite(up))
         throw Error(ErrorKind::InvalidArgument, "camera: eye, look-at and up must be finite");
     if (!(hfov_deg > 0.0 && hfov_deg < 180.0))
-        throw Error(ErrorKind::InvalidArgument,
-                    "--fov " + std::to_string(hfov_deg) +
+        throw InvalidParameter("Camera::hfov_deg",
+                               std::to_string(hfov_deg) +
                         ": the horizontal field of view must lie in (0, 180) degrees");
     const Vec3 view = look_at - eye;
     const double view_len = length(view);
     if (!(view_len > 0.0))
-        throw Error(ErrorKind::InvalidArgument, "camera: --eye and --look-at coincide");
+        throw InvalidParameter("Camera::eye, Camera::look_at", "coincide");
     // Eq. 6 frame: f = normalize(look_at − eye), r = normalize(f × up), u = r × f.
     forward_ = view / view_len;
     const Vec3 side = cross(forward_, up);
     const double up_len = length(up);
     if (!(up_len > 0.0) || !(length(side) > 1e-9 * up_len))
-        throw Error(ErrorKind::InvalidArgument,
-                    "camera: --up is zero or parallel to the view direction");
+        throw InvalidParameter("Camera::up", "zero or parallel to the view direction");
     right_ = normalize(side);
     up_ = cross(right_, forward_);
     tan_half_x_ = std::tan(0.5 * hfov_deg * constants::pi / 180.0);

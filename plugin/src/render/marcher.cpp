@@ -1,17 +1,26 @@
 #include "pyre/render/marcher.hpp"
 
 #include "pyre/core/error.hpp"
+#include "pyre/core/invalid_parameter.hpp"
 #include "pyre/render/walls.hpp"
 #include "medium/trilinear.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
 namespace pyre {
 
 namespace {
+
+// "0.001 m", "1e-09 m": a length as the user wrote it, not std::to_string's six decimals.
+std::string metres(double length_m) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g m", length_m);
+    return text;
+}
 
 constexpr int max_channels = 512;
 
@@ -246,17 +255,15 @@ Marcher::Marcher(const GridMedium& medium, const MarchSettings& settings,
                  const WallLighting* walls)
     : medium_(medium), settings_(settings), walls_(walls) {
     if (!(settings.step_m > 0.0) || !std::isfinite(settings.step_m))
-        throw Error(ErrorKind::InvalidArgument,
-                    "--step " + std::to_string(settings.step_m) + ": the step must be > 0 metres");
+        throw InvalidParameter("MarchSettings::step_m",
+                               metres(settings.step_m) + ": the step must be > 0 metres");
     if (settings.step_m < 1e-4 * medium.voxel_size_m())
-        throw Error(ErrorKind::InvalidArgument,
-                    "--step " + std::to_string(settings.step_m) +
-                        ": more than 10000 steps per voxel; use a larger step");
+        throw InvalidParameter("MarchSettings::step_m",
+                               metres(settings.step_m) + ": more than 10000 steps per voxel; use a larger step");
     if (!(settings.min_transmittance >= 0.0 && settings.min_transmittance < 1.0))
-        throw Error(ErrorKind::InvalidArgument, "min transmittance must lie in [0, 1)");
+        throw InvalidParameter("MarchSettings::min_transmittance", "must lie in [0, 1)");
     if (!(settings.ambient_sigma_a_per_m >= 0.0) || !std::isfinite(settings.ambient_sigma_a_per_m))
-        throw Error(ErrorKind::InvalidArgument,
-                    "--ambient-sigma-a: must be finite and >= 0 per metre");
+        throw InvalidParameter("MarchSettings::ambient_sigma_a_per_m", "must be finite and >= 0 per metre");
     if (medium.channel_count() > max_channels)
         throw Error(ErrorKind::InvalidArgument, "too many channels for the marcher");
 }

@@ -2,6 +2,7 @@
 
 #include "pyre/core/constants.hpp"
 #include "pyre/core/error.hpp"
+#include "pyre/core/invalid_parameter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -209,9 +210,9 @@ WallLighting::WallLighting(const GridMedium& medium, const WallSettings& setting
     : medium_(medium), settings_(settings), room_(wall_room(medium)), impl_(std::make_unique<Impl>()) {
     for (float a : settings.albedo)
         if (!(a >= 0.0f && a <= 1.0f))
-            throw Error(ErrorKind::InvalidArgument, "--wall-albedo: must lie in [0, 1]");
+            throw InvalidParameter("WallSettings::albedo", "must lie in [0, 1]");
     if (settings.method == WallMethod::Tree && !(settings.tree_opening > 0.0 && settings.tree_opening < 2.0))
-        throw Error(ErrorKind::InvalidArgument, "--wall-opening: must lie in (0, 2)");
+        throw InvalidParameter("WallSettings::tree_opening", "must lie in (0, 2)");
     Impl& m = *impl_;
     m.opening = static_cast<float>(settings.tree_opening);
     const DenseLattice& L = medium.lattice();

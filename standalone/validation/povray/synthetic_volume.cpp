@@ -2,6 +2,7 @@
 
 #include "pyre/core/constants.hpp"
 #include "pyre/core/error.hpp"
+#include "pyre/core/invalid_parameter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -68,8 +69,8 @@ double value_noise(std::uint32_t seed, std::uint32_t stream, double x, double y,
 
 VdbFile make_synthetic_volume(const SyntheticSpec& spec) {
     if (spec.size < 2 || spec.size > 1024)
-        throw Error(ErrorKind::InvalidArgument, "--size " + std::to_string(spec.size) +
-                                                    ": validation volumes have 2..1024 voxels per axis");
+        throw InvalidParameter("SyntheticSpec::size",
+                               std::to_string(spec.size) + ": validation volumes have 2..1024 voxels per axis");
     initialize_vdb();
     const int n = spec.size;
     const double dx = 1.0 / n;

@@ -3,6 +3,7 @@
 #include "validation/povray/dense_volume.hpp"
 #include "validation/povray/povray_runner.hpp"
 #include "pyre/core/error.hpp"
+#include "pyre/core/invalid_parameter.hpp"
 #include "pyre/medium/grid_medium.hpp"
 #include "pyre/render/render.hpp"
 
@@ -23,7 +24,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 Image render_for_comparison(const GridMedium& medium, const Camera& camera, double step_voxels,
                             double* seconds) {
     if (!(step_voxels > 0.0))
-        throw Error(ErrorKind::InvalidArgument, "--step: the marcher's step must be > 0 voxels");
+        throw InvalidParameter("step_voxels", "the marcher's step must be > 0 voxels");
     RenderSettings settings;
     settings.march.step_m = step_voxels * medium.voxel_size_m();
     settings.march.quadrature = Quadrature::Exact;
@@ -38,7 +39,7 @@ Image render_for_comparison(const GridMedium& medium, const Camera& camera, doub
 ValidationReport validate_against_povray(const GridMedium& medium, const Camera& camera,
                                          const ValidationOptions& options) {
     if (!(options.tolerance_percent >= 0.0))
-        throw Error(ErrorKind::InvalidArgument, "--tolerance must be >= 0 percent");
+        throw InvalidParameter("ValidationOptions::tolerance_percent", "must be >= 0 percent");
     std::error_code ec;
     if (!fs::is_directory(options.output_dir, ec))
         throw Error(ErrorKind::OutputFile, options.output_dir + ": output directory does not exist");

@@ -40,7 +40,7 @@ struct Adaptation {
 
     // Parses "auto", "none" or a temperature in kelvin (cutoff_K..max_K); throws
     // pyre::Error(InvalidArgument) naming `option`.
-    static Adaptation parse(const std::string& text, const std::string& option = "--adapt");
+    static Adaptation parse(const std::string& text);
     std::string describe() const;
 };
 
