@@ -181,3 +181,29 @@ TEST_CASE("the library's parameters reach the command line as its flags", "[cli]
         CHECK_THAT(r.err, !Catch::Contains("::"));
     }
 }
+
+TEST_CASE("a non-finite pyre:sigma_a_per_density in a file is exit 3 naming the file, in render", "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("sigma_a_metadata");
+    pyre::initialize_vdb();
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    density->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(7)), 1.0f);
+    density->tree().voxelizeActiveTiles();
+    density->setTransform(openvdb::math::Transform::createLinearTransform(0.05));
+    density->insertMeta("pyre:sigma_a_per_density", openvdb::FloatMetadata(std::numeric_limits<float>::quiet_NaN()));
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    emission->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(7)), openvdb::Vec3s(1.0f));
+    emission->tree().voxelizeActiveTiles();
+    emission->setTransform(openvdb::math::Transform::createLinearTransform(0.05));
+    pyre::write_vdb_atomic((dir / "nan_meta.vdb").string(), {density, emission}, openvdb::MetaMap());
+    const Run r = run_pyre(dir, "render nan_meta.vdb -o o.exr --width 8 --height 8");
+    INFO(r.err);
+    CHECK(r.code == 3);
+    CHECK_THAT(r.err, Catch::Contains("nan_meta.vdb: metadata pyre:sigma_a_per_density must be finite"));
+    CHECK(!fs::exists(dir / "o.exr"));
+    // The option overrides the file's value, and is the command line's to name.
+    const Run fixed = run_pyre(dir, "render nan_meta.vdb -o o.exr --width 8 --height 8 --sigma-a-per-density 1");
+    INFO(fixed.err);
+    CHECK(fixed.code == 0);
+}
