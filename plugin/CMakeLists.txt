@@ -30,7 +30,7 @@ endfunction()
 
 # Errors, the atomic writer, page memory, rays and boxes, the version.
 pyre_library(pyre_core
-  SOURCES src/core/output_file.cpp src/core/page_memory.cpp src/core/ray.cpp
+  SOURCES src/core/output_file.cpp src/core/page_memory.cpp src/core/ray.cpp src/core/memory_limit.cpp
           ${PYRE_GENERATED_DIR}/version.cpp
   PUBLIC OpenMP::OpenMP_CXX)
 

@@ -3,7 +3,8 @@
 # (every UB report fatal) and the libFuzzer harnesses, pyre's own allocators replaced by
 # plain malloc (PYRE_PLAIN_MALLOC). Runs the unit, CLI and external tests but those
 # labelled `slow` (the simulator's minutes-long measurements, which run the same solver
-# code as the short tests: 7-10 minutes each under the sanitizers) and each fuzz
+# code as the short tests: 7-10 minutes each under the sanitizers) and `rss` (peak
+# memory measurements: the sanitizers' shadow memory is not pyre's), and each fuzz
 # harness for PYRE_FUZZ_SECONDS (30 s) on seeds made here.
 # Environment: SANITIZE_BUILD_DIR (default build-sanitize), JOBS (default: cores),
 # PYRE_FUZZ_SECONDS.
@@ -25,4 +26,4 @@ cd "$build"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
-exec ctest --output-on-failure -j "$jobs" -LE slow
+exec ctest --output-on-failure -j "$jobs" -LE "slow|rss"

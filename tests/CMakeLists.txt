@@ -68,6 +68,9 @@ pyre_add_test(test_povray LABELS external povray
 pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES colour/test_ociocheck.cpp LIBS pyre_test_main)
 pyre_add_test(test_simulate_cli LABELS cli SOURCES cli/test_simulate_cli.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support)
+# Peak-RSS measurements (label rss: the sanitizer build leaves them out, its shadow
+# memory and redzones are not pyre's).
+pyre_add_test(test_memory_cli LABELS cli rss SOURCES cli/test_memory_cli.cpp LIBS pyre_test_main pyre_simulate_io)
 # The default scene to frame 24, baked and rendered: the smooth base's measurements.
 pyre_add_test(test_simulate_base LABELS cli slow SOURCES cli/test_simulate_base.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support)

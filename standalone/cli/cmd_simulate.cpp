@@ -135,6 +135,9 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
         opt.checkpoint_every >= 0 ? opt.checkpoint_every : scene.checkpoint_every_frames,
         opt.checkpoint_seconds >= 0 ? opt.checkpoint_seconds : scene.checkpoint_every_s, opt.checkpoint_every != 0};
     const int threads = omp_get_max_threads();
+    require_memory(fmt::format("scene {} ({}x{}x{} cells, scalar up-res {})", scene_name, scene.cells[0],
+                               scene.cells[1], scene.cells[2], scene.scalar_upres),
+                   simulate_memory_bytes(scene), memory_limit(global), ErrorKind::InvalidArgument);
     // Everything that can fail on its own first, so that a failed run leaves no empty
     // output directory behind.
     const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);

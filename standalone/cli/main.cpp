@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
     app.add_flag("-q,--quiet", global.quiet, "No progress bar or informational output");
     app.add_option("--ocio", global.ocio_config,
                    "OCIO config (default: $OCIO, else pyre's built-in config)");
+    app.add_option("--max-memory", global.max_memory_bytes,
+                   "Refuse work estimated to need more memory than this (bytes, or with a unit: 512MiB, 8GiB; "
+                   "default: the available memory and the cgroup's limit)")
+        ->transform(CLI::AsSizeValue(false));
     app.require_subcommand(1, 1);
     app.fallthrough();
 

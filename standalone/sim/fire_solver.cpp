@@ -98,6 +98,15 @@ struct FireSolver::State {
     void check_finite() const;
 };
 
+std::uint64_t FireSolver::state_bytes(const Scene& scene) {
+    // About 306 bytes per velocity cell (state, workspaces, the multigrid hierarchy) and
+    // 24 per scalar cell (temperature, soot and their advection buffers).
+    const std::uint64_t velocity_cells =
+        std::uint64_t(scene.cells[0]) * std::uint64_t(scene.cells[1]) * std::uint64_t(scene.cells[2]);
+    const std::uint64_t r = std::uint64_t(std::max(1, scene.scalar_upres));
+    return velocity_cells * 306 + velocity_cells * r * r * r * 24;
+}
+
 FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     State& s = *state_;
     s.scene = scene;
@@ -114,10 +123,9 @@ FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     const int r = scene.scalar_upres;
     s.scalar_cells = Dims{s.cells.nx * r, s.cells.ny * r, s.cells.nz * r};
     s.scalar_h_m = s.dx_m / float(r);
-    // The solver's arrays, about 306 bytes per velocity cell (state, workspaces, the
-    // multigrid hierarchy) and 24 per scalar cell, taken from one heap reservation
-    // faulted in up front on all cores instead of page by page during the first step.
-    const std::size_t bytes = s.cells.count() * 306 + s.scalar_cells.count() * 24;
+    // The solver's arrays from one heap reservation, faulted in up front on all cores
+    // instead of page by page during the first step.
+    const std::size_t bytes = std::size_t(state_bytes(scene));
     s.heap.emplace(bytes, bytes);
     s.band_m = float(std::max(6.0, scene.cfl + 4.0)) * s.dx_m;
 

@@ -5,6 +5,7 @@
 #include "sim/diagnostics.hpp"
 #include "sim/scene.hpp"
 
+#include <cstdint>
 #include <iosfwd>
 #include <memory>
 #include <vector>
@@ -43,6 +44,9 @@ struct FrameOutput {
 class FireSolver {
 public:
     explicit FireSolver(const Scene& scene);
+    // The bytes of the solver's arrays for `scene` (its state, workspaces and the
+    // multigrid hierarchy), taken from one reservation when it is made.
+    static std::uint64_t state_bytes(const Scene& scene);
     ~FireSolver();
     FireSolver(const FireSolver&) = delete;
     FireSolver& operator=(const FireSolver&) = delete;

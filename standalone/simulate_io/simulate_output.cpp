@@ -78,6 +78,14 @@ void require_finite(const openvdb::GridPtrVec& grids, int frame) {
     }
 }
 
+std::uint64_t simulate_memory_bytes(const sim::Scene& scene) {
+    constexpr std::uint64_t kProcessBytes = std::uint64_t(56) << 20;
+    const std::uint64_t velocity_cells =
+        std::uint64_t(scene.cells[0]) * std::uint64_t(scene.cells[1]) * std::uint64_t(scene.cells[2]);
+    const std::uint64_t r = std::uint64_t(std::max(1, scene.scalar_upres));
+    return kProcessBytes + sim::FireSolver::state_bytes(scene) + velocity_cells * 94 + velocity_cells * r * r * r * 24;
+}
+
 FrameWriter::FrameWriter(const sim::Scene& scene, const ColourPipeline& pipeline, double adapting_white_K)
     : scene_(scene), adapting_white_K_(adapting_white_K), scene_toml_(sim::scene_to_toml(scene)) {
     BakeSettings settings = bake_settings(scene);

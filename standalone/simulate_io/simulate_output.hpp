@@ -11,6 +11,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -28,6 +29,15 @@ std::string frame_path(const std::string& dir, int frame);
 // Throws pyre::Error(Numerical) naming the frame, grid, voxel and world position of
 // the first NaN or Inf among the active values of `grids`.
 void require_finite(const openvdb::GridPtrVec& grids, int frame);
+
+// The peak memory of `pyre simulate` on `scene`: the process itself (its libraries and
+// the OCIO config, about 56 MiB), the solver's arrays (FireSolver::state_bytes), and
+// per velocity cell 94 bytes more (boundary, prescribed velocities, the frame's dense
+// output and velocity grid, checkpoint buffers), per scalar cell 24 (the frame's dense
+// output, and its sparse grids and baked emission as the flame fills the domain).
+// Measured against peak RSS at 16 to 64 cells across, 8 and 24 frames: within -16 % and
+// +11 % (docs/reliability.md, "Memory"; tests/cli/test_memory_cli.cpp).
+std::uint64_t simulate_memory_bytes(const sim::Scene& scene);
 
 class FrameWriter {
 public:

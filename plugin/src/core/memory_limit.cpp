@@ -1,0 +1,104 @@
+#include "pyre/core/memory_limit.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace pyre {
+
+namespace {
+
+// A cgroup v1 limit this large means "no limit" (the kernel's PAGE_COUNTER_MAX).
+constexpr std::uint64_t kUnlimited = std::uint64_t(1) << 62;
+
+bool read_number(const std::string& path, std::uint64_t& value) {
+    std::ifstream in(path);
+    std::string text;
+    if (!(in >> text) || text == "max") return false;
+    try {
+        std::size_t used = 0;
+        const unsigned long long v = std::stoull(text, &used);
+        if (used != text.size() || v >= kUnlimited) return false;
+        value = v;
+        return true;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+std::uint64_t mem_available_bytes() {
+    std::ifstream in("/proc/meminfo");
+    std::string key, unit;
+    std::uint64_t kib = 0;
+    while (in >> key >> kib) {
+        std::getline(in, unit);
+        if (key == "MemAvailable:") return kib * 1024;
+    }
+    return 0;
+}
+
+// The least limit on `file` in the cgroup directory `dir` (under `mount`) and its
+// ancestors up to the mount point.
+void least_cgroup_limit(const std::string& mount, std::string dir, const char* file, std::uint64_t& least) {
+    for (;;) {
+        std::uint64_t v = 0;
+        if (read_number(mount + dir + "/" + file, v) && v < least) least = v;
+        if (dir.empty() || dir == "/") break;
+        const std::size_t slash = dir.rfind('/');
+        dir = slash == std::string::npos ? std::string() : dir.substr(0, slash);
+    }
+}
+
+std::uint64_t cgroup_limit_bytes() {
+    std::uint64_t least = kUnlimited;
+    std::ifstream in("/proc/self/cgroup");
+    std::string line;
+    while (std::getline(in, line)) {
+        // "hierarchy-id:controllers:path"; v2 is "0::path".
+        const std::size_t a = line.find(':'), b = line.find(':', a + 1);
+        if (a == std::string::npos || b == std::string::npos) continue;
+        const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+        if (controllers.empty()) {
+            least_cgroup_limit("/sys/fs/cgroup", path, "memory.max", least);
+        } else if (("," + controllers + ",").find(",memory,") != std::string::npos) {
+            least_cgroup_limit("/sys/fs/cgroup/memory", path, "memory.limit_in_bytes", least);
+        }
+    }
+    return least == kUnlimited ? 0 : least;
+}
+
+}  // namespace
+
+MemoryLimit MemoryLimit::of_this_process(std::uint64_t requested_bytes, const std::string& requested_source) {
+    MemoryLimit limit;
+    const auto consider = [&](std::uint64_t bytes, const std::string& source) {
+        if (bytes > 0 && (limit.bytes == 0 || bytes < limit.bytes)) limit = {bytes, source};
+    };
+    consider(mem_available_bytes(), "MemAvailable");
+    consider(cgroup_limit_bytes(), "the cgroup's memory limit");
+    consider(requested_bytes, requested_source);
+    return limit;
+}
+
+std::string format_bytes(std::uint64_t bytes) {
+    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+    double v = double(bytes);
+    int u = 0;
+    while (v >= 1024.0 && u < 4) {
+        v /= 1024.0;
+        ++u;
+    }
+    char text[32];
+    std::snprintf(text, sizeof text, u > 0 && v < 10.0 ? "%.1f %s" : "%.0f %s", v, units[u]);
+    return text;
+}
+
+void require_memory(const std::string& what, std::uint64_t needed_bytes, const MemoryLimit& limit, ErrorKind kind) {
+    if (limit.bytes == 0 || needed_bytes <= limit.bytes) return;
+    throw Error(kind, what + " needs about " + format_bytes(needed_bytes) + " of memory, more than the " +
+                          format_bytes(limit.bytes) + " " + limit.source + " allows");
+}
+
+}  // namespace pyre
