@@ -220,9 +220,16 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
         progress.finish();
         if (e.kind() != ErrorKind::OutputFile) log.append(fmt::format("# stopped: {}\n", e.what()));
         if (e.kind() != ErrorKind::Numerical) throw;
-        const std::string kept =
-            written > 0 ? fmt::format("frames {}-{} are written and valid", span.first, span.first + written - 1)
-                        : std::string("no frame was written");
+        // This run writes from the frame after its start (the checkpoint's, on --resume);
+        // a resumed run's earlier frames are the first run's.
+        const int first = std::max(span.first, start + 1);
+        const int first_kept = start >= span.first ? span.first : first;
+        const int last_kept = first + written - 1;
+        std::string kept = last_kept >= first_kept
+                               ? fmt::format("frames {}-{} are written and valid", first_kept, last_kept)
+                               : std::string("no frame was written");
+        if (start >= span.first)
+            kept += fmt::format(" (up to frame {} by the run that wrote the checkpoint)", start);
         throw Error(ErrorKind::Numerical, fmt::format("{}: simulation stopped: {}; {} in {}", scene_name, e.what(),
                                                       kept, opt.out_dir));
     }

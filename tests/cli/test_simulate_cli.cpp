@@ -414,6 +414,27 @@ TEST_CASE("a CFL blow-up stops the run naming frame, field and cell, keeping the
         const auto file = pyre::read_vdb((out / frame_name(f)).string());
         CHECK_NOTHROW(pyre::cli::require_finite(file.grids, f));
     }
+
+}
+
+TEST_CASE("a CFL blow-up after --resume names the frames of both runs", "[simulate][cli][errors]") {
+    // Frames of 5 s: the 500 sub-steps a frame may take run out in frame 3. Frame 1 is
+    // written by a first run, frame 2 by the resumed one; the message used to count
+    // this run's frames from frame 1 ("frames 1-1").
+    const fs::path dir = scratch("blowup_resumed");
+    const fs::path scene = dir / "blowup.toml";
+    std::ofstream(scene) << "[domain]\ncells = [8, 16, 8]\ncell_size_m = 0.0625\nscalar_upres = 1\n"
+                            "[[source]]\nshape = \"disc\"\ncentre_m = [0.25, 0.0625, 0.25]\nradius_m = 0.1\n"
+                            "[time]\nduration_s = 40\nfps = 0.2\n[output]\nemission_bands = 0\n";
+    const fs::path out = dir / "out";
+    REQUIRE(run_pyre("simulate '" + scene.string() + "' -o '" + out.string() + "' --frames 1").exit_code == 0);
+    const Run r = run_pyre("simulate '" + scene.string() + "' -o '" + out.string() + "' --resume");
+    INFO(r.stderr_text);
+    REQUIRE(r.exit_code == 5);
+    CHECK_THAT(r.stderr_text,
+               Contains("in frame 3") &&
+                   Contains("frames 1-2 are written and valid (up to frame 1 by the run that wrote the checkpoint)"));
+    CHECK(vdb_files(out).size() == 2);
 }
 
 TEST_CASE("a NaN stops with the frame, grid and voxel named", "[simulate][errors]") {
