@@ -213,9 +213,10 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
                                                            o.temperature_scale, in.sigma_a_per_density);
             if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
                 throw Error(ErrorKind::Numerical,
-                            fmt::format("{}: grid '{}' has invalid temperatures ({}); use "
+                            fmt::format("{}: grid '{}' has invalid temperatures ({}, {}); use "
                                         "--invalid-temperatures zero to bake them as no emission",
-                                        plan[i].input, o.temperature_grid, s.describe_invalid()));
+                                        plan[i].input, o.temperature_grid, s.describe_invalid(),
+                                        s.describe_first_invalid()));
             std::lock_guard<std::mutex> lock(total_mutex);
             total += s;
             progress.advance();

@@ -95,6 +95,17 @@ TEST_CASE("NaN, Inf and negative voxels are exit 5 naming file, grid, count and 
                                    Catch::Contains("first at (0.15, 0.2, 0.25) m"));
         CHECK(!fs::exists(dir / "out.exr"));
     }
+    // Temperature: bake's auto adapting white surveys every frame first; its refusal
+    // names the first invalid voxel too, as the bake's own check does.
+    for (const char* adapt : {"auto", "none"}) {
+        write_volume(dir / "in.vdb", "temperature", nan);
+        const Run bake = run_pyre(dir, std::string("bake in.vdb -o out.vdb --adapt ") + adapt);
+        INFO("bake --adapt " << adapt << ": " << bake.err);
+        CHECK(bake.code == 5);
+        CHECK_THAT(bake.err, Catch::Contains("in.vdb: grid 'temperature' has invalid temperatures (1 NaN, 0 Inf, "
+                                             "0 negative of 512 active voxels, first at voxel (3, 4, 5))"));
+        CHECK(!fs::exists(dir / "out.vdb"));
+    }
     // Temperature in spectral mode: the same policy as bake's.
     write_volume(dir / "in.vdb", "temperature", nan);
     const Run spectral = run_pyre(dir, "render in.vdb -o out.exr --mode spectral --width 16 --height 16");

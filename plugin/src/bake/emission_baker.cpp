@@ -77,7 +77,14 @@ TemperatureSurvey& TemperatureSurvey::operator+=(const TemperatureSurvey& o) {
     negative_count += o.negative_count;
     weight_sum += o.weight_sum;
     weighted_temperature_sum += o.weighted_temperature_sum;
+    if (!first_invalid_voxel) first_invalid_voxel = o.first_invalid_voxel;
     return *this;
+}
+
+std::string TemperatureSurvey::describe_first_invalid() const {
+    if (!first_invalid_voxel) return "";
+    const auto& c = *first_invalid_voxel;
+    return "first at voxel (" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + ")";
 }
 
 std::string TemperatureSurvey::describe_invalid() const {
@@ -177,9 +184,13 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
     const double sigma_per_density = sigma_a_per_density_per_m;
     TemperatureSurvey total = empty_survey();
     const long n = static_cast<long>(leaves.leafCount());
+    // The first invalid voxel, as (leaf, offset): the least over threads, so the same
+    // voxel whatever the thread count.
+    std::pair<long, openvdb::Index> first_invalid{n, 0};
 #pragma omp parallel
     {
         TemperatureSurvey local = empty_survey();
+        std::pair<long, openvdb::Index> local_first_invalid{n, 0};
         double wsum = 0.0, wtsum = 0.0;
         std::unique_ptr<FloatGrid::ConstAccessor> dacc;
         std::unique_ptr<DensitySampler> sampler;
@@ -196,7 +207,10 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
             for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
                 const openvdb::Index k = it.pos();
                 ++local.active_voxels;
+                const std::uint64_t invalid_before = local.invalid_count();
                 const float T = screen(t[k] * scale, local);
+                if (local.invalid_count() != invalid_before && i < local_first_invalid.first)
+                    local_first_invalid = {i, k};
                 float rho = d.values ? d.values[k] : d.constant;
                 if (density && std::isnan(rho) && !source.aligned())
                     rho = source.sample(leaf.offsetToGlobalCoord(k), *sampler);
@@ -210,7 +224,14 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
         local.weight_sum = wsum;
         local.weighted_temperature_sum = wtsum;
 #pragma omp critical(pyre_survey_reduce)
-        total += local;
+        {
+            total += local;
+            first_invalid = std::min(first_invalid, local_first_invalid);
+        }
+    }
+    if (first_invalid.first < n) {
+        const Coord c = leaves.leaf(static_cast<size_t>(first_invalid.first)).offsetToGlobalCoord(first_invalid.second);
+        total.first_invalid_voxel = std::array<int, 3>{c.x(), c.y(), c.z()};
     }
     finish_survey(total);
     return total;

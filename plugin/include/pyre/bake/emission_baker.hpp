@@ -85,10 +85,16 @@ struct TemperatureSurvey {
     double weight_sum = 0.0;          // Σ σa·Y(T) (W·m⁻³·sr⁻¹, physical)
     double weighted_temperature_sum = 0.0;  // Σ σa·Y(T)·T
 
+    // The first invalid voxel in the grid's leaf order (index coordinates), when any.
+    std::optional<std::array<int, 3>> first_invalid_voxel;
+
     std::uint64_t invalid_count() const { return nan_count + inf_count + negative_count; }
+    // Sums the counts; keeps this survey's first invalid voxel, else takes o's.
     TemperatureSurvey& operator+=(const TemperatureSurvey& o);
     // "3 NaN, 1 Inf, 2 negative of N active voxels".
     std::string describe_invalid() const;
+    // "first at voxel (i, j, k)"; empty when no voxel is invalid.
+    std::string describe_first_invalid() const;
 };
 
 // Scans temperature (× scale) and density: counts invalid values and sums
