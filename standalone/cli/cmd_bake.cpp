@@ -61,7 +61,16 @@ struct FrameInput {
     double sigma_a_per_density = 1.0;
 };
 
-FrameInput read_frame(const std::string& path, const BakeOptions& o) {
+// What baking a temperature grid of `active_voxels` allocates beyond the file as read:
+// its active tiles voxelised (4 bytes a voxel), then per active voxel the emission
+// (vec3s), emission_core (vec3s, when the core is baked) and the band grids, with
+// OpenVDB's leaf overhead (about 5 %).
+std::uint64_t bake_memory_bytes(std::uint64_t active_voxels, bool core, int bands) {
+    const std::uint64_t per_voxel = 4 + 12 + (core ? 12 : 0) + 4 * std::uint64_t(std::max(0, bands));
+    return active_voxels * per_voxel * 21 / 20;
+}
+
+FrameInput read_frame(const std::string& path, const BakeOptions& o, const MemoryLimit& limit) {
     FrameInput in;
     if (path == procedural_fire_input) {
         ProceduralFire fire = make_procedural_fire();
@@ -85,6 +94,10 @@ FrameInput read_frame(const std::string& path, const BakeOptions& o) {
                     fmt::format("{}: no fuel level set '{}' (--fuel-grid); the file has {}", path, fuel_name,
                                 in.file.describe_grids()));
     if (o.core_radiance > 0.0 && in.file.find(fuel_name)) in.fuel = require_float_grid(in.file, fuel_name);
+    // Before any tile is voxelised: a few bytes of file can hold one active 1024^3 tile.
+    const std::uint64_t voxels = in.temperature->activeVoxelCount();
+    require_memory(fmt::format("{}: baking grid '{}' ({} active voxels)", path, o.temperature_grid, voxels),
+                   bake_memory_bytes(voxels, bool(in.fuel), o.bands), limit, ErrorKind::InputFile);
     in.sigma_a_per_density = 1.0;
     if (o.sigma_a_per_density >= 0.0) {
         in.sigma_a_per_density = o.sigma_a_per_density;
@@ -151,6 +164,7 @@ void for_each_frame(size_t count, Body body) {
 }
 
 int run_bake(const BakeOptions& o, const GlobalOptions& global) {
+    const MemoryLimit limit = memory_limit(global);
     const bool verbose = !global.quiet;
     const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
     if (verbose && !pipeline.fallback_notice().empty())
@@ -208,7 +222,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         std::mutex total_mutex;
         Progress progress("survey", static_cast<long>(plan.size()), global.quiet || plan.size() < 2);
         for_each_frame(plan.size(), [&](size_t i) {
-            const FrameInput in = read_frame(plan[i].input, o);
+            const FrameInput in = read_frame(plan[i].input, o, limit);
             const TemperatureSurvey s = survey_temperature(*in.temperature, in.density.get(),
                                                            o.temperature_scale, in.sigma_a_per_density);
             if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
@@ -239,7 +253,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
     std::uint64_t voxels = 0, invalid = 0;
     bool warned_density = false;
     for_each_frame(plan.size(), [&](size_t i) {
-        FrameInput in = read_frame(plan[i].input, o);
+        FrameInput in = read_frame(plan[i].input, o, limit);
         if (!in.density && verbose) {
             std::lock_guard<std::mutex> lock(report_mutex);
             if (!warned_density)

@@ -220,6 +220,7 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
         throw Error(ErrorKind::InvalidArgument, "--wall-attenuate needs --walls exact");
     p.settings.walls.attenuate = o.wall_attenuate;
     p.medium.mode = o.mode;
+    p.medium.memory_limit = memory_limit(g);
     if (p.medium.mode == MediumMode::Spectral) p.medium.bands = parse_wavelengths(o.wavelengths);
     if (o.sigma_a_per_density >= 0.0) p.medium.sigma_a_per_density_per_m = o.sigma_a_per_density;
     p.medium.emission_grid = o.emission_grid;

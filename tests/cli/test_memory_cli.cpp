@@ -1,9 +1,11 @@
 // Memory refused up front: `pyre simulate` estimates what a scene needs before it
 // allocates, and refuses (exit 2, both figures named) what exceeds the least of the
-// available memory, the cgroup's limit and --max-memory. The estimate is held to the
+// available memory, the cgroup's limit and --max-memory; `bake` and `render` do the same
+// for what a file makes them allocate (exit 3). The simulate estimate is held to the
 // peak resident set size of real runs at three sizes.
 #include "support/scratch_dir.hpp"
 #include "pyre/core/memory_limit.hpp"
+#include "pyre/openvdb/grid_io.hpp"
 #include "scene/scene_file.hpp"
 #include "simulate_io/simulate_output.hpp"
 
@@ -143,4 +145,64 @@ TEST_CASE("the memory limit is the least of the system's, the cgroup's and the r
     CHECK_NOTHROW(pyre::require_memory("it", 1 << 20, asked, pyre::ErrorKind::InvalidArgument));
     CHECK(pyre::format_bytes(512) == "512 B");
     CHECK(pyre::format_bytes(std::uint64_t(448) << 30) == "448 GiB");
+}
+
+namespace {
+
+// A few KB of file: temperature 1500 K over one active box of n^3 voxels, held as tiles.
+void write_tiled_volume(const fs::path& path, int n) {
+    pyre::initialize_vdb();
+    auto T = openvdb::FloatGrid::create(300.0f);
+    T->setName("temperature");
+    T->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(n - 1)), 1500.0f, true);
+    T->setTransform(openvdb::math::Transform::createLinearTransform(0.01));
+    auto e = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    e->setName("emission");
+    e->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(n - 1)), openvdb::Vec3s(1.0f), true);
+    e->setTransform(openvdb::math::Transform::createLinearTransform(0.01));
+    pyre::write_vdb_atomic(path.string(), {T, e}, openvdb::MetaMap());
+}
+
+}  // namespace
+
+TEST_CASE("bake and render refuse files that would need more memory than allowed, exit 3", "[cli][memory]") {
+    const fs::path dir = pyre::test::scratch_dir("memory_files");
+    const fs::path tiled = dir / "tile1024.vdb";
+    write_tiled_volume(tiled, 1024);
+    REQUIRE(fs::file_size(tiled) < 100000);
+
+    // bake would voxelise the tile: 2^30 voxels of 4 bytes, then emission and 8 bands.
+    const Run bake = run_pyre({"--max-memory", "16GiB", "bake", tiled.string(), "-o", (dir / "out.vdb").string(), "--bands", "8"},
+                              dir / "err.txt");
+    INFO(bake.err);
+    CHECK(bake.code == 3);
+    CHECK_THAT(bake.err, Catch::Contains("tile1024.vdb: baking grid 'temperature' (1073741824 active voxels) needs "
+                                         "about 50 GiB of memory, more than the"));
+    CHECK(!fs::exists(dir / "out.vdb"));
+    CHECK(bake.peak_rss_bytes < (std::uint64_t(200) << 20));
+
+    // render would hold a 1024^3 lattice of 4 channels: 16 GiB.
+    const Run render = run_pyre({"--max-memory", "1GiB", "render", tiled.string(), "-o",
+                                 (dir / "out.exr").string(), "--width", "8", "--height", "8"},
+                                dir / "err.txt");
+    INFO(render.err);
+    CHECK(render.code == 3);
+    CHECK_THAT(render.err, Catch::Contains("tile1024.vdb: the medium's 1024x1024x1024 lattice of 4 channels needs "
+                                           "about 16 GiB of memory, more than the 1.0 GiB --max-memory allows"));
+    CHECK(!fs::exists(dir / "out.exr"));
+    CHECK(render.peak_rss_bytes < (std::uint64_t(200) << 20));
+
+    // A small volume under a small limit: refused the same way; with room, both run.
+    const fs::path small = dir / "tile32.vdb";
+    write_tiled_volume(small, 32);
+    const Run tight = run_pyre({"--max-memory", "100KiB", "bake", small.string(), "-o", (dir / "small.vdb").string()},
+                               dir / "err.txt");
+    INFO(tight.err);
+    CHECK(tight.code == 3);
+    CHECK_THAT(tight.err, Catch::Contains("(32768 active voxels) needs about") &&
+                              Catch::Contains("more than the 100 KiB --max-memory allows"));
+    CHECK(run_pyre({"bake", small.string(), "-o", (dir / "small.vdb").string()}, dir / "err.txt").code == 0);
+    CHECK(run_pyre({"render", small.string(), "-o", (dir / "small.exr").string(), "--width", "8", "--height", "8"},
+                   dir / "err.txt")
+              .code == 0);
 }

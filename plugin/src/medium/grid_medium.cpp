@@ -266,10 +266,14 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     for (int a = 0; a < 3; ++a) extent[a] = std::int64_t(frame.box.max[a]) - std::int64_t(frame.box.min[a]) + 1;
     const double voxels = double(extent[0]) * double(extent[1]) * double(extent[2]);
     L.channel_count = static_cast<int>(medium.channel_names_.size());
-    if (voxels * L.channel_count * sizeof(float) > 16.0e9)
-        throw Error(ErrorKind::InputFile, path + ": active region " + std::to_string(extent[0]) + "x" +
-                                              std::to_string(extent[1]) + "x" + std::to_string(extent[2]) +
-                                              " is too large for the dense render cache");
+    const std::string lattice = path + ": the medium's " + std::to_string(extent[0]) + "x" +
+                                std::to_string(extent[1]) + "x" + std::to_string(extent[2]) + " lattice of " +
+                                std::to_string(L.channel_count) + " channels";
+    const double lattice_bytes = voxels * L.channel_count * sizeof(float);
+    const MemoryLimit limit = options.memory_limit ? *options.memory_limit : MemoryLimit::of_this_process();
+    if (lattice_bytes > 1.0e18)  // beyond any machine, and beyond 64-bit sizes
+        throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
+    require_memory(lattice, static_cast<std::uint64_t>(lattice_bytes), limit, ErrorKind::InputFile);
     L.nx = int(extent[0]);
     L.ny = int(extent[1]);
     L.nz = int(extent[2]);

@@ -7,6 +7,7 @@
 // channels of a voxel side by side, with a brick map of per-brick maxima for
 // empty-space skipping and majorants.
 #include "pyre/core/enum_names.hpp"
+#include "pyre/core/memory_limit.hpp"
 #include "pyre/core/page_memory.hpp"
 #include "pyre/core/ray.hpp"
 #include "pyre/colour/spectrum.hpp"
@@ -55,6 +56,10 @@ struct MediumOptions {
     // Multiplier on physical units (the baker's emission scale; the file's
     // `pyre:emission_scale` metadata when empty).
     std::optional<double> spectral_emission_scale;
+    // The memory the dense lattice may take. Empty: MemoryLimit::of_this_process() at
+    // load. A lattice needing more is refused with Error(InputFile) naming the file,
+    // the lattice and both figures, before anything is allocated.
+    std::optional<MemoryLimit> memory_limit;
 };
 
 // An allocator whose resize() leaves new floats uninitialised, for buffers that are
