@@ -59,6 +59,7 @@ struct FrameInput {
     openvdb::FloatGrid::Ptr density;  // may be null
     openvdb::FloatGrid::Ptr fuel;     // the level set of the blue core, may be null
     double sigma_a_per_density = 1.0;
+    std::uint64_t peak_bytes = 0;  // the estimated peak of baking it (bake_memory_bytes)
 };
 
 // What baking a temperature grid of `active_voxels` allocates beyond the file as read:
@@ -70,7 +71,12 @@ std::uint64_t bake_memory_bytes(std::uint64_t active_voxels, bool core, int band
     return active_voxels * per_voxel * 21 / 20;
 }
 
-FrameInput read_frame(const std::string& path, const BakeOptions& o, const MemoryLimit& limit) {
+// The process itself before any file: its libraries and the OCIO config (measured).
+constexpr std::uint64_t kBakeProcessBytes = std::uint64_t(56) << 20;
+
+// Reads a frame's grids and checks, before any tile is voxelised, that baking
+// `frames_at_once` such frames side by side fits in `limit`.
+FrameInput read_frame(const std::string& path, const BakeOptions& o, const MemoryLimit& limit, int frames_at_once) {
     FrameInput in;
     if (path == procedural_fire_input) {
         ProceduralFire fire = make_procedural_fire();
@@ -95,9 +101,16 @@ FrameInput read_frame(const std::string& path, const BakeOptions& o, const Memor
                                 in.file.describe_grids()));
     if (o.core_radiance > 0.0 && in.file.find(fuel_name)) in.fuel = require_float_grid(in.file, fuel_name);
     // Before any tile is voxelised: a few bytes of file can hold one active 1024^3 tile.
+    // The limit was read before the first frame: the process and the grids read since
+    // count against it too.
     const std::uint64_t voxels = in.temperature->activeVoxelCount();
-    require_memory(fmt::format("{}: baking grid '{}' ({} active voxels)", path, o.temperature_grid, voxels),
-                   bake_memory_bytes(voxels, bool(in.fuel), o.bands), limit, ErrorKind::InputFile);
+    std::uint64_t grid_bytes = 0;
+    for (const auto& g : in.file.grids) grid_bytes += g->memUsage();
+    const std::uint64_t frame_bytes = grid_bytes + bake_memory_bytes(voxels, bool(in.fuel), o.bands);
+    in.peak_bytes = kBakeProcessBytes + std::uint64_t(frames_at_once) * frame_bytes;
+    require_memory(fmt::format("{}: baking grid '{}' ({} active voxels{})", path, o.temperature_grid, voxels,
+                               frames_at_once > 1 ? fmt::format(", {} frames at once", frames_at_once) : ""),
+                   in.peak_bytes, limit, ErrorKind::InputFile);
     in.sigma_a_per_density = 1.0;
     if (o.sigma_a_per_density >= 0.0) {
         in.sigma_a_per_density = o.sigma_a_per_density;
@@ -130,6 +143,12 @@ bool is_baked_grid(const std::string& name) {
 // Runs `body(i)` for every frame: frames in parallel when there are at least as many
 // as threads (each frame then single-threaded inside), else one after another with
 // voxel parallelism inside. The first error is rethrown after all workers stop.
+// How many frames for_each_frame bakes side by side.
+int frames_at_once(size_t count) {
+    const int threads = omp_get_max_threads();
+    return count >= static_cast<size_t>(threads) && threads > 1 ? threads : 1;
+}
+
 template <typename Body>
 void for_each_frame(size_t count, Body body) {
     const int threads = omp_get_max_threads();
@@ -222,7 +241,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         std::mutex total_mutex;
         Progress progress("survey", static_cast<long>(plan.size()), global.quiet || plan.size() < 2);
         for_each_frame(plan.size(), [&](size_t i) {
-            const FrameInput in = read_frame(plan[i].input, o, limit);
+            const FrameInput in = read_frame(plan[i].input, o, limit, frames_at_once(plan.size()));
             const TemperatureSurvey s = survey_temperature(*in.temperature, in.density.get(),
                                                            o.temperature_scale, in.sigma_a_per_density);
             if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
@@ -253,7 +272,12 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
     std::uint64_t voxels = 0, invalid = 0;
     bool warned_density = false;
     for_each_frame(plan.size(), [&](size_t i) {
-        FrameInput in = read_frame(plan[i].input, o, limit);
+        FrameInput in = read_frame(plan[i].input, o, limit, frames_at_once(plan.size()));
+        if (verbose && i == 0) {
+            std::lock_guard<std::mutex> lock(report_mutex);
+            std::fprintf(stderr, "pyre bake: about %s of memory at peak (estimated)\n",
+                         format_bytes(in.peak_bytes).c_str());
+        }
         if (!in.density && verbose) {
             std::lock_guard<std::mutex> lock(report_mutex);
             if (!warned_density)

@@ -36,8 +36,9 @@ struct Run {
 };
 
 // Runs the pyre binary with `args` (no shell: the peak RSS is pyre's own).
-Run run_pyre(const std::vector<std::string>& args, const fs::path& err_path) {
-    std::vector<std::string> all{PYRE_BINARY, "-q"};
+Run run_pyre(const std::vector<std::string>& args, const fs::path& err_path, bool quiet = true) {
+    std::vector<std::string> all{PYRE_BINARY};
+    if (quiet) all.push_back("-q");
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (std::string& a : all) argv.push_back(a.data());
@@ -205,4 +206,53 @@ TEST_CASE("bake and render refuse files that would need more memory than allowed
     CHECK(run_pyre({"render", small.string(), "-o", (dir / "small.exr").string(), "--width", "8", "--height", "8"},
                    dir / "err.txt")
               .code == 0);
+}
+
+namespace {
+
+// A dense fog volume: temperature 1500 K and density 1 on n^3 voxels (leaves, no tiles).
+void write_fog_volume(const fs::path& path, int n) {
+    pyre::initialize_vdb();
+    openvdb::GridPtrVec grids;
+    for (const char* name : {"temperature", "density"}) {
+        auto g = openvdb::FloatGrid::create(name[0] == 't' ? 300.0f : 0.0f);
+        g->setName(name);
+        g->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(n - 1)), name[0] == 't' ? 1500.0f : 1.0f, true);
+        g->tree().voxelizeActiveTiles();
+        g->setTransform(openvdb::math::Transform::createLinearTransform(0.01));
+        grids.push_back(g);
+    }
+    pyre::write_vdb_atomic(path.string(), openvdb::GridCPtrVec(grids.begin(), grids.end()), openvdb::MetaMap());
+}
+
+// "about 106 MiB of memory at peak" in bake's report, in bytes (0 when absent).
+double reported_peak_bytes(const std::string& err) {
+    const std::size_t at = err.find("pyre bake: about ");
+    if (at == std::string::npos) return 0.0;
+    std::istringstream in(err.substr(at + 17));
+    double value = 0.0;
+    std::string unit;
+    in >> value >> unit;
+    const double scale = unit == "GiB" ? 1073741824.0 : unit == "MiB" ? 1048576.0 : unit == "KiB" ? 1024.0 : 1.0;
+    return value * scale;
+}
+
+}  // namespace
+
+TEST_CASE("bake's memory estimate is within 25 % of the peak RSS at three sizes", "[cli][memory]") {
+    const fs::path dir = pyre::test::scratch_dir("memory_bake");
+    for (const int n : {96, 160, 256}) {
+        const fs::path in = dir / ("fog" + std::to_string(n) + ".vdb");
+        write_fog_volume(in, n);
+        const Run run = run_pyre({"bake", in.string(), "-o", (dir / "out.vdb").string(), "--bands", "8",
+                                  "--adapt", "none"},
+                                 dir / "err.txt", /*quiet=*/false);
+        const double estimate = reported_peak_bytes(run.err);
+        INFO(n << "^3 voxels: estimate " << estimate / 1048576.0 << " MiB, peak RSS "
+               << double(run.peak_rss_bytes) / 1048576.0 << " MiB\n" << run.err);
+        REQUIRE(run.code == 0);
+        CHECK(estimate <= 1.25 * double(run.peak_rss_bytes));
+        CHECK(estimate >= 0.75 * double(run.peak_rss_bytes));
+        fs::remove(in);
+    }
 }
