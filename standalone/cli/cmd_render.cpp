@@ -478,8 +478,11 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
         ->default_str(name_of(kWallMethodNames, o->walls));
     cmd->add_option("--wall-faces", o->wall_faces, "Walls lit: floor, ceiling, sides, all (comma list)")
         ->capture_default_str();
-    cmd->add_option("--wall-albedo", o->wall_albedo, "Lambertian albedo of the walls (0-1)")->capture_default_str();
+    cmd->add_option("--wall-albedo", o->wall_albedo, "Lambertian albedo of the walls (0-1)")
+        ->check(cli::number_in(0.0, 1.0))
+        ->capture_default_str();
     cmd->add_option("--wall-opening", o->wall_opening, "tree walls: opening size/distance (smaller = exact-er)")
+        ->check(cli::number_in(0.0, 2.0, /*open=*/true))
         ->capture_default_str();
     cmd->add_flag("--wall-attenuate", o->wall_attenuate,
                   "exact walls: attenuate the fire's light through the medium on its way to the walls");

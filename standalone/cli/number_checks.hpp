@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace pyre::cli {
@@ -32,5 +33,26 @@ inline const CLI::Validator NonNegativeNumber =
     number_check("NONNEGATIVE", "a number >= 0", [](double v) { return v >= 0.0; });
 inline const CLI::Validator PositiveNumber =
     number_check("POSITIVE", "a number > 0", [](double v) { return v > 0.0; });
+
+// A number in [lo, hi], or (lo, hi) when open: checked whether or not the option is used
+// by the rest of the command line (a wall albedo of 2 is an error without --walls too).
+inline CLI::Validator number_in(double lo, double hi, bool open = false) {
+    char range[64];
+    std::snprintf(range, sizeof range, open ? "(%g, %g)" : "[%g, %g]", lo, hi);
+    const std::string expected = std::string("a number in ") + range;
+    return CLI::Validator(
+        [expected, lo, hi, open](std::string& text) -> std::string {
+            std::size_t used = 0;
+            double v = 0.0;
+            try {
+                v = std::stod(text, &used);
+            } catch (const std::exception&) {
+                return {};  // not a number at all: CLI11's conversion reports it
+            }
+            const bool inside = open ? (v > lo && v < hi) : (v >= lo && v <= hi);
+            return inside ? std::string() : "'" + text + "': expected " + expected;
+        },
+        range, "");
+}
 
 }  // namespace pyre::cli
