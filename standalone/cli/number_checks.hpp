@@ -10,7 +10,7 @@
 namespace pyre::cli {
 
 template <typename Accept>
-CLI::Validator number_check(const char* description, const char* expected, Accept accept) {
+CLI::Validator number_check(const std::string& description, const std::string& expected, Accept accept) {
     return CLI::Validator(
         [expected, accept](std::string& text) -> std::string {
             std::size_t used = 0;
@@ -39,20 +39,9 @@ inline const CLI::Validator PositiveNumber =
 inline CLI::Validator number_in(double lo, double hi, bool open = false) {
     char range[64];
     std::snprintf(range, sizeof range, open ? "(%g, %g)" : "[%g, %g]", lo, hi);
-    const std::string expected = std::string("a number in ") + range;
-    return CLI::Validator(
-        [expected, lo, hi, open](std::string& text) -> std::string {
-            std::size_t used = 0;
-            double v = 0.0;
-            try {
-                v = std::stod(text, &used);
-            } catch (const std::exception&) {
-                return {};  // not a number at all: CLI11's conversion reports it
-            }
-            const bool inside = open ? (v > lo && v < hi) : (v >= lo && v <= hi);
-            return inside ? std::string() : "'" + text + "': expected " + expected;
-        },
-        range, "");
+    return number_check(range, std::string("a number in ") + range, [lo, hi, open](double v) {
+        return open ? (v > lo && v < hi) : (v >= lo && v <= hi);
+    });
 }
 
 }  // namespace pyre::cli
