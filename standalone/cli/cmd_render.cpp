@@ -221,7 +221,9 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
     p.settings.walls.attenuate = o.wall_attenuate;
     p.medium.mode = o.mode;
     p.medium.memory_limit = memory_limit(g);
-    if (p.medium.mode == MediumMode::Spectral) p.medium.bands = parse_wavelengths(o.wavelengths);
+    // Checked in rgb mode too, where the bands are not used: a typo is an error either way.
+    const SpectralBands bands = parse_wavelengths(o.wavelengths);
+    if (p.medium.mode == MediumMode::Spectral) p.medium.bands = bands;
     if (o.sigma_a_per_density >= 0.0) p.medium.sigma_a_per_density_per_m = o.sigma_a_per_density;
     p.medium.emission_grid = o.emission_grid;
     p.medium.density_grid = o.density_grid;

@@ -155,6 +155,7 @@ TEST_CASE("pyre render rejects bad input with a clear error and no output", "[re
         // Checked without --walls too (they used to pass unchecked when walls were off).
         {"'" + good + "' -o '" + out + "' --wall-albedo 2", 2, "--wall-albedo: '2': expected a number in [0, 1]"},
         {"'" + good + "' -o '" + out + "' --wall-opening 0", 2, "--wall-opening: '0': expected a number in (0, 2)"},
+        {"'" + good + "' -o '" + out + "' --wavelengths 600-500", 2, "--wavelengths '600-500'"},
         {"'" + good + "' -o '" + out + "' --sigma-a-per-density -1", 2, "expected a number >= 0"},
         {"'" + good + "' -o '" + out + "' --walls tree --wall-attenuate", 2, "--walls exact"},
         {"'" + good + "' -o '" + (dir / "nodir" / "x.exr").string() + "'", 4, "does not exist"},
