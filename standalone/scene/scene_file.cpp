@@ -380,15 +380,24 @@ Scene default_scene() {
 }
 
 std::string scene_to_toml(const Scene& s) {
-    const auto v3 = [](const Vec3d& v) { return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]); };
+    // Every number as a TOML float in its shortest round-trip form: "-0" would read back
+    // as the integer 0 and lose the sign.
     const auto num = [](double v) {
-        std::string t = fmt::format("{}", v);  // shortest round-trip form
+        std::string t = fmt::format("{}", v);
         if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
         return t;
     };
+    const auto v3 = [&](const Vec3d& v) { return fmt::format("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2])); };
     std::string out;
+    // A TOML basic string: quote and backslash escaped, every control character but tab
+    // as \uXXXX (TOML forbids them raw).
     std::string name;
-    for (char c : s.name) name += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    for (char c : s.name) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '"' || c == '\\') name += std::string("\\") + c;
+        else if ((u < 0x20 && c != '\t') || u == 0x7f) name += fmt::format("\\u{:04X}", static_cast<unsigned>(u));
+        else name += c;
+    }
     out += fmt::format("name = \"{}\"\n\n", name);
     out += fmt::format(
         "[domain]\norigin_m = {}\ncells = [{}, {}, {}]\ncell_size_m = {}\nscalar_upres = {}\nopen_sides = {}\n\n",

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -154,6 +155,26 @@ checkpoint_every_frames = 5
     CHECK(again.sources[1].direction == s.sources[1].direction);
     const Scene d = default_scene();
     CHECK(scene_to_toml(parse_scene(scene_to_toml(d), "d.toml")) == scene_to_toml(d));
+}
+
+TEST_CASE("a negative zero in a vector is written back as a float and keeps its sign", "[scene]") {
+    // A fuzz finding: [0.0, 0.0, -0.0] was written as [0, 0, -0], the integer -0, which
+    // reads back as +0.
+    const Scene s = parse_scene("[domain]\norigin_m = [0.0, 0.0, -0.0]\n", "z.toml");
+    REQUIRE(std::signbit(s.origin_m[2]));
+    const std::string text = scene_to_toml(s);
+    CHECK(text.find("origin_m = [0.0, 0.0, -0.0]") != std::string::npos);
+    const Scene again = parse_scene(text, "again.toml");
+    CHECK(std::signbit(again.origin_m[2]));
+    CHECK(scene_to_toml(again) == text);
+}
+
+TEST_CASE("a name with quotes, backslashes and control characters is written back escaped", "[scene]") {
+    const Scene s = parse_scene("name = \"a\\\"b\\\\c\\nd\\te\\u0001f\\u007F\"\n", "n.toml");
+    REQUIRE(s.name == std::string("a\"b\\c\nd\te\x01" "f\x7f"));
+    const std::string text = scene_to_toml(s);
+    CHECK(text.rfind("name = \"a\\\"b\\\\c\\u000Ad\te\\u0001f\\u007F\"\n", 0) == 0);
+    CHECK(parse_scene(text, "again.toml").name == s.name);
 }
 
 TEST_CASE("keys left out take the default scene's values", "[scene]") {
