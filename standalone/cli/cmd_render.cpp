@@ -14,6 +14,7 @@
 #include "pyre/colour/colour_pipeline.hpp"
 #include "pyre/core/error.hpp"
 #include "pyre/medium/grid_medium.hpp"
+#include "pyre/core/memory_limit.hpp"
 #include "pyre/core/output_file.hpp"
 #include "pyre/core/page_memory.hpp"
 #include "pyre/render/render.hpp"
@@ -317,16 +318,30 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     const std::size_t pixels = std::size_t(o.width) * std::size_t(o.height);
     const std::size_t heap_bytes = pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20);
     const detail::HeapReservation heap(heap_bytes, heap_bytes);
+    // PNG without --exposure EV: one exposure for the whole run, metered on a preview
+    // render of every frame (display_exposure.hpp) before any PNG is written; every
+    // frame's image held until then when they fit in --exposure-memory.
+    const bool auto_exposure = plan.kind == OutputKind::Png && !plan.exposure_EV;
+    const std::size_t image_bytes = pixels * 3 * sizeof(float);
+    const bool hold_images =
+        auto_exposure && double(plan.frames.size() * image_bytes) <= o.exposure_memory_MiB * 1048576.0;
+    // Counted with each frame's medium against the memory limit: this process as it
+    // stands (libraries, colour pipeline, the image reservation above) and the images
+    // held beyond the reservation's one.
+    plan.medium.held_bytes =
+        resident_bytes_of_this_process() + (hold_images ? (plan.frames.size() - 1) * image_bytes : 0);
     std::optional<Camera> camera;
     const auto load = [&](const FramePaths& frame) {
         // pyre's own VDB decoder; what it does not read goes through OpenVDB.
         GridMedium medium = GridMedium::load(frame.input, plan.medium, &read_medium_with_openvdb);
-        if (!camera) camera = sequence_camera(o, medium, plan.settings.walls.method != WallMethod::None);
+        if (!camera) {
+            camera = sequence_camera(o, medium, plan.settings.walls.method != WallMethod::None);
+            if (!g.quiet)
+                std::fprintf(stderr, "pyre render: about %s of memory at peak (estimated)\n",
+                             format_bytes(plan.medium.held_bytes + medium.load_peak_bytes()).c_str());
+        }
         return medium;
     };
-    // PNG without --exposure EV: one exposure for the whole run, metered on a preview
-    // render of every frame (display_exposure.hpp) before any PNG is written.
-    const bool auto_exposure = plan.kind == OutputKind::Png && !plan.exposure_EV;
     ExposureMeter meter;
     std::optional<double> png_exposure_EV = plan.exposure_EV;
 
@@ -420,7 +435,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
             Rendered r = render_frame(frame, false);
             write_frame(r);
         }
-    } else if (double(plan.frames.size() * pixels * 3 * sizeof(float)) <= o.exposure_memory_MiB * 1048576.0) {
+    } else if (hold_images) {
         // Every frame rendered and metered, held, then written with the one exposure.
         std::vector<Rendered> held;
         held.reserve(plan.frames.size());
@@ -442,6 +457,9 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
             write_frame(r);
         }
     }
+    if (!g.quiet)
+        std::fprintf(stderr, "pyre render: peak memory %s (measured: VmHWM)\n",
+                     format_bytes(peak_resident_bytes_of_this_process()).c_str());
     return 0;
 }
 

@@ -1,8 +1,8 @@
 // Memory refused up front: `pyre simulate` estimates what a scene needs before it
 // allocates, and refuses (exit 2, both figures named) what exceeds the least of the
 // available memory, the cgroup's limit and --max-memory; `bake` and `render` do the same
-// for what a file makes them allocate (exit 3). The simulate estimate is held to the
-// peak resident set size of real runs at three sizes.
+// for what a file makes them allocate (exit 3). The three commands' estimates are held
+// to the peak resident set size of real runs at three sizes.
 #include "support/scratch_dir.hpp"
 #include "pyre/core/memory_limit.hpp"
 #include "pyre/openvdb/grid_io.hpp"
@@ -190,8 +190,9 @@ TEST_CASE("bake and render refuse files that would need more memory than allowed
                                 dir / "err.txt");
     INFO(render.err);
     CHECK(render.code == 3);
-    CHECK_THAT(render.err, Catch::Contains("tile1024.vdb: the medium's 1024x1024x1024 lattice of 4 channels needs "
-                                           "about 16 GiB of memory, more than the 1.0 GiB --max-memory allows"));
+    CHECK_THAT(render.err, Catch::Contains("tile1024.vdb: the medium's 1024x1024x1024 lattice of 4 channels (with the ") &&
+                               Catch::Contains(" the caller holds) needs about 16 GiB of memory, more than the 1.0 GiB "
+                                               "--max-memory allows"));
     CHECK(!fs::exists(dir / "out.exr"));
     CHECK(render.peak_rss_bytes < (std::uint64_t(200) << 20));
 
@@ -227,16 +228,21 @@ void write_fog_volume(const fs::path& path, int n) {
     pyre::write_vdb_atomic(path.string(), openvdb::GridCPtrVec(grids.begin(), grids.end()), openvdb::MetaMap());
 }
 
-// "about 106 MiB of memory at peak" in bake's report, in bytes (0 when absent).
-double reported_peak_bytes(const std::string& err) {
-    const std::size_t at = err.find("pyre bake: about ");
+// The size ("106 MiB") that follows `key` in a command's report, in bytes (0 when absent).
+double reported_bytes(const std::string& err, const std::string& key) {
+    const std::size_t at = err.find(key);
     if (at == std::string::npos) return 0.0;
-    std::istringstream in(err.substr(at + 17));
+    std::istringstream in(err.substr(at + key.size()));
     double value = 0.0;
     std::string unit;
     in >> value >> unit;
     const double scale = unit == "GiB" ? 1073741824.0 : unit == "MiB" ? 1048576.0 : unit == "KiB" ? 1024.0 : 1.0;
     return value * scale;
+}
+
+// "pyre <command>: about 106 MiB of memory at peak (estimated)", in bytes.
+double reported_peak_bytes(const std::string& err, const std::string& command = "bake") {
+    return reported_bytes(err, "pyre " + command + ": about ");
 }
 
 }  // namespace
@@ -255,6 +261,31 @@ TEST_CASE("bake's memory estimate is within 25 % of the peak RSS at three sizes"
         REQUIRE(run.code == 0);
         CHECK(estimate <= 1.25 * double(run.peak_rss_bytes));
         CHECK(estimate >= 0.75 * double(run.peak_rss_bytes));
+        fs::remove(in);
+    }
+}
+
+TEST_CASE("render's memory estimate is within 25 % of the peak RSS at three sizes", "[cli][memory]") {
+    // Spectral mode from temperature: the lattice of 17 channels and the temperature
+    // it is computed from, besides the process and its image. The peak is the one render
+    // reads of itself (VmHWM, its own address space since exec): wait4's ru_maxrss of a
+    // spawned child starts from this test process's own peak, which the volumes written
+    // here raise.
+    const fs::path dir = pyre::test::scratch_dir("memory_render");
+    for (const int n : {96, 160, 256}) {
+        const fs::path in = dir / ("fog" + std::to_string(n) + ".vdb");
+        write_fog_volume(in, n);
+        const Run run = run_pyre({"render", in.string(), "-o", (dir / "out.exr").string(), "--mode", "spectral",
+                                  "--width", "256", "--height", "256"},
+                                 dir / "err.txt", /*quiet=*/false);
+        const double estimate = reported_peak_bytes(run.err, "render");
+        const double peak = reported_bytes(run.err, "pyre render: peak memory ");
+        INFO(n << "^3 voxels: estimate " << estimate / 1048576.0 << " MiB, peak RSS " << peak / 1048576.0
+               << " MiB\n" << run.err);
+        REQUIRE(run.code == 0);
+        REQUIRE(peak > 0.0);
+        CHECK(estimate <= 1.25 * peak);
+        CHECK(estimate >= 0.75 * peak);
         fs::remove(in);
     }
 }

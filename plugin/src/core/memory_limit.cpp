@@ -69,6 +69,17 @@ std::uint64_t cgroup_limit_bytes() {
     return least == kUnlimited ? 0 : least;
 }
 
+// A "Key: N kB" line of /proc/self/status, in bytes.
+std::uint64_t status_bytes(const char* format) {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    while (std::getline(in, line)) {
+        unsigned long kib = 0;
+        if (std::sscanf(line.c_str(), format, &kib) == 1) return std::uint64_t(kib) * 1024;
+    }
+    return 0;
+}
+
 }  // namespace
 
 MemoryLimit MemoryLimit::of_this_process(std::uint64_t requested_bytes, const std::string& requested_source) {
@@ -81,6 +92,9 @@ MemoryLimit MemoryLimit::of_this_process(std::uint64_t requested_bytes, const st
     consider(requested_bytes, requested_source);
     return limit;
 }
+
+std::uint64_t resident_bytes_of_this_process() { return status_bytes("VmRSS: %lu kB"); }
+std::uint64_t peak_resident_bytes_of_this_process() { return status_bytes("VmHWM: %lu kB"); }
 
 std::string format_bytes(std::uint64_t bytes) {
     const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};

@@ -269,11 +269,19 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     const std::string lattice = path + ": the medium's " + std::to_string(extent[0]) + "x" +
                                 std::to_string(extent[1]) + "x" + std::to_string(extent[2]) + " lattice of " +
                                 std::to_string(L.channel_count) + " channels";
-    const double lattice_bytes = voxels * L.channel_count * sizeof(float);
+    // The lattice, and the temporaries filled alongside it: the chemiluminescence's RGB
+    // (3 floats a voxel) and a temperature grid (1), both held until the load ends.
+    const double floats_per_voxel =
+        L.channel_count + (core.empty() ? 0 : 3) + (temperature.empty() ? 0 : 1);
+    const double load_bytes = voxels * floats_per_voxel * sizeof(float);
     const MemoryLimit limit = options.memory_limit ? *options.memory_limit : MemoryLimit::of_this_process();
-    if (lattice_bytes > 1.0e18)  // beyond any machine, and beyond 64-bit sizes
+    if (load_bytes > 1.0e18)  // beyond any machine, and beyond 64-bit sizes
         throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
-    require_memory(lattice, static_cast<std::uint64_t>(lattice_bytes), limit, ErrorKind::InputFile);
+    medium.load_peak_bytes_ = static_cast<std::uint64_t>(load_bytes);
+    require_memory(options.held_bytes == 0
+                       ? lattice
+                       : lattice + " (with the " + format_bytes(options.held_bytes) + " the caller holds)",
+                   medium.load_peak_bytes_ + options.held_bytes, limit, ErrorKind::InputFile);
     L.nx = int(extent[0]);
     L.ny = int(extent[1]);
     L.nz = int(extent[2]);

@@ -23,6 +23,11 @@ struct MemoryLimit {
 // allows" when needed_bytes exceeds a known limit.
 void require_memory(const std::string& what, std::uint64_t needed_bytes, const MemoryLimit& limit, ErrorKind kind);
 
+// The resident set size of this process now (/proc/self/status VmRSS) and its peak since
+// the process began or last exec'd (VmHWM); 0 when unknown.
+std::uint64_t resident_bytes_of_this_process();
+std::uint64_t peak_resident_bytes_of_this_process();
+
 // "1.5 GiB", "340 MiB", "12 KiB", "800 B".
 std::string format_bytes(std::uint64_t bytes);
 

@@ -56,10 +56,15 @@ struct MediumOptions {
     // Multiplier on physical units (the baker's emission scale; the file's
     // `pyre:emission_scale` metadata when empty).
     std::optional<double> spectral_emission_scale;
-    // The memory the dense lattice may take. Empty: MemoryLimit::of_this_process() at
-    // load. A lattice needing more is refused with Error(InputFile) naming the file,
-    // the lattice and both figures, before anything is allocated.
+    // The memory the load may use: the dense lattice and its temporaries
+    // (GridMedium::load_peak_bytes) plus `held_bytes`. Empty:
+    // MemoryLimit::of_this_process() at load. A load needing more is refused with
+    // Error(InputFile) naming the file, the lattice and both figures, before anything is
+    // allocated.
     std::optional<MemoryLimit> memory_limit;
+    // What the caller holds, or will hold, besides the medium while it lives (its
+    // process, its images), counted with the load against memory_limit.
+    std::uint64_t held_bytes = 0;
 };
 
 // An allocator whose resize() leaves new floats uninitialised, for buffers that are
@@ -191,6 +196,10 @@ public:
 
     const DenseLattice& lattice() const { return lattice_; }
     const BrickMap& bricks() const { return bricks_; }
+    // The memory the load held at its peak: the lattice and the temporaries it was
+    // filled through (a temperature grid, the chemiluminescence's RGB), estimated from
+    // the lattice's size before they were allocated.
+    std::uint64_t load_peak_bytes() const { return load_peak_bytes_; }
 
 private:
     void finish();  // bounds, brick map
@@ -206,6 +215,7 @@ private:
     bool has_density_ = false;
     double adapting_white_K_ = 0.0;
     std::optional<Box> domain_box_;
+    std::uint64_t load_peak_bytes_ = 0;
 };
 
 // File metadata keys of the simulation domain's corners (vec3d, world metres).
