@@ -175,18 +175,32 @@ void require_valid_values(const std::string& path, const std::string& grid, cons
                                           " voxels (" + where + ")");
 }
 
-}  // namespace
-
-GridMedium GridMedium::from_source(const detail::MediumSource& source, const MediumOptions& options) {
-    GridMedium medium;
-    medium.mode_ = options.mode;
-    const std::string& path = source.path();
-    const auto has = [&](const std::string& name) { return !source.value_type(name).empty(); };
-
-    // Which grids: density (optional) and the emission source.
+// The grids a medium reads, by role (empty: not read), and the channels they make.
+struct GridChoice {
     std::string density, emission, temperature, core;
     std::vector<std::string> band_grids;
-    if (has(options.density_grid)) density = require_grid(source, options.density_grid, "float");
+    std::vector<std::string> channel_names;
+    SpectralBands bands;  // spectral mode
+
+    // Every grid read; the first one's index space is the lattice's.
+    std::vector<std::string> read() const {
+        std::vector<std::string> names;
+        if (!emission.empty()) names.push_back(emission);
+        if (!temperature.empty()) names.push_back(temperature);
+        names.insert(names.end(), band_grids.begin(), band_grids.end());
+        if (!core.empty()) names.push_back(core);
+        if (!density.empty()) names.push_back(density);
+        return names;
+    }
+};
+
+// Which grids `options` asks for in `source`: density (optional) and the emission
+// source of the mode (emission in rgb; band grids, else temperature, in spectral).
+GridChoice choose_grids(const detail::MediumSource& source, const MediumOptions& options) {
+    const std::string& path = source.path();
+    const auto has = [&](const std::string& name) { return !source.value_type(name).empty(); };
+    GridChoice c;
+    if (has(options.density_grid)) c.density = require_grid(source, options.density_grid, "float");
     if (options.mode == MediumMode::Rgb) {
         if (!has(options.emission_grid)) {
             std::string hint;
@@ -197,200 +211,224 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
                                                   "' for rgb mode" + hint + "; the file has " +
                                                   source.describe_grids());
         }
-        emission = require_grid(source, options.emission_grid, "vec3s");
+        c.emission = require_grid(source, options.emission_grid, "vec3s");
         if (!options.emission_core_grid.empty() && has(options.emission_core_grid))
-            core = require_grid(source, options.emission_core_grid, "vec3s");
-        medium.channel_names_ = {"sigma_a", "emission.r", "emission.g", "emission.b"};
-    } else {
-        medium.bands_ = options.bands;
-        if (medium.bands_.count == 0) medium.bands_.count = 16;
-        if (medium.bands_.count < 1 || !(medium.bands_.lambda_max_nm > medium.bands_.lambda_min_nm))
-            throw InvalidParameter("MediumOptions::bands", "need at least one band and a range with min < max");
-        const auto names = medium.bands_.grid_names();
-        if (std::all_of(names.begin(), names.end(), has)) {
-            for (const auto& name : names) band_grids.push_back(require_grid(source, name, "float"));
-        } else {
-            if (!has(options.temperature_grid))
-                throw Error(ErrorKind::InputFile,
-                            path + ": spectral mode needs the band grids (" + names.front() +
-                                " …) or a grid named '" + options.temperature_grid +
-                                "'; the file has " + source.describe_grids());
-            temperature = require_grid(source, options.temperature_grid, "float");
-            // Band grids hold the chemiluminescence already; from temperature it is
-            // unfolded from emission_core below.
-            if (!options.emission_core_grid.empty() && has(options.emission_core_grid))
-                core = require_grid(source, options.emission_core_grid, "vec3s");
-        }
-        medium.channel_names_ = {"sigma_a"};
-        for (const auto& name : names) medium.channel_names_.push_back(name);
+            c.core = require_grid(source, options.emission_core_grid, "vec3s");
+        c.channel_names = {"sigma_a", "emission.r", "emission.g", "emission.b"};
+        return c;
     }
+    c.bands = options.bands;
+    if (c.bands.count == 0) c.bands.count = 16;
+    if (c.bands.count < 1 || !(c.bands.lambda_max_nm > c.bands.lambda_min_nm))
+        throw InvalidParameter("MediumOptions::bands", "need at least one band and a range with min < max");
+    const auto names = c.bands.grid_names();
+    if (std::all_of(names.begin(), names.end(), has)) {
+        for (const auto& name : names) c.band_grids.push_back(require_grid(source, name, "float"));
+    } else {
+        if (!has(options.temperature_grid))
+            throw Error(ErrorKind::InputFile,
+                        path + ": spectral mode needs the band grids (" + names.front() +
+                            " …) or a grid named '" + options.temperature_grid +
+                            "'; the file has " + source.describe_grids());
+        c.temperature = require_grid(source, options.temperature_grid, "float");
+        // Band grids hold the chemiluminescence already; from temperature it is
+        // unfolded from emission_core (unfold_core_spectrum).
+        if (!options.emission_core_grid.empty() && has(options.emission_core_grid))
+            c.core = require_grid(source, options.emission_core_grid, "vec3s");
+    }
+    c.channel_names = {"sigma_a"};
+    for (const auto& name : names) c.channel_names.push_back(name);
+    return c;
+}
 
-    // σa per density: option, else the metadata (grid, then file), else 1/m.
-    const bool sigma_a_from_file = !options.sigma_a_per_density_per_m;
-    if (options.sigma_a_per_density_per_m) {
-        medium.sigma_a_per_density_ = *options.sigma_a_per_density_per_m;
-    } else {
-        medium.sigma_a_per_density_ =
-            lookup_numeric(source, density, "pyre:sigma_a_per_density").value_or(1.0);
-    }
-    if (!std::isfinite(medium.sigma_a_per_density_) || medium.sigma_a_per_density_ < 0.0) {
-        const std::string got = "must be finite and >= 0 (got " + std::to_string(medium.sigma_a_per_density_) + ")";
-        if (sigma_a_from_file) throw Error(ErrorKind::InputFile, path + ": metadata pyre:sigma_a_per_density " + got);
+// σa per density: the option, else the metadata (density grid, then file), else 1/m.
+double read_sigma_a_per_density(const detail::MediumSource& source, const std::string& density,
+                                const MediumOptions& options) {
+    const bool from_file = !options.sigma_a_per_density_per_m;
+    const double k = from_file ? lookup_numeric(source, density, "pyre:sigma_a_per_density").value_or(1.0)
+                               : *options.sigma_a_per_density_per_m;
+    if (!std::isfinite(k) || k < 0.0) {
+        const std::string got = "must be finite and >= 0 (got " + std::to_string(k) + ")";
+        if (from_file) throw Error(ErrorKind::InputFile, source.path() + ": metadata pyre:sigma_a_per_density " + got);
         throw InvalidParameter("MediumOptions::sigma_a_per_density_per_m", got);
     }
+    return k;
+}
+
+// The lattice of `grids`: the union of their active boxes in the first one's space.
+// Extents in 64 bits: a legal file may hold voxels near both ends of the int range.
+struct LatticeExtent {
+    detail::LatticePlacement frame;
+    std::int64_t n[3] = {0, 0, 0};
+    double voxels() const { return double(n[0]) * double(n[1]) * double(n[2]); }
+};
+
+LatticeExtent lattice_extent(const detail::MediumSource& source, const std::vector<std::string>& grids) {
+    LatticeExtent e;
+    e.frame = source.placement(grids);
+    if (e.frame.box.empty()) {
+        std::string names;
+        for (const auto& g : grids) names += (names.empty() ? "" : ", ") + g;
+        throw Error(ErrorKind::InputFile,
+                    source.path() + ": grids " + names + " have no active voxels: the medium is empty");
+    }
+    for (int a = 0; a < 3; ++a) e.n[a] = std::int64_t(e.frame.box.max[a]) - std::int64_t(e.frame.box.min[a]) + 1;
+    return e;
+}
+
+// Emission channels 1..bands of each of `n` voxels (stride nc, σa in channel 0) from
+// temperatures T: σa × Planck per band (Kirchhoff, kirchhoff.hpp), times `scale`.
+void emission_from_temperature(const TemperatureTable& table, const float* T, long n, float scale, int bands,
+                               float* data, std::size_t nc) {
+#pragma omp parallel for schedule(static)
+    for (long v = 0; v < n; ++v) {
+        float* out = data + v * nc;
+        const float t = T[static_cast<std::size_t>(v)];
+        if (!(t > 0.0f) || out[0] == 0.0f) {  // T vetted by the caller: finite and >= 0
+            for (int b = 0; b < bands; ++b) out[1 + b] = 0.0f;
+            continue;
+        }
+        kirchhoff_emission(table, t, out[0] * scale, out + 1);
+    }
+}
+
+// Spectral mode from temperature: the chemiluminescence added to each band.
+// emission_core = w × c (c: the baker's RGB per unit radiance, its scale included, in the
+// grid's metadata), w = S·δ|∇φ|: w recovered by projection onto c, then spread over the
+// bands by the chemiluminescence spectrum, at this render's `scale`.
+void unfold_core_spectrum(const detail::MediumSource& source, const std::string& core, const float* core_rgb,
+                          long n, double scale, const SpectralBands& bands, float* data, std::size_t nc) {
+    double c[3];
+    const char* keys[3] = {"pyre:core_rgb_per_radiance_r", "pyre:core_rgb_per_radiance_g",
+                           "pyre:core_rgb_per_radiance_b"};
+    for (int k = 0; k < 3; ++k) {
+        const auto value = detail::numeric_value(source.metadata(core, keys[k]));
+        if (!value)
+            throw Error(ErrorKind::InputFile,
+                        source.path() + ": grid '" + core + "' has no " + keys[k] +
+                            " metadata, so spectral mode cannot spread it over wavelengths; "
+                            "re-bake it with pyre bake, or render it in rgb mode");
+        c[k] = *value;
+    }
+    const double cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+    if (!(cc > 0.0)) return;
+    const std::vector<double> fractions = Chemiluminescence::methane_air_stoichiometric().band_fractions(bands);
+    std::vector<float> k(static_cast<std::size_t>(bands.count));
+    for (int b = 0; b < bands.count; ++b)
+        k[static_cast<std::size_t>(b)] = static_cast<float>(scale * fractions[static_cast<std::size_t>(b)] / cc);
+    const float c0 = float(c[0]), c1 = float(c[1]), c2 = float(c[2]);
+#pragma omp parallel for schedule(static)
+    for (long v = 0; v < n; ++v) {
+        const float* q = core_rgb + v * 3;
+        const float w_cc = q[0] * c0 + q[1] * c1 + q[2] * c2;  // w × |c|²
+        if (w_cc == 0.0f) continue;
+        float* out = data + v * nc;
+        for (int b = 0; b < bands.count; ++b) out[1 + b] += w_cc * k[static_cast<std::size_t>(b)];
+    }
+}
+
+
+}  // namespace
+
+GridMedium GridMedium::from_source(const detail::MediumSource& source, const MediumOptions& options) {
+    const std::string& path = source.path();
+    const GridChoice grids = choose_grids(source, options);
+    GridMedium medium;
+    medium.mode_ = options.mode;
+    medium.channel_names_ = grids.channel_names;
+    medium.bands_ = grids.bands;
+    medium.sigma_a_per_density_ = read_sigma_a_per_density(source, grids.density, options);
     for (const char* key : {"pyre:emission_colour_space", "pyre:colour_space", "pyre:colorspace"}) {
-        medium.colour_space_ = lookup_string(source, emission, key);
+        medium.colour_space_ = lookup_string(source, grids.emission, key);
         if (!medium.colour_space_.empty()) break;
     }
     medium.adapting_white_K_ =
         detail::numeric_value(source.metadata("", "pyre:adapting_white_K")).value_or(0.0);
     medium.domain_box_ = read_domain_box(source);
 
-    // The lattice: the union of the read grids' active boxes in the first grid's space.
-    std::vector<std::string> read;
-    if (!emission.empty()) read.push_back(emission);
-    if (!temperature.empty()) read.push_back(temperature);
-    read.insert(read.end(), band_grids.begin(), band_grids.end());
-    if (!core.empty()) read.push_back(core);
-    if (!density.empty()) read.push_back(density);
-    const detail::LatticePlacement frame = source.placement(read);
-    if (frame.box.empty()) {
-        std::string names;
-        for (const auto& g : read) names += (names.empty() ? "" : ", ") + g;
-        throw Error(ErrorKind::InputFile,
-                    path + ": grids " + names + " have no active voxels: the medium is empty");
-    }
-    DenseLattice& L = medium.lattice_;
-    // Extents in 64 bits: a legal file may hold voxels near both ends of the int range.
-    std::int64_t extent[3];
-    for (int a = 0; a < 3; ++a) extent[a] = std::int64_t(frame.box.max[a]) - std::int64_t(frame.box.min[a]) + 1;
-    const double voxels = double(extent[0]) * double(extent[1]) * double(extent[2]);
-    L.channel_count = static_cast<int>(medium.channel_names_.size());
-    const std::string lattice = path + ": the medium's " + std::to_string(extent[0]) + "x" +
-                                std::to_string(extent[1]) + "x" + std::to_string(extent[2]) + " lattice of " +
-                                std::to_string(L.channel_count) + " channels";
     // The lattice, and the temporaries filled alongside it: the chemiluminescence's RGB
     // (3 floats a voxel) and a temperature grid (1), both held until the load ends.
+    const LatticeExtent extent = lattice_extent(source, grids.read());
+    const detail::LatticePlacement& frame = extent.frame;
+    const double voxels = extent.voxels();
+    DenseLattice& L = medium.lattice_;
+    L.channel_count = static_cast<int>(medium.channel_names_.size());
+    const std::string lattice = path + ": the medium's " + std::to_string(extent.n[0]) + "x" +
+                                std::to_string(extent.n[1]) + "x" + std::to_string(extent.n[2]) + " lattice of " +
+                                std::to_string(L.channel_count) + " channels";
     const double floats_per_voxel =
-        L.channel_count + (core.empty() ? 0 : 3) + (temperature.empty() ? 0 : 1);
+        L.channel_count + (grids.core.empty() ? 0 : 3) + (grids.temperature.empty() ? 0 : 1);
     const double load_bytes = voxels * floats_per_voxel * sizeof(float);
-    const MemoryLimit limit = options.memory_limit ? *options.memory_limit : MemoryLimit::of_this_process();
     if (load_bytes > 1.0e18)  // beyond any machine, and beyond 64-bit sizes
         throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
     medium.load_peak_bytes_ = static_cast<std::uint64_t>(load_bytes);
+    const MemoryLimit limit = options.memory_limit ? *options.memory_limit : MemoryLimit::of_this_process();
     require_memory(options.held_bytes == 0
                        ? lattice
                        : lattice + " (with the " + format_bytes(options.held_bytes) + " the caller holds)",
                    medium.load_peak_bytes_ + options.held_bytes, limit, ErrorKind::InputFile);
-    L.nx = int(extent[0]);
-    L.ny = int(extent[1]);
-    L.nz = int(extent[2]);
+    L.nx = int(extent.n[0]);
+    L.ny = int(extent.n[1]);
+    L.nz = int(extent.n[2]);
     L.voxel_size_m = frame.voxel_size_m;
     L.world_origin = frame.world_origin;
     allocate_zeroed(L.data, static_cast<std::size_t>(voxels) * L.channel_count);
     const std::size_t nc = static_cast<std::size_t>(L.channel_count);
+    const long n = static_cast<long>(voxels);
     float* data = L.data.data();
 
-    medium.has_density_ = !density.empty();
+    medium.has_density_ = !grids.density.empty();
     const auto require_valid = [&](const std::string& grid, const float* values, std::size_t stride,
                                    std::size_t offset, int width, bool non_negative) {
         require_valid_values(path, grid, L, values, stride, offset, width, non_negative);
     };
-    if (!density.empty()) {
+    if (medium.has_density_) {
         // Checked before σa scales it: σa = 0 would hide nothing (0 × NaN is NaN) but
         // a negative density would turn into a negative σa.
-        source.fill(density, frame, data, nc, 0, 1.0f);
-        require_valid(density, data, nc, 0, 1, /*non_negative=*/true);
+        source.fill(grids.density, frame, data, nc, 0, 1.0f);
+        require_valid(grids.density, data, nc, 0, 1, /*non_negative=*/true);
         const float k = static_cast<float>(medium.sigma_a_per_density_);
-        const long n = static_cast<long>(voxels);
 #pragma omp parallel for schedule(static)
         for (long v = 0; v < n; ++v) data[static_cast<std::size_t>(v) * nc] *= k;
     }
-    if (!emission.empty()) {
-        source.fill(emission, frame, data, nc, 1, 1.0f);
-        require_valid(emission, data, nc, 1, 3, /*non_negative=*/false);  // wide-gamut RGB may be < 0
+    if (!grids.emission.empty()) {
+        source.fill(grids.emission, frame, data, nc, 1, 1.0f);
+        require_valid(grids.emission, data, nc, 1, 3, /*non_negative=*/false);  // wide-gamut RGB may be < 0
     }
     // The chemiluminescence, resampled onto the lattice (three floats per voxel).
     LatticeData core_rgb;
-    if (!core.empty()) {
+    if (!grids.core.empty()) {
         allocate_zeroed(core_rgb, static_cast<std::size_t>(voxels) * 3);
-        source.fill(core, frame, core_rgb.data(), 3, 0, 1.0f);
-        require_valid(core, core_rgb.data(), 3, 0, 3, /*non_negative=*/false);
+        source.fill(grids.core, frame, core_rgb.data(), 3, 0, 1.0f);
+        require_valid(grids.core, core_rgb.data(), 3, 0, 3, /*non_negative=*/false);
     }
-    if (!core.empty() && !emission.empty()) {
+    if (!grids.core.empty() && !grids.emission.empty()) {
         // rgb: emission + emission_core, the march still fetches four channels.
-        const long n = static_cast<long>(voxels);
         const float* c = core_rgb.data();
 #pragma omp parallel for schedule(static)
         for (long v = 0; v < n; ++v)
             for (int k = 0; k < 3; ++k) data[static_cast<std::size_t>(v) * nc + 1 + k] += c[v * 3 + k];
     }
-    for (std::size_t b = 0; b < band_grids.size(); ++b) {
-        source.fill(band_grids[b], frame, data, nc, 1 + b, 1.0f);
-        require_valid(band_grids[b], data, nc, 1 + b, 1, /*non_negative=*/true);
+    for (std::size_t b = 0; b < grids.band_grids.size(); ++b) {
+        source.fill(grids.band_grids[b], frame, data, nc, 1 + b, 1.0f);
+        require_valid(grids.band_grids[b], data, nc, 1 + b, 1, /*non_negative=*/true);
     }
-    if (!temperature.empty()) {
-        // Emission = σa × Planck per band (kirchhoff.hpp), through the black-body band table.
+    if (!grids.temperature.empty()) {
         const double scale =
             options.spectral_emission_scale
                 ? *options.spectral_emission_scale
                 : detail::numeric_value(source.metadata("", "pyre:emission_scale")).value_or(1.0);
-        const TemperatureTable& table = band_table(medium.bands_);
         // Kelvin per grid unit (Blender's 0–1 = 0–1000 K grids carry 1000).
         const float kelvin_per_unit = static_cast<float>(
             detail::numeric_value(source.metadata("", "pyre:temperature_scale")).value_or(1.0));
         LatticeData T;
         allocate_zeroed(T, static_cast<std::size_t>(voxels));
-        source.fill(temperature, frame, T.data(), 1, 0, kelvin_per_unit);
-        require_valid(temperature, T.data(), 1, 0, 1, /*non_negative=*/true);
-        const long n = static_cast<long>(voxels);
-        const int bands = medium.bands_.count;
-        const float fscale = static_cast<float>(scale);
-#pragma omp parallel for schedule(static)
-        for (long v = 0; v < n; ++v) {
-            float* out = data + v * nc;
-            const float t = T[static_cast<std::size_t>(v)];
-            if (!(t > 0.0f) || out[0] == 0.0f) {  // T vetted above: finite and >= 0
-                for (int b = 0; b < bands; ++b) out[1 + b] = 0.0f;
-                continue;
-            }
-            kirchhoff_emission(table, t, out[0] * fscale, out + 1);
-        }
-        if (!core.empty()) {
-            // emission_core = w × c (c: the baker's RGB per unit radiance, its scale
-            // included), w = S·δ|∇φ|: w recovered by projection onto c, then spread
-            // over the bands by the chemiluminescence spectrum, at this render's scale.
-            double c[3];
-            const char* keys[3] = {"pyre:core_rgb_per_radiance_r", "pyre:core_rgb_per_radiance_g",
-                                   "pyre:core_rgb_per_radiance_b"};
-            for (int k = 0; k < 3; ++k) {
-                const auto value = detail::numeric_value(source.metadata(core, keys[k]));
-                if (!value)
-                    throw Error(ErrorKind::InputFile,
-                                path + ": grid '" + core + "' has no " + keys[k] +
-                                    " metadata, so spectral mode cannot spread it over wavelengths; "
-                                    "re-bake it with pyre bake, or render it in rgb mode");
-                c[k] = *value;
-            }
-            const double cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-            if (cc > 0.0) {
-                const std::vector<double> fractions =
-                    Chemiluminescence::methane_air_stoichiometric().band_fractions(medium.bands_);
-                std::vector<float> k(static_cast<std::size_t>(bands));
-                for (int b = 0; b < bands; ++b)
-                    k[static_cast<std::size_t>(b)] = static_cast<float>(scale * fractions[static_cast<std::size_t>(b)] / cc);
-                const float c0 = float(c[0]), c1 = float(c[1]), c2 = float(c[2]);
-                const float* e = core_rgb.data();
-#pragma omp parallel for schedule(static)
-                for (long v = 0; v < n; ++v) {
-                    const float* q = e + v * 3;
-                    const float w_cc = q[0] * c0 + q[1] * c1 + q[2] * c2;  // w × |c|²
-                    if (w_cc == 0.0f) continue;
-                    float* out = data + v * nc;
-                    for (int b = 0; b < bands; ++b) out[1 + b] += w_cc * k[static_cast<std::size_t>(b)];
-                }
-            }
-        }
+        source.fill(grids.temperature, frame, T.data(), 1, 0, kelvin_per_unit);
+        require_valid(grids.temperature, T.data(), 1, 0, 1, /*non_negative=*/true);
+        emission_from_temperature(band_table(medium.bands_), T.data(), n, static_cast<float>(scale),
+                                  medium.bands_.count, data, nc);
+        if (!grids.core.empty())
+            unfold_core_spectrum(source, grids.core, core_rgb.data(), n, scale, medium.bands_, data, nc);
     }
     medium.finish();
     return medium;
