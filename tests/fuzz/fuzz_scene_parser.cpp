@@ -1,6 +1,7 @@
-// libFuzzer harness: the scene parser (standalone/sim/scene_file.hpp) on any text. A
+// libFuzzer harness: the scene parser (standalone/scene/scene_file.hpp) on any text. A
 // scene that parses must write back (scene_to_toml) to text that parses to the same
 // scene: a write-back that does not parse or differs is a finding like a crash.
+#include "fuzz_tally.hpp"
 #include "pyre/core/error.hpp"
 #include "scene/scene_file.hpp"
 
@@ -9,6 +10,8 @@
 #include <string_view>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    static pyre::fuzz::Tally tally("fuzz_scene_parser", {"parsed"});
+    tally.input();
     const std::string_view text(reinterpret_cast<const char*>(data), size);
     pyre::sim::Scene scene;
     try {
@@ -16,6 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const pyre::Error&) {
         return 0;  // rejected with pyre's error: the expected outcome for most inputs
     }
+    tally.reached(0);
     // Accepted: what pyre writes back must parse (an exception escaping here is a
     // finding) and write back the same.
     const std::string written = pyre::sim::scene_to_toml(scene);
