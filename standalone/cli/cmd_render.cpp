@@ -266,7 +266,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 std::string vec_str(const Vec3& v) { return fmt::format("{:.9g},{:.9g},{:.9g}", v.x, v.y, v.z); }
 
-// One camera for the whole sequence: given, or framing the first frame.
 // One camera for the whole sequence: given, or framing the first frame (its room when
 // there are walls, else its medium).
 Camera sequence_camera(const RenderOptions& o, const GridMedium& first, bool walls_on) {
@@ -308,6 +307,180 @@ void meter_frame(ExposureMeter& meter, const Plan& plan, const RenderOptions& o,
     meter.add(render(medium, preview, f.settings), plan.pipeline->luminance_weights(f.space));
 }
 
+// One run of `pyre render` over its frames, in stages: load a frame's medium (the
+// first one sets the camera for all), render it, and write it with its exposure. A PNG
+// without --exposure EV gets one exposure for the whole run, metered on a preview
+// render of every frame (display_exposure.hpp) before any PNG is written; every frame's
+// image is held until then when they all fit in --exposure-memory, else each frame is
+// loaded twice (a metering pass first).
+class SequenceRender {
+  public:
+    SequenceRender(const RenderOptions& o, const GlobalOptions& g, Plan& plan)
+        : o_(o), g_(g), plan_(plan), png_exposure_EV_(plan.exposure_EV) {
+        const std::size_t image_bytes = std::size_t(o.width) * std::size_t(o.height) * 3 * sizeof(float);
+        auto_exposure_ = plan.kind == OutputKind::Png && !plan.exposure_EV;
+        hold_images_ = auto_exposure_ &&
+                       double(plan.frames.size() * image_bytes) <= o.exposure_memory_MiB * 1048576.0;
+        // Counted with each frame's medium against the memory limit: this process as it
+        // stands (libraries, colour pipeline, the caller's image reservation) and the
+        // images held beyond the reservation's one.
+        plan_.medium.held_bytes =
+            resident_bytes_of_this_process() + (hold_images_ ? (plan.frames.size() - 1) * image_bytes : 0);
+    }
+
+    void run() {
+        if (!auto_exposure_) {
+            for (const FramePaths& frame : plan_.frames) {
+                Rendered r = render_frame(frame, /*add_to_meter=*/false);
+                write_frame(r);
+            }
+        } else if (hold_images_) {
+            std::vector<Rendered> held;
+            held.reserve(plan_.frames.size());
+            for (const FramePaths& frame : plan_.frames) held.push_back(render_frame(frame, /*add_to_meter=*/true));
+            set_metered_exposure();
+            for (Rendered& r : held) write_frame(r);
+        } else {
+            const auto meter_start = std::chrono::steady_clock::now();
+            for (const FramePaths& frame : plan_.frames) {
+                const GridMedium medium = load(frame);  // sets the camera on the first frame
+                meter_frame(meter_, plan_, o_, medium, *camera_);
+            }
+            set_metered_exposure();
+            if (!g_.quiet) std::fprintf(stderr, "pyre render: metering pass %.3f s\n", seconds_since(meter_start));
+            for (const FramePaths& frame : plan_.frames) {
+                Rendered r = render_frame(frame, /*add_to_meter=*/false);
+                write_frame(r);
+            }
+        }
+        if (!g_.quiet)
+            std::fprintf(stderr, "pyre render: peak memory %s (measured: VmHWM)\n",
+                         format_bytes(peak_resident_bytes_of_this_process()).c_str());
+    }
+
+  private:
+    struct Rendered {
+        const FramePaths* frame;
+        Image image;
+        RenderStats stats;
+        double load_s;
+        ImageMetadata meta;                // all but the exposure's
+        std::optional<std::string> walls;  // the room lit, when there are walls
+    };
+
+    bool walls_on() const { return plan_.settings.walls.method != WallMethod::None; }
+
+    // A frame's medium through pyre's own VDB decoder (what it does not read goes
+    // through OpenVDB); the first one sets the sequence's camera.
+    GridMedium load(const FramePaths& frame) {
+        GridMedium medium = GridMedium::load(frame.input, plan_.medium, &read_medium_with_openvdb);
+        if (!camera_) {
+            camera_ = sequence_camera(o_, medium, walls_on());
+            if (!g_.quiet)
+                std::fprintf(stderr, "pyre render: about %s of memory at peak (estimated)\n",
+                             format_bytes(plan_.medium.held_bytes + medium.load_peak_bytes()).c_str());
+        }
+        return medium;
+    }
+
+    Rendered render_frame(const FramePaths& frame, bool add_to_meter) {
+        const auto load_start = std::chrono::steady_clock::now();
+        const GridMedium medium = load(frame);
+        const double load_s = seconds_since(load_start);
+        const WallRoom room = wall_room(medium);
+        if (add_to_meter) meter_frame(meter_, plan_, o_, medium, *camera_);
+        const auto [settings, space] = frame_colour(plan_, o_, medium);
+        const long tiles = static_cast<long>((o_.width + settings.tile_px - 1) / settings.tile_px) *
+                           ((o_.height + settings.tile_px - 1) / settings.tile_px);
+        Progress progress(fmt::format("render {}", fs::path(frame.output).filename().string()), tiles, g_.quiet);
+        RenderStats stats;
+        Image image = render(medium, *camera_, settings, &stats, [&](long, long) { progress.advance(1); });
+        progress.finish();
+        image.colour_space = space;
+        // EXR: the raw integral, times 2^EV only for an explicit --exposure EV.
+        if (plan_.kind == OutputKind::Exr && plan_.exposure_EV) {
+            const float gain = static_cast<float>(std::exp2(*plan_.exposure_EV));
+            for (float& v : image.pixels) v *= gain;
+        }
+        std::optional<std::string> walls;
+        if (walls_on())
+            walls = describe_wall_room(room) + (room.from_domain ? "" : " (the file records no simulation domain)");
+        ImageMetadata meta = frame_metadata(frame, medium, room, stats);
+        return Rendered{&frame, std::move(image), stats, load_s, std::move(meta), std::move(walls)};
+    }
+
+    // What the image records of how it was made (all but the exposure, set at writing).
+    ImageMetadata frame_metadata(const FramePaths& frame, const GridMedium& medium, const WallRoom& room,
+                                 const RenderStats& stats) const {
+        return {
+            {"pyre:version", version_string()},
+            {"pyre:source", frame.input},
+            {"pyre:camera_eye", vec_str(camera_->eye())},
+            {"pyre:camera_look_at", vec_str(camera_->look_at())},
+            {"pyre:camera_up", vec_str(camera_->up_hint())},
+            {"pyre:camera_hfov_deg", fmt::format("{:.9g}", camera_->hfov_deg())},
+            {"pyre:step_m", fmt::format("{:.9g}", stats.step_m)},
+            {"pyre:quadrature", name_of(kQuadratureNames, o_.quadrature)},
+            {"pyre:mode", name_of(kMediumModeNames, o_.mode)},
+            {"pyre:bands", medium.mode() == MediumMode::Spectral
+                               ? fmt::format("{} over {}-{} nm", medium.bands().count,
+                                             medium.bands().lambda_min_nm, medium.bands().lambda_max_nm)
+                               : std::string("rgb")},
+            {"pyre:walls", name_of(kWallMethodNames, o_.walls)},
+            {"pyre:wall_box", walls_on() ? describe_wall_room(room) : std::string("none")},
+            {"pyre:sigma_a_per_density", fmt::format("{:.9g}", medium.sigma_a_per_density())},
+            {"pyre:samples", fmt::format("{}", stats.samples)},
+            {"pyre:ocio_config", plan_.pipeline->description()},
+        };
+    }
+
+    void write_frame(Rendered& r) {
+        const double exposure_EV =
+            plan_.kind == OutputKind::Png ? *png_exposure_EV_ : plan_.exposure_EV.value_or(0.0);
+        r.meta.emplace_back("pyre:exposure_EV", fmt::format("{:.9g}", exposure_EV));
+        r.meta.emplace_back("pyre:exposure",
+                            auto_exposure_ ? fmt::format("auto: emission-weighted mean luminance {:.9g} of {} "
+                                                         "frame(s) shown at Y = {}", meter_.weighted_mean_luminance(),
+                                                         plan_.frames.size(), auto_exposure_target_Y)
+                                           : std::string(plan_.exposure_EV ? "given" : "none (raw)"));
+        const auto write_start = std::chrono::steady_clock::now();
+        if (plan_.kind == OutputKind::Exr)
+            write_exr(r.frame->output, r.image, r.meta, o_.half ? ExrPixel::Half : ExrPixel::Float);
+        else
+            write_display_png(r.frame->output, r.image, *plan_.pipeline, plan_.display, plan_.view, exposure_EV,
+                              r.meta);
+        if (!g_.quiet)
+            std::fprintf(stderr,
+                         "pyre render: %s (%dx%d, %s, step %.4g m, %.3g M samples; load %.3f s, "
+                         "march %.3f s, write %.3f s)\n",
+                         r.frame->output.c_str(), r.image.width, r.image.height, name_of(kMediumModeNames, o_.mode),
+                         r.stats.step_m, double(r.stats.samples) / 1e6, r.load_s, r.stats.seconds,
+                         seconds_since(write_start));
+        if (!g_.quiet && r.walls)
+            std::fprintf(stderr, "pyre render: walls (%s) on the %s\n", name_of(kWallMethodNames, o_.walls),
+                         r.walls->c_str());
+    }
+
+    void set_metered_exposure() {
+        png_exposure_EV_ = meter_.exposure_EV().value_or(0.0);
+        if (!g_.quiet)
+            std::fprintf(stderr,
+                         "pyre render: exposure auto: %.4f EV (emission-weighted mean luminance %.6g over %zu "
+                         "frame(s)%s)\n",
+                         *png_exposure_EV_, meter_.weighted_mean_luminance(), plan_.frames.size(),
+                         meter_.exposure_EV() ? "" : "; nothing emits: 0 EV");
+    }
+
+    const RenderOptions& o_;
+    const GlobalOptions& g_;
+    Plan& plan_;
+    bool auto_exposure_ = false;
+    bool hold_images_ = false;
+    std::optional<Camera> camera_;
+    ExposureMeter meter_;
+    std::optional<double> png_exposure_EV_;
+};
+
 int run_render(const RenderOptions& o, const GlobalOptions& g) {
     Plan plan = make_plan(o, g);
     // The image, its encoding and the decoder's node buffers, on huge pages already
@@ -318,148 +491,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     const std::size_t pixels = std::size_t(o.width) * std::size_t(o.height);
     const std::size_t heap_bytes = pixels * 3 * (sizeof(float) + 2) + (std::size_t(4) << 20);
     const detail::HeapReservation heap(heap_bytes, heap_bytes);
-    // PNG without --exposure EV: one exposure for the whole run, metered on a preview
-    // render of every frame (display_exposure.hpp) before any PNG is written; every
-    // frame's image held until then when they fit in --exposure-memory.
-    const bool auto_exposure = plan.kind == OutputKind::Png && !plan.exposure_EV;
-    const std::size_t image_bytes = pixels * 3 * sizeof(float);
-    const bool hold_images =
-        auto_exposure && double(plan.frames.size() * image_bytes) <= o.exposure_memory_MiB * 1048576.0;
-    // Counted with each frame's medium against the memory limit: this process as it
-    // stands (libraries, colour pipeline, the image reservation above) and the images
-    // held beyond the reservation's one.
-    plan.medium.held_bytes =
-        resident_bytes_of_this_process() + (hold_images ? (plan.frames.size() - 1) * image_bytes : 0);
-    std::optional<Camera> camera;
-    const auto load = [&](const FramePaths& frame) {
-        // pyre's own VDB decoder; what it does not read goes through OpenVDB.
-        GridMedium medium = GridMedium::load(frame.input, plan.medium, &read_medium_with_openvdb);
-        if (!camera) {
-            camera = sequence_camera(o, medium, plan.settings.walls.method != WallMethod::None);
-            if (!g.quiet)
-                std::fprintf(stderr, "pyre render: about %s of memory at peak (estimated)\n",
-                             format_bytes(plan.medium.held_bytes + medium.load_peak_bytes()).c_str());
-        }
-        return medium;
-    };
-    ExposureMeter meter;
-    std::optional<double> png_exposure_EV = plan.exposure_EV;
-
-    struct Rendered {
-        const FramePaths* frame;
-        Image image;
-        RenderStats stats;
-        double load_s;
-        ImageMetadata meta;  // all but the exposure's
-        std::optional<std::string> walls;  // the room lit, when there are walls
-    };
-    const auto render_frame = [&](const FramePaths& frame, bool add_to_meter) {
-        const auto load_start = std::chrono::steady_clock::now();
-        const GridMedium medium = load(frame);
-        const double load_s = seconds_since(load_start);
-        const bool walls_on = plan.settings.walls.method != WallMethod::None;
-        const WallRoom room = wall_room(medium);
-        if (add_to_meter) meter_frame(meter, plan, o, medium, *camera);
-        const auto [settings, space] = frame_colour(plan, o, medium);
-        const long tiles = static_cast<long>((o.width + settings.tile_px - 1) / settings.tile_px) *
-                           ((o.height + settings.tile_px - 1) / settings.tile_px);
-        Progress progress(fmt::format("render {}", fs::path(frame.output).filename().string()), tiles, g.quiet);
-        RenderStats stats;
-        Image image = render(medium, *camera, settings, &stats, [&](long, long) { progress.advance(1); });
-        progress.finish();
-        image.colour_space = space;
-        // EXR: the raw integral, times 2^EV only for an explicit --exposure EV.
-        if (plan.kind == OutputKind::Exr && plan.exposure_EV) {
-            const float gain = static_cast<float>(std::exp2(*plan.exposure_EV));
-            for (float& v : image.pixels) v *= gain;
-        }
-        ImageMetadata meta{
-            {"pyre:version", version_string()},
-            {"pyre:source", frame.input},
-            {"pyre:camera_eye", vec_str(camera->eye())},
-            {"pyre:camera_look_at", vec_str(camera->look_at())},
-            {"pyre:camera_up", vec_str(camera->up_hint())},
-            {"pyre:camera_hfov_deg", fmt::format("{:.9g}", camera->hfov_deg())},
-            {"pyre:step_m", fmt::format("{:.9g}", stats.step_m)},
-            {"pyre:quadrature", name_of(kQuadratureNames, o.quadrature)},
-            {"pyre:mode", name_of(kMediumModeNames, o.mode)},
-            {"pyre:bands", medium.mode() == MediumMode::Spectral
-                               ? fmt::format("{} over {}-{} nm", medium.bands().count,
-                                             medium.bands().lambda_min_nm, medium.bands().lambda_max_nm)
-                               : std::string("rgb")},
-            {"pyre:walls", name_of(kWallMethodNames, o.walls)},
-            {"pyre:wall_box", walls_on ? describe_wall_room(room) : std::string("none")},
-            {"pyre:sigma_a_per_density", fmt::format("{:.9g}", medium.sigma_a_per_density())},
-            {"pyre:samples", fmt::format("{}", stats.samples)},
-            {"pyre:ocio_config", plan.pipeline->description()},
-        };
-        std::optional<std::string> walls;
-        if (walls_on)
-            walls = describe_wall_room(room) + (room.from_domain ? "" : " (the file records no simulation domain)");
-        return Rendered{&frame, std::move(image), stats, load_s, std::move(meta), std::move(walls)};
-    };
-    const auto write_frame = [&](Rendered& r) {
-        const double exposure_EV = plan.kind == OutputKind::Png ? *png_exposure_EV : plan.exposure_EV.value_or(0.0);
-        r.meta.emplace_back("pyre:exposure_EV", fmt::format("{:.9g}", exposure_EV));
-        r.meta.emplace_back("pyre:exposure",
-                            auto_exposure ? fmt::format("auto: emission-weighted mean luminance {:.9g} of {} "
-                                                        "frame(s) shown at Y = {}", meter.weighted_mean_luminance(),
-                                                        plan.frames.size(), auto_exposure_target_Y)
-                                          : std::string(plan.exposure_EV ? "given" : "none (raw)"));
-        const auto write_start = std::chrono::steady_clock::now();
-        if (plan.kind == OutputKind::Exr)
-            write_exr(r.frame->output, r.image, r.meta, o.half ? ExrPixel::Half : ExrPixel::Float);
-        else
-            write_display_png(r.frame->output, r.image, *plan.pipeline, plan.display, plan.view, exposure_EV, r.meta);
-        if (!g.quiet)
-            std::fprintf(stderr,
-                         "pyre render: %s (%dx%d, %s, step %.4g m, %.3g M samples; load %.3f s, "
-                         "march %.3f s, write %.3f s)\n",
-                         r.frame->output.c_str(), r.image.width, r.image.height, name_of(kMediumModeNames, o.mode), r.stats.step_m,
-                         double(r.stats.samples) / 1e6, r.load_s, r.stats.seconds, seconds_since(write_start));
-        if (!g.quiet && r.walls)
-            std::fprintf(stderr, "pyre render: walls (%s) on the %s\n", name_of(kWallMethodNames, o.walls), r.walls->c_str());
-    };
-    const auto metered = [&] {
-        png_exposure_EV = meter.exposure_EV().value_or(0.0);
-        if (!g.quiet)
-            std::fprintf(stderr,
-                         "pyre render: exposure auto: %.4f EV (emission-weighted mean luminance %.6g over %zu "
-                         "frame(s)%s)\n",
-                         *png_exposure_EV, meter.weighted_mean_luminance(), plan.frames.size(),
-                         meter.exposure_EV() ? "" : "; nothing emits: 0 EV");
-    };
-
-    if (!auto_exposure) {
-        for (const FramePaths& frame : plan.frames) {
-            Rendered r = render_frame(frame, false);
-            write_frame(r);
-        }
-    } else if (hold_images) {
-        // Every frame rendered and metered, held, then written with the one exposure.
-        std::vector<Rendered> held;
-        held.reserve(plan.frames.size());
-        for (const FramePaths& frame : plan.frames) held.push_back(render_frame(frame, true));
-        metered();
-        for (Rendered& r : held) write_frame(r);
-    } else {
-        // Too many pixels to hold: a metering pass over every frame first, then each
-        // frame is loaded again, rendered and written.
-        const auto meter_start = std::chrono::steady_clock::now();
-        for (const FramePaths& frame : plan.frames) {
-            const GridMedium medium = load(frame);  // sets the camera on the first frame
-            meter_frame(meter, plan, o, medium, *camera);
-        }
-        metered();
-        if (!g.quiet) std::fprintf(stderr, "pyre render: metering pass %.3f s\n", seconds_since(meter_start));
-        for (const FramePaths& frame : plan.frames) {
-            Rendered r = render_frame(frame, false);
-            write_frame(r);
-        }
-    }
-    if (!g.quiet)
-        std::fprintf(stderr, "pyre render: peak memory %s (measured: VmHWM)\n",
-                     format_bytes(peak_resident_bytes_of_this_process()).c_str());
+    SequenceRender(o, g, plan).run();
     return 0;
 }
 
