@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # A long fuzzing run of one harness of the sanitizer build (scripts/sanitize.sh first):
-#   scripts/fuzz.sh vdb_decoder|scene_parser|checkpoint|ocio_config [SECONDS]   (default 3600)
+#   scripts/fuzz.sh vdb_decoder|scene_parser|checkpoint|ocio_config [SECONDS [LIBFUZZER FLAGS...]]
+# SECONDS defaults to 3600; flags such as -runs=1000000 (stop after that many
+# executions) or -jobs=N pass through to libFuzzer.
 # The corpus grows in build-sanitize/fuzz-work/NAME/corpus_NAME; findings land in
 # .../findings_NAME/ (crash-*, timeout-*, oom-*) and end the run with a non-zero exit.
 set -euo pipefail
@@ -12,4 +14,4 @@ harness=$build/tests/fuzz/fuzz_$name
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 exec "$root/tests/fuzz/run_fuzz.sh" "$harness" "$name" "${2:-3600}" "$build/tests/fuzz/fuzz_seeds" \
-  "$build/standalone/pyre" "$root" "$build/fuzz-work/$name"
+  "$build/standalone/pyre" "$root" "$build/fuzz-work/$name" "${@:3}"

@@ -23,5 +23,5 @@ endfunction()
 
 pyre_add_fuzzer(vdb_decoder pyre_io)
 pyre_add_fuzzer(scene_parser pyre_scene)
-pyre_add_fuzzer(checkpoint pyre_simulate_io)
+pyre_add_fuzzer(checkpoint pyre_simulate_io ZLIB::ZLIB)
 pyre_add_fuzzer(ocio_config pyre_colour)

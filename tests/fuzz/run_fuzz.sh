@@ -2,10 +2,11 @@
 # Runs one libFuzzer harness for a bounded time on a seed corpus made here, and prints
 # libFuzzer's final statistics (executions, edge coverage). CTest's `fuzz` label runs each
 # harness for 30 s this way; scripts/fuzz.sh runs them for as long as asked.
-# Usage: run_fuzz.sh HARNESS NAME SECONDS FUZZ_SEEDS PYRE SOURCE_DIR [WORK_DIR]
+# Usage: run_fuzz.sh HARNESS NAME SECONDS FUZZ_SEEDS PYRE SOURCE_DIR [WORK_DIR [LIBFUZZER FLAGS...]]
 set -euo pipefail
 harness=$1 name=$2 seconds=$3 seeds=$4 pyre=$5 src=$6
 work=${7:-$(mktemp -d)}
+shift $(( $# < 7 ? $# : 7 ))
 corpus=$work/corpus_$name
 mkdir -p "$corpus" "$work/findings_$name"
 case $name in
@@ -37,4 +38,4 @@ esac
 # the run; inputs that are merely rejected are not findings.
 cd "$work/findings_$name"
 exec "$harness" "$corpus" -max_total_time="$seconds" -max_len=262144 -timeout=20 -rss_limit_mb=3072 \
-  -print_final_stats=1 -artifact_prefix="$work/findings_$name/"
+  -print_final_stats=1 -artifact_prefix="$work/findings_$name/" "$@"
