@@ -6,6 +6,7 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -346,7 +347,43 @@ Scene read_scene(const toml::table& root, const std::string& source, const Scene
 
 namespace {
 
+// toml++ nests a table per segment of a dotted key (`a.b.c = 1`, `[a.b.c]`) by
+// recursion, with no limit of its own (arrays and inline tables stop at 256 levels):
+// some ten thousand segments on one line overflow the stack. A key cannot span lines,
+// so a line with more separators than this, outside strings and comments, is refused
+// before parsing. Scenes use two; the bound also counts the decimal points of numbers.
+constexpr int kMaxDotsPerLine = 1000;
+
+void require_shallow_keys(std::string_view text, const std::string& source_name) {
+    int line = 1, dots = 0;
+    char quote = 0;        // inside a '...' or "..." string (one-line strings only)
+    bool comment = false;  // after an unquoted '#'
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (c == '\n') {
+            ++line;
+            dots = 0;
+            quote = 0;
+            comment = false;
+            continue;
+        }
+        if (comment) continue;
+        if (quote) {
+            if (c == '\\' && quote == '"') ++i;  // an escape: the next character is literal
+            else if (c == quote) quote = 0;
+            continue;
+        }
+        if (c == '#') comment = true;
+        else if (c == '"' || c == '\'') quote = c;
+        else if (c == '.' && ++dots > kMaxDotsPerLine)
+            throw Error(ErrorKind::InputFile,
+                        fmt::format("{}:{}: not a valid scene file: more than {} dots on one line outside strings "
+                                    "(keys nested deeper than any scene)", source_name, line, kMaxDotsPerLine));
+    }
+}
+
 Scene parse_over(std::string_view toml_text, const std::string& source_name, const Scene& base) {
+    require_shallow_keys(toml_text, source_name);
     toml::table root;
     try {
         root = toml::parse(toml_text, source_name);
@@ -364,6 +401,11 @@ Scene parse_scene(std::string_view toml_text, const std::string& source_name) {
 }
 
 Scene load_scene_file(const std::string& path) {
+    // A directory, FIFO or device would read as empty (the default scene) or block.
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("{}: not a regular file (a directory, FIFO or device): a scene is a TOML file", path));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(ErrorKind::InputFile, fmt::format("{}: cannot open scene file (no such file or unreadable)", path));
     std::ostringstream text;

@@ -1,7 +1,8 @@
 // `pyre bake` on damaged files: every grid is decoded by pyre before OpenVDB's reader
 // sees it, so a corrupt block size (the blosc and zip headers OpenVDB trusts) is exit 3
 // naming the file, never a crash. The mutants: every size field of every blosc chunk
-// header set to a large value, and seeded random bit flips over the whole file.
+// header set to a large value, and seeded random bit flips over the whole file. Inputs
+// that are FIFOs, devices or directories (VDBs, scenes, OCIO configs) are refused at once.
 #include "support/scratch_dir.hpp"
 #include "pyre/openvdb/grid_io.hpp"
 
@@ -152,5 +153,37 @@ TEST_CASE("pyre bake and render refuse a FIFO at once (exit 3), never block on i
         CHECK_THAT(slurp(err), Catch::Contains("pipe.vdb: not a regular file"));
         CHECK(!fs::exists(dir / "out.vdb"));
         CHECK(!fs::exists(dir / "out.png"));
+    }
+}
+
+TEST_CASE("a scene or OCIO config that is a FIFO, a device or a directory is refused at once",
+          "[simulate][cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("special_inputs");
+    REQUIRE(::mkfifo((dir / "pipe.toml").c_str(), 0600) == 0);
+    fs::create_directories(dir / "folder.toml");
+    struct Case {
+        std::string args;
+        int code;
+        std::string message;
+    };
+    // The FIFOs and /dev/zero used to block for ever; the directory and /dev/null read as
+    // an empty scene, so the default scene ran with exit 0.
+    const std::vector<Case> cases = {
+        {"simulate pipe.toml -o out --frames 1", 3, "pipe.toml: not a regular file"},
+        {"simulate /dev/zero -o out --frames 1", 3, "/dev/zero: not a regular file"},
+        {"simulate /dev/null -o out --frames 1", 3, "/dev/null: not a regular file"},
+        {"simulate folder.toml -o out --frames 1", 3, "folder.toml: not a regular file"},
+        {"--ocio pipe.toml simulate -o out --frames 1", 6, "OCIO config 'pipe.toml' cannot be used: not a regular file"},
+    };
+    for (const Case& c : cases) {
+        const fs::path err = dir / "err.txt";
+        const std::string cmd = "cd '" + dir.string() + "' && env -u OCIO timeout 20 '" + PYRE_BINARY + "' -q " +
+                                c.args + " 2>'" + err.string() + "'";
+        const int status = std::system(cmd.c_str());
+        INFO(c.args << ": " << slurp(err));
+        REQUIRE(WIFEXITED(status));
+        CHECK(WEXITSTATUS(status) == c.code);
+        CHECK_THAT(slurp(err), Catch::Contains(c.message));
+        CHECK(!fs::exists(dir / "out"));
     }
 }

@@ -169,6 +169,22 @@ TEST_CASE("a negative zero in a vector is written back as a float and keeps its 
     CHECK(scene_to_toml(again) == text);
 }
 
+TEST_CASE("keys nested deeper than any scene are refused before parsing, naming the line", "[scene]") {
+    // 50,000 segments of a dotted key (or table header) overflowed the stack inside the
+    // TOML parser: a segfault, where 20,000 still parsed.
+    std::string dotted = "name = \"deep\"\n";
+    for (int i = 0; i < 50000; ++i) dotted += "a.";
+    const std::string header = "[" + dotted.substr(dotted.find('\n') + 1) + "a]\n";
+    dotted += "a = 1\n";
+    for (const std::string& text : {dotted, header})
+        CHECK_THROWS_WITH(parse_scene(text, "deep.toml"),
+                          Contains(":2: not a valid scene file: more than 1000 dots on one line") ||
+                              Contains("deep.toml:1: not a valid scene file: more than 1000 dots"));
+    // Dots inside strings and comments do not count.
+    std::string quoted = "name = \"" + std::string(5000, '.') + "\" # " + std::string(5000, '.') + "\n";
+    CHECK(parse_scene(quoted, "dots.toml").name == std::string(5000, '.'));
+}
+
 TEST_CASE("a name with quotes, backslashes and control characters is written back escaped", "[scene]") {
     const Scene s = parse_scene("name = \"a\\\"b\\\\c\\nd\\te\\u0001f\\u007F\"\n", "n.toml");
     REQUIRE(s.name == std::string("a\"b\\c\nd\te\x01" "f\x7f"));

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 namespace OCIO = OCIO_NAMESPACE;
@@ -117,6 +118,13 @@ std::shared_ptr<const ColourPipeline::Impl> make_impl(OCIO::ConstConfigRcPtr con
 }
 
 ColourPipeline ColourPipeline::from_file(const std::string& path) {
+    // A FIFO or device would block OCIO's reader or never end: only regular files.
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec))
+        throw Error(ErrorKind::External, "OCIO config '" + path + "' cannot be used: no such file");
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw Error(ErrorKind::External, "OCIO config '" + path +
+                                             "' cannot be used: not a regular file (a directory, FIFO or device)");
     OCIO::ConstConfigRcPtr config;
     try {
         config = OCIO::Config::CreateFromFile(path.c_str());
