@@ -256,6 +256,12 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         });
         progress.finish();
         adapting_K = auto_adapting_temperature_K(total);
+        if (adapting_K && !std::isfinite(*adapting_K))
+            throw Error(ErrorKind::Numerical,
+                        fmt::format("auto adaptation: the emission-weighted temperature of {} frame(s) is not a "
+                                    "finite number (its weights, density x sigma_a per density x Y, overflow); "
+                                    "give --adapt a temperature, or a smaller --sigma-a-per-density",
+                                    plan.size()));
         if (verbose) {
             if (adapting_K)
                 std::fprintf(stderr, "pyre bake: auto adaptation: emission-weighted temperature %.1f K\n",
@@ -346,11 +352,13 @@ CommandRun add_bake_command(CLI::App& app, const GlobalOptions& global) {
         ->capture_default_str();
     cmd->add_option("--temperature-scale", o->temperature_scale,
                     "Kelvin per grid unit (1000 for Blender's 0-1 = 0-1000 K)")
+        ->check(cli::number_in(0.0, 1e6, /*open=*/true))
         ->capture_default_str();
     cmd->add_option("--density-grid", o->density_grid,
                     "Density grid (float); default 'density' when present, else sigma_a is uniform");
     cmd->add_option("--sigma-a-per-density", o->sigma_a_per_density,
-                    "Absorption per unit density, 1/m (default: the file's pyre:sigma_a_per_density, else 1)");
+                    "Absorption per unit density, 1/m (default: the file's pyre:sigma_a_per_density, else 1)")
+        ->check(cli::NonNegativeNumber);
     cmd->add_option("--colorspace", o->colour_space,
                     "OCIO colour space of `emission` (default: the config's scene_linear)");
     cmd->add_option("--adapt", o->adapt,

@@ -194,7 +194,10 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
     p.exposure_EV = parse_exposure(o.exposure);
     for (const auto& f : p.frames) {
         p.kind = output_kind(f.output);
-        if (fs::exists(f.input) && fs::exists(f.output) && fs::equivalent(f.input, f.output))
+        // error_code forms: a name the file system refuses (too long, say) is the
+        // writer's exit 4, naming it, not an exception here.
+        std::error_code ec;
+        if (fs::exists(f.input, ec) && fs::exists(f.output, ec) && fs::equivalent(f.input, f.output, ec))
             throw Error(ErrorKind::OutputFile, f.output + ": the output would overwrite the input");
         require_output_directory(f.output);
     }
@@ -553,7 +556,9 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
                     "display has it, else the display's default)");
     cmd->add_option("--colorspace", o->colour_space, "Spectral mode: output colour space (default: scene_linear)");
     cmd->add_flag("--jitter", o->jitter, "Seeded per-pixel jitter of the step lattice (removes banding)");
-    cmd->add_option("--seed", o->seed, "Jitter seed")->capture_default_str();
+    cmd->add_option("--seed", o->seed, "Jitter seed (an integer in [0, 2^64))")
+        ->check(cli::number_in(0.0, 18446744073709551615.0))
+        ->capture_default_str();
     cmd->add_option("--min-transmittance", o->min_transmittance, "Stop marching below this (0: never)")
         ->capture_default_str()->check(CLI::Range(0.0, 0.999));
     cmd->add_option("--ambient-sigma-a", o->ambient_sigma_a,

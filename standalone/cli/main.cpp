@@ -64,7 +64,11 @@ int main(int argc, char** argv) {
     app.add_option("--max-memory", global.max_memory_bytes,
                    "Refuse work estimated to need more memory than this (bytes, or with a unit: 512MiB, 8GiB; "
                    "default: the available memory and the cgroup's limit)")
-        ->transform(CLI::AsSizeValue(false));
+        ->transform(CLI::AsSizeValue(false))
+        // After the unit is applied: bytes, at least one and within 64 bits (signed, so
+        // that "-1" is not read as 2^64 - 1).
+        ->check(pyre::cli::number_check("SIZE", "a size of at least 1 byte and below 8 EiB",
+                                        [](double v) { return v >= 1.0 && v < 9.2e18; }));
     app.require_subcommand(1, 1);
     app.fallthrough();
 

@@ -1,8 +1,8 @@
 // Non-finite and negative values, as a user meets them: NaN, Inf or negative density,
 // emission and temperature voxels in a VDB are exit 5 naming the file, the grid, the
 // count and the first voxel, in `pyre bake` and `pyre render`; a density so large that
-// the emission overflows is exit 5 too, and an exposure that overflows is exit 2. No
-// output is written.
+// the emission overflows is exit 5 too, and an exposure that overflows is exit 2;
+// options out of their range are exit 2 naming them. No output is written.
 #include "support/scratch_dir.hpp"
 #include "pyre/openvdb/grid_io.hpp"
 
@@ -17,6 +17,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -217,4 +218,84 @@ TEST_CASE("a non-finite pyre:sigma_a_per_density in a file is exit 3 naming the 
     const Run fixed = run_pyre(dir, "render nan_meta.vdb -o o.exr --width 8 --height 8 --sigma-a-per-density 1");
     INFO(fixed.err);
     CHECK(fixed.code == 0);
+}
+
+namespace {
+
+// write_volume's 8^3 voxels of 1500 K and density 1, with a fuel level set: a plane
+// front at y = 4 voxels (negative below), so that bake makes an emission_core.
+void write_burning_volume(const fs::path& path) {
+    write_volume(path, "", 0.0f);
+    openvdb::io::File in(path.string());
+    in.open();
+    openvdb::GridPtrVec grids = *in.getGrids();
+    in.close();
+    auto fuel = openvdb::FloatGrid::create(0.1f);
+    fuel->setName("fuel");
+    for (int x = 0; x < 8; ++x)
+        for (int y = 0; y < 8; ++y)
+            for (int z = 0; z < 8; ++z) fuel->tree().setValue(openvdb::Coord(x, y, z), (y - 4) * 0.05f);
+    fuel->setTransform(openvdb::math::Transform::createLinearTransform(0.05));
+    grids.push_back(fuel);
+    pyre::write_vdb_atomic(path.string(), openvdb::GridCPtrVec(grids.begin(), grids.end()), openvdb::MetaMap());
+}
+
+}  // namespace
+
+TEST_CASE("bake: an overflowing emission_core or auto adaptation is exit 5, out-of-range options exit 2",
+          "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("bake_overflow");
+    write_burning_volume(dir / "in.vdb");
+    REQUIRE(run_pyre(dir, "bake in.vdb -o out.vdb").code == 0);  // the volume bakes, with its core
+    fs::remove(dir / "out.vdb");
+    struct Case {
+        std::string args;
+        int code;
+        std::string message;
+    };
+    const std::vector<Case> cases = {
+        // It used to write an emission_core of -inf and inf with exit 0.
+        {"--core-radiance 1e308", 5, "grid 'fuel': the baked emission_core overflows 32-bit floats in "},
+        // It used to be exit 6, blaming the OCIO config for the white it was given.
+        {"--sigma-a-per-density 1e308", 5, "auto adaptation: the emission-weighted temperature of 1 frame(s) is not a "
+                                           "finite number"},
+        // These used to bake (exit 0) or be exit 5 counting invalid temperatures.
+        {"--sigma-a-per-density -1", 2, "--sigma-a-per-density: '-1': expected a number >= 0"},
+        {"--temperature-scale -1", 2, "--temperature-scale: '-1': expected a number in (0, 1e+06)"},
+        {"--temperature-scale 1e308", 2, "--temperature-scale: '1e308': expected a number in (0, 1e+06)"},
+    };
+    for (const Case& c : cases) {
+        const Run r = run_pyre(dir, "bake in.vdb -o out.vdb " + c.args);
+        INFO(c.args << ": " << r.err);
+        CHECK(r.code == c.code);
+        CHECK_THAT(r.err, Catch::Contains(c.message));
+        CHECK(!fs::exists(dir / "out.vdb"));
+    }
+}
+
+TEST_CASE("--max-memory and --seed out of range are exit 2 naming the option", "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("option_ranges");
+    write_volume(dir / "in.vdb", "", 0.0f);
+    // Each used to render with exit 0, the limit ignored or the seed wrapped.
+    for (const std::string& args :
+         {std::string("--max-memory -1 render"), std::string("--max-memory 0 render"),
+          std::string("--max-memory 99999999999999999999 render"), std::string("render --seed -1"),
+          std::string("render --seed 99999999999999999999")}) {
+        const Run r = run_pyre(dir, args + " in.vdb -o out.exr --width 8 --height 8");
+        INFO(args << ": " << r.err);
+        CHECK(r.code == 2);
+        CHECK_THAT(r.err, Catch::Contains(args.find("seed") != std::string::npos ? "--seed: '" : "--max-memory: '"));
+        CHECK(!fs::exists(dir / "out.exr"));
+    }
+    CHECK(run_pyre(dir, "--max-memory 8GiB render in.vdb -o out.exr --width 8 --height 8 --seed 7").code == 0);
+}
+
+TEST_CASE("an output name longer than the file system allows is exit 4 naming it", "[cli][reliability]") {
+    const fs::path dir = pyre::test::scratch_dir("long_name");
+    write_volume(dir / "in.vdb", "", 0.0f);
+    const std::string name = std::string(252, 'b') + ".exr";  // 256 bytes
+    const Run r = run_pyre(dir, "render in.vdb -o " + name + " --width 8 --height 8");
+    INFO(r.err);
+    CHECK(r.code == 4);  // it used to be exit 1, "internal error: filesystem error"
+    CHECK_THAT(r.err, Catch::Contains(name + ": the file name is 256 bytes, more than the 255"));
 }

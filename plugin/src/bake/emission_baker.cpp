@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <sstream>
@@ -549,6 +550,11 @@ void EmissionBaker::add_core(const FloatGrid& fuel, BakedEmission& baked, const 
     const long n = static_cast<long>(leaves.leafCount());
     const float c_rgb[3] = {static_cast<float>(core_rgb_per_radiance_[0]), static_cast<float>(core_rgb_per_radiance_[1]),
                             static_cast<float>(core_rgb_per_radiance_[2])};
+    // The largest factor a band grid adds w with (below): w times it must stay a float.
+    double band_k_max = 0.0;
+    for (double f : core_band_fractions_) band_k_max = std::max(band_k_max, emission_scale_ * f);
+    long overflow = 0;  // voxels where w, its colour or its band share is not a finite float
+    Coord an_overflow;  // one of them
 #pragma omp parallel
     {
         auto facc = fuel.getConstAccessor();
@@ -558,7 +564,7 @@ void EmissionBaker::add_core(const FloatGrid& fuel, BakedEmission& baked, const 
             if (aligned) return facc.getValue(ijk);
             return sampler.wsSample(xf.indexToWorld(ijk));
         };
-#pragma omp for schedule(dynamic, 16)
+#pragma omp for schedule(dynamic, 16) reduction(+ : overflow)
         for (long i = 0; i < n; ++i) {
             Vec3SLeaf& leaf = leaves.leaf(static_cast<size_t>(i));
             FloatLeaf* wleaf = wacc.probeLeaf(leaf.origin());
@@ -576,10 +582,27 @@ void EmissionBaker::add_core(const FloatGrid& fuel, BakedEmission& baked, const 
                 const double gz = phi_at(ijk.offsetBy(0, 0, 1)) - phi_at(ijk.offsetBy(0, 0, -1));
                 const double grad = std::sqrt(gx * gx + gy * gy + gz * gz) / (2.0 * h);
                 const float w = static_cast<float>(S * delta * grad);
-                it.setValue(openvdb::Vec3s(w * c_rgb[0], w * c_rgb[1], w * c_rgb[2]));
+                const openvdb::Vec3s rgb(w * c_rgb[0], w * c_rgb[1], w * c_rgb[2]);
+                if (!std::isfinite(rgb[0]) || !std::isfinite(rgb[1]) || !std::isfinite(rgb[2]) ||
+                    !std::isfinite(static_cast<float>(double(w) * band_k_max))) {
+                    if (overflow++ == 0) {
+#pragma omp critical(pyre_core_overflow)
+                        an_overflow = ijk;
+                    }
+                }
+                it.setValue(rgb);
                 wleaf->setValueOnly(it.pos(), w);
             }
         }
+    }
+    if (overflow > 0) {
+        char radiance[32];
+        std::snprintf(radiance, sizeof radiance, "%g", S);
+        throw Error(ErrorKind::Numerical,
+                    where + ": the baked emission_core overflows 32-bit floats in " + std::to_string(overflow) +
+                        " voxels (one at voxel (" + std::to_string(an_overflow.x()) + ", " +
+                        std::to_string(an_overflow.y()) + ", " + std::to_string(an_overflow.z()) +
+                        ")): the sheet radiance " + radiance + " W/m^2/sr x the exposure scale is too large");
     }
     openvdb::tools::pruneInactive(*core_tree);
     openvdb::tools::pruneInactive(*weight_tree);

@@ -133,6 +133,11 @@ void write_file_atomic(const std::string& path, std::string_view bytes, bool exe
 }
 
 void require_output_directory(const std::string& path) {
+    const std::string name = fs::path(path).filename().string();
+    if (name.size() > kMaxNameBytes)
+        throw Error(ErrorKind::OutputFile, path + ": the file name is " + std::to_string(name.size()) +
+                                               " bytes, more than the " + std::to_string(kMaxNameBytes) +
+                                               " a file system allows");
     const fs::path dir = directory_of(path);
     std::error_code ec;
     if (!fs::is_directory(dir, ec))

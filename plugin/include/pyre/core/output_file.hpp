@@ -51,8 +51,8 @@ class AtomicFile {
 // The whole of `bytes` as `path`, through an AtomicFile.
 void write_file_atomic(const std::string& path, std::string_view bytes, bool executable = false);
 
-// Throws pyre::Error(OutputFile) when `path`'s directory does not exist (a check before
-// long work; AtomicFile checks again).
+// Throws pyre::Error(OutputFile) when `path`'s directory does not exist or its file name
+// is longer than NAME_MAX (a check before long work; AtomicFile checks again).
 void require_output_directory(const std::string& path);
 
 namespace detail {
