@@ -67,7 +67,7 @@ pyre_add_test(test_povray LABELS external povray
               LIBS pyre_test_main pyre_povray pyre_cli_support PkgConfig::OpenImageIO)
 pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES colour/test_ociocheck.cpp LIBS pyre_test_main)
 pyre_add_test(test_simulate_cli LABELS cli SOURCES cli/test_simulate_cli.cpp
-              LIBS pyre_test_main pyre_simulate_io pyre_cli_support)
+              LIBS pyre_test_main pyre_simulate_io pyre_cli_support ZLIB::ZLIB)
 # Peak-RSS measurements (label rss: the sanitizer build leaves them out, its shadow
 # memory and redzones are not pyre's).
 pyre_add_test(test_memory_cli LABELS cli rss SOURCES cli/test_memory_cli.cpp LIBS pyre_test_main pyre_simulate_io)

@@ -154,6 +154,11 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                         fmt::format("--resume: the checkpoint in {} was made from a different scene than {}; "
                                     "run without --resume to start again",
                                     checkpoint_dir(opt.out_dir), scene_name));
+        load_checkpoint_state(opt.out_dir, solver);
+        if (solver.frames_done() != info.frames_done)
+            throw Error(ErrorKind::InputFile, fmt::format("{}: header says frame {} but the state is at frame {}",
+                                                          checkpoint_path(opt.out_dir), info.frames_done,
+                                                          solver.frames_done()));
         if (info.frames_done > span.last)
             throw Error(ErrorKind::InvalidArgument,
                         fmt::format("--resume: the checkpoint is at frame {}, past the last frame asked for ({})",
@@ -163,11 +168,6 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                          "pyre simulate: note: the checkpoint was written with %d threads, this run uses %d: the "
                          "result may differ in the last bits from an uninterrupted run (use --threads %d)\n",
                          info.threads, threads, info.threads);
-        load_checkpoint_state(opt.out_dir, solver);
-        if (solver.frames_done() != info.frames_done)
-            throw Error(ErrorKind::InputFile, fmt::format("{}: header says frame {} but the state is at frame {}",
-                                                          checkpoint_path(opt.out_dir), info.frames_done,
-                                                          solver.frames_done()));
         adapting_white_K = info.adapting_white_K;
         if (!global.quiet)
             std::fprintf(stderr, "pyre simulate: resuming %s after frame %d\n", scene_name.c_str(), info.frames_done);

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <istream>
 #include <optional>
@@ -329,8 +330,17 @@ void write_floats(std::ostream& out, const std::vector<T>& v) {
     out.write(reinterpret_cast<const char*>(v.data()), std::streamsize(n * sizeof(T)));
 }
 
+std::string fmt_bound(double bound) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", bound);
+    return text;
+}
+
+// Each field's values lie within `bound` in magnitude: a state beyond it (finite, but
+// faster than any fire, hotter than any flame) could only come from a damaged file, and
+// would end in a CFL blow-up at the first step rather than a clear refusal.
 template <typename T>
-void read_floats(std::istream& in, std::vector<T>& v, const char* what) {
+void read_floats(std::istream& in, std::vector<T>& v, const char* what, double bound) {
     std::uint64_t n = 0;
     in.read(reinterpret_cast<char*>(&n), sizeof n);
     if (!in || n != v.size())
@@ -338,13 +348,14 @@ void read_floats(std::istream& in, std::vector<T>& v, const char* what) {
                                               "' is missing or has the wrong size for this scene");
     in.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(T)));
     if (!in) throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what + "' is truncated");
-    const auto bad = std::find_if(v.begin(), v.end(), [](T x) { return !std::isfinite(x); });
+    const auto out_of_range = [bound](T x) { return !(std::abs(double(x)) <= bound); };  // NaN too
+    const auto bad = std::find_if(v.begin(), v.end(), out_of_range);
     if (bad != v.end())
         throw Error(ErrorKind::InputFile, std::string("solver state: field '") + what + "' holds " +
-                                              std::to_string(std::count_if(v.begin(), v.end(),
-                                                                           [](T x) { return !std::isfinite(x); })) +
-                                              " non-finite values (first at element " +
-                                              std::to_string(bad - v.begin()) + ")");
+                                              std::to_string(std::count_if(v.begin(), v.end(), out_of_range)) +
+                                              " values that are not finite or exceed " + fmt_bound(bound) +
+                                              " in magnitude (first at element " + std::to_string(bad - v.begin()) +
+                                              ")");
 }
 
 }  // namespace
@@ -377,11 +388,15 @@ void FireSolver::load_state(std::istream& in) {
     in.read(reinterpret_cast<char*>(&s.time_s), sizeof s.time_s);
     if (!in || !std::isfinite(s.time_s) || s.time_s < 0.0)
         throw Error(ErrorKind::InputFile, "solver state: the time is missing, negative or not finite");
-    for (int a = 0; a < 3; ++a) read_floats(in, s.u.component(a).data(), "vel");
-    read_floats(in, s.phi.data(), "fuel");
-    read_floats(in, s.T_K.data(), "temperature");
-    read_floats(in, s.soot.data(), "soot");
-    read_floats(in, s.p_Pa, "pressure");
+    // Bounds far beyond any state the solver reaches: 10^4 m/s, 10^6 K, soot 10^6,
+    // 10^12 Pa; the level set may hold the sources' "far outside" value, -10^30 m.
+    for (int a = 0; a < 3; ++a) read_floats(in, s.u.component(a).data(), "vel", 1e4);
+    read_floats(in, s.phi.data(), "fuel", 1e31);
+    read_floats(in, s.T_K.data(), "temperature", 1e6);
+    read_floats(in, s.soot.data(), "soot", 1e6);
+    read_floats(in, s.p_Pa, "pressure", 1e12);
+    if (in.peek() != std::char_traits<char>::eof())
+        throw Error(ErrorKind::InputFile, "solver state: bytes follow the last field (not this scene's state)");
     s.frames_done = header[4];
     s.faces_current = false;
 }

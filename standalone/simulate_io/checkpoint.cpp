@@ -90,8 +90,9 @@ CheckpointFile read_verified(const std::string& path) {
     const std::string white = value_of("adapting_white_K");
     char* end = nullptr;
     f.info.adapting_white_K = std::strtod(white.c_str(), &end);  // hexadecimal float: exact
-    if (white.empty() || *end != '\0' || !std::isfinite(f.info.adapting_white_K) || f.info.adapting_white_K <= 0.0)
-        throw unusable(path, "'adapting_white_K' is not a positive finite temperature");
+    // The range sequence_adapting_white_K gives and a scene's adapt_white_K allows.
+    if (white.empty() || *end != '\0' || !(f.info.adapting_white_K >= 1000.0 && f.info.adapting_white_K <= 25000.0))
+        throw unusable(path, "'adapting_white_K' is not a temperature in [1000, 25000] K");
     f.info.frames_done = int(integer("frames_done", 1u << 30));
     f.info.threads = int(integer("threads", 1u << 20));
     const std::size_t scene_bytes = std::size_t(integer("scene_bytes", size));  // bounded by the file

@@ -9,9 +9,11 @@
 #include "simulate_io/simulate_output.hpp"
 
 #include <catch2/catch.hpp>
+#include <zlib.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -342,6 +344,33 @@ TEST_CASE("a damaged checkpoint is refused on --resume (exit 3, named), the fram
     damages.push_back({"a scene length past the file's end", huge, "'scene_bytes' is malformed or out of range"});
     damages.push_back({"a checkpoint of the first format", "pyre-checkpoint 1\n" + good.substr(good.find('\n') + 1),
                        "older pyre"});
+    // Damage with consistent sizes and checksums (as a tool that rewrites them would
+    // leave): caught by the checks behind the checksums.
+    const auto resealed = [&](std::string header_text, const std::string& state_bytes) {
+        header_text += "state_bytes=" + std::to_string(state_bytes.size()) + "\n";
+        char crc[64];
+        std::snprintf(crc, sizeof crc, "state_crc32=%08lx\n",
+                      ::crc32(0, reinterpret_cast<const Bytef*>(state_bytes.data()), uInt(state_bytes.size())));
+        header_text += crc;
+        std::snprintf(crc, sizeof crc, "header_crc32=%08lx\nstate\n",
+                      ::crc32(0, reinterpret_cast<const Bytef*>(header_text.data()), uInt(header_text.size())));
+        return header_text + crc + state_bytes;
+    };
+    const std::string good_header = good.substr(0, good.find("state_bytes="));
+    const std::string good_state = good.substr(state);
+    REQUIRE(resealed(good_header, good_state) == good);
+    damages.push_back({"64 bytes after the state, resealed", resealed(good_header, good_state + std::string(64, '\0')),
+                       "bytes follow the last field"});
+    std::string hot_white = good_header;
+    const auto white = hot_white.find("adapting_white_K=") + 17;
+    hot_white.replace(white, hot_white.find('\n', white) - white, "0x1p+1000");
+    damages.push_back({"an adapting white of 1e301 K, resealed", resealed(hot_white, good_state),
+                       "'adapting_white_K' is not a temperature in [1000, 25000] K"});
+    std::string fast = good_state;
+    const float v = 1e30f;  // finite, and faster than any fire: the first velocity sample
+    std::memcpy(&fast[8 + 5 * 4 + 8 + 8], &v, sizeof v);
+    damages.push_back({"a velocity of 1e30 m/s, resealed", resealed(good_header, fast),
+                       "field 'vel' holds 1 values that are not finite or exceed 10000 in magnitude"});
     for (const Damage& d : damages) {
         const Run r = resume_with(d.bytes);
         INFO(d.what << ": " << r.stderr_text);
