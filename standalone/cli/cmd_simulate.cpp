@@ -156,9 +156,11 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                                     checkpoint_dir(opt.out_dir), scene_name));
         load_checkpoint_state(opt.out_dir, solver);
         if (solver.frames_done() != info.frames_done)
-            throw Error(ErrorKind::InputFile, fmt::format("{}: header says frame {} but the state is at frame {}",
-                                                          checkpoint_path(opt.out_dir), info.frames_done,
-                                                          solver.frames_done()));
+            throw Error(ErrorKind::InputFile,
+                        fmt::format("{}: not a usable pyre checkpoint (its header says frame {} but its state is at "
+                                    "frame {}); the frames already written are valid: remove it, or run without "
+                                    "--resume",
+                                    checkpoint_path(opt.out_dir), info.frames_done, solver.frames_done()));
         if (info.frames_done > span.last)
             throw Error(ErrorKind::InvalidArgument,
                         fmt::format("--resume: the checkpoint is at frame {}, past the last frame asked for ({})",

@@ -366,6 +366,11 @@ TEST_CASE("a damaged checkpoint is refused on --resume (exit 3, named), the fram
     hot_white.replace(white, hot_white.find('\n', white) - white, "0x1p+1000");
     damages.push_back({"an adapting white of 1e301 K, resealed", resealed(hot_white, good_state),
                        "'adapting_white_K' is not a temperature in [1000, 25000] K"});
+    std::string later = good_header;
+    const auto frames = later.find("frames_done=") + 12;
+    later.replace(frames, later.find('\n', frames) - frames, "48");
+    damages.push_back({"a header at frame 48 over a state at frame 3, resealed", resealed(later, good_state),
+                       "its header says frame 48 but its state is at frame 3"});
     std::string fast = good_state;
     const float v = 1e30f;  // finite, and faster than any fire: the first velocity sample
     std::memcpy(&fast[8 + 5 * 4 + 8 + 8], &v, sizeof v);
