@@ -275,10 +275,19 @@ StepStats FireSolver::advance_frame() {
                     const float v = std::fabs(s.u.component(a)[n]);
                     if (!(v <= worst_v)) { worst_v = v; worst = n; axis = a; }
                 }
+            // Either a speed that is not finite, or one so high that the sub-steps it
+            // needs, cfl·dx/speed each, do not fit in the frame: both the flow's
+            // fastest face and the step's speed bound are named (a tiny cfl or a
+            // huge expansion can exhaust the sub-steps with the flow itself at rest).
+            char bound[160];
+            std::snprintf(bound, sizeof bound,
+                          " (%d sub-steps at cfl %g with a speed bound of %g m/s: flow, sources and front "
+                          "expansion %g m/s)",
+                          stats.substeps, s.scene.cfl, speed, expansion);
             throw Error(ErrorKind::Numerical, "CFL blow-up in frame " + std::to_string(s.frames_done + 1) +
                                                   ": field 'vel' reaches " + std::to_string(worst_v) +
                                                   " m/s at face " + cell_name(s.u.component(axis).dims(), worst) +
-                                                  " of axis " + std::to_string(axis));
+                                                  " of axis " + std::to_string(axis) + bound);
         }
         const bool last = steps_left <= 1.0;
         s.substep(float(dt), last || stats.substeps % kReinitialiseEvery == kReinitialiseEvery - 1, stats);
