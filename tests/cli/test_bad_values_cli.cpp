@@ -273,7 +273,7 @@ TEST_CASE("bake: an overflowing emission_core or auto adaptation is exit 5, out-
     }
 }
 
-TEST_CASE("--max-memory and --seed out of range are exit 2 naming the option", "[cli][reliability]") {
+TEST_CASE("out-of-range values of --max-memory and --seed are exit 2 naming the option", "[cli][reliability]") {
     const fs::path dir = pyre::test::scratch_dir("option_ranges");
     write_volume(dir / "in.vdb", "", 0.0f);
     // Each used to render with exit 0, the limit ignored or the seed wrapped.
