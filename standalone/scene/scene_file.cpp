@@ -107,11 +107,13 @@ public:
         if (!b) fail(source_, *n, full(key), fmt::format("must be true or false, got {}", type_name(*n)));
         out = b->get();
     }
-    void string(const std::string& key, std::string& out) {
+    void string(const std::string& key, std::string& out, std::size_t max_bytes) {
         auto* n = find(key);
         if (!n) return;
         auto s = n->as_string();
         if (!s) fail(source_, *n, full(key), fmt::format("must be a string, got {}", type_name(*n)));
+        if (s->get().size() > max_bytes)
+            fail(source_, *n, full(key), fmt::format("is {} bytes long: allowed at most {}", s->get().size(), max_bytes));
         out = s->get();
     }
     void vec3(const std::string& key, Vec3d& out, const Range& range) {
@@ -179,7 +181,7 @@ FuelSource read_source(const toml::table& t, const std::string& prefix, const st
     TableReader r(t, prefix, source);
     FuelSource s;
     std::string shape = "sphere";
-    r.string("shape", shape);
+    r.string("shape", shape, 16);
     if (shape == "sphere") s.shape = SourceShape::Sphere;
     else if (shape == "box") s.shape = SourceShape::Box;
     else if (shape == "disc") s.shape = SourceShape::Disc;
@@ -265,7 +267,7 @@ void check_scene(const Scene& s, const toml::table& root, const std::string& sou
 Scene read_scene(const toml::table& root, const std::string& source, const Scene& base) {
     Scene s = base;
     TableReader top(root, "", source);
-    top.string("name", s.name);
+    top.string("name", s.name, 1024);  // it travels in every frame's metadata
     if (auto* t = top.subtable("domain")) {
         TableReader r(*t, "domain", source);
         r.vec3("origin_m", s.origin_m, closed(-1e4, 1e4, "metres"));

@@ -180,9 +180,13 @@ TEST_CASE("keys nested deeper than any scene are refused before parsing, naming 
         CHECK_THROWS_WITH(parse_scene(text, "deep.toml"),
                           Contains(":2: not a valid scene file: more than 1000 dots on one line") ||
                               Contains("deep.toml:1: not a valid scene file: more than 1000 dots"));
+    // A name is bounded (it travels in every frame's metadata); a 50 MB one used to run.
+    CHECK_THROWS_WITH(parse_scene("name = \"" + std::string(1025, 'n') + "\"\n", "long.toml"),
+                      Contains("long.toml:1:8: scene key 'name' is 1025 bytes long: allowed at most 1024"));
     // Dots inside strings and comments do not count.
-    std::string quoted = "name = \"" + std::string(5000, '.') + "\" # " + std::string(5000, '.') + "\n";
-    CHECK(parse_scene(quoted, "dots.toml").name == std::string(5000, '.'));
+    std::string quoted = "name = \"" + std::string(1000, '.') + "\" # " + std::string(5000, '.') + "\n";
+    quoted += "[domain] # " + std::string(5000, '.') + "\norigin_m = [0.0, 0.0, 0.0] # '" + std::string(5000, '.') + "\n";
+    CHECK(parse_scene(quoted, "dots.toml").name == std::string(1000, '.'));
 }
 
 TEST_CASE("a name with quotes, backslashes and control characters is written back escaped", "[scene]") {
