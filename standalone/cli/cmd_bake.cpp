@@ -182,13 +182,8 @@ void for_each_frame(size_t count, Body body) {
     if (error) std::rethrow_exception(error);
 }
 
-int run_bake(const BakeOptions& o, const GlobalOptions& global) {
-    const MemoryLimit limit = memory_limit(global);
-    const bool verbose = !global.quiet;
-    const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
-    if (verbose && !pipeline.fallback_notice().empty())
-        std::fprintf(stderr, "pyre bake: note: %s\n", pipeline.fallback_notice().c_str());
-
+// The baker's settings from the command line (everything but the adapting white).
+BakeSettings bake_settings(const BakeOptions& o, const ColourPipeline& pipeline) {
     BakeSettings settings;
     settings.temperature_grid = o.temperature_grid;
     settings.density_grid = o.density_grid.empty() ? "density" : o.density_grid;
@@ -210,8 +205,11 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         o.invalid == "zero" ? InvalidTemperaturePolicy::Zero : InvalidTemperaturePolicy::Error;
     settings.core_radiance_W_per_m2_sr = o.core_radiance;
     settings.fuel_grid = o.fuel_grid.empty() ? "fuel" : o.fuel_grid;
+    return settings;
+}
 
-    const std::vector<FramePaths> plan = plan_frames(o.input, o.output, o.frames);
+// Every frame's output can be written and its input exists, before any work.
+void require_writable_plan(const std::vector<FramePaths>& plan, const BakeOptions& o) {
     if (!o.preview_strip.empty()) require_output_directory(o.preview_strip);
     for (const auto& f : plan) {
         std::string ext = fs::path(f.output).extension().string();
@@ -230,47 +228,94 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         if (f.input != procedural_fire_input && !fs::exists(f.input, ec))
             throw Error(ErrorKind::InputFile, fmt::format("{}: no such file", f.input));
     }
+}
 
-    // The adapting white: fixed, none, or one emission-weighted temperature for the
-    // whole sequence (a survey pass first, so colours do not flicker between frames).
-    std::optional<double> adapting_K;
-    if (settings.adaptation.mode == Adaptation::Mode::Blackbody)
-        adapting_K = settings.adaptation.temperature_K;
-    if (settings.adaptation.mode == Adaptation::Mode::Auto) {
-        TemperatureSurvey total;
-        std::mutex total_mutex;
-        Progress progress("survey", static_cast<long>(plan.size()), global.quiet || plan.size() < 2);
-        for_each_frame(plan.size(), [&](size_t i) {
-            const FrameInput in = read_frame(plan[i].input, o, limit, frames_at_once(plan.size()));
-            const TemperatureSurvey s = survey_temperature(*in.temperature, in.density.get(),
-                                                           o.temperature_scale, in.sigma_a_per_density);
-            if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
-                throw Error(ErrorKind::Numerical,
-                            fmt::format("{}: grid '{}' has invalid temperatures ({}, {}); use "
-                                        "--invalid-temperatures zero to bake them as no emission",
-                                        plan[i].input, o.temperature_grid, s.describe_invalid(),
-                                        s.describe_first_invalid()));
-            std::lock_guard<std::mutex> lock(total_mutex);
-            total += s;
-            progress.advance();
-        });
-        progress.finish();
-        adapting_K = auto_adapting_temperature_K(total);
-        if (adapting_K && !std::isfinite(*adapting_K))
+// The adapting white: fixed, none, or one emission-weighted temperature for the whole
+// sequence (a survey pass over every frame first, so colours do not flicker).
+std::optional<double> bake_adapting_white_K(const std::vector<FramePaths>& plan, const BakeOptions& o,
+                                            const BakeSettings& settings, const MemoryLimit& limit,
+                                            const GlobalOptions& global) {
+    if (settings.adaptation.mode == Adaptation::Mode::Blackbody) return settings.adaptation.temperature_K;
+    if (settings.adaptation.mode != Adaptation::Mode::Auto) return std::nullopt;
+    TemperatureSurvey total;
+    std::mutex total_mutex;
+    Progress progress("survey", static_cast<long>(plan.size()), global.quiet || plan.size() < 2);
+    for_each_frame(plan.size(), [&](size_t i) {
+        const FrameInput in = read_frame(plan[i].input, o, limit, frames_at_once(plan.size()));
+        const TemperatureSurvey s = survey_temperature(*in.temperature, in.density.get(),
+                                                       o.temperature_scale, in.sigma_a_per_density);
+        if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
             throw Error(ErrorKind::Numerical,
-                        fmt::format("auto adaptation: the emission-weighted temperature of {} frame(s) is not a "
-                                    "finite number (its weights, density x sigma_a per density x Y, overflow); "
-                                    "give --adapt a temperature, or a smaller --sigma-a-per-density",
-                                    plan.size()));
-        if (verbose) {
-            if (adapting_K)
-                std::fprintf(stderr, "pyre bake: auto adaptation: emission-weighted temperature %.1f K\n",
-                             *adapting_K);
-            else
-                std::fprintf(stderr, "pyre bake: auto adaptation: nothing emits (all below %.0f K); "
-                                     "no adaptation\n", TemperatureTable::cutoff_K);
-        }
+                        fmt::format("{}: grid '{}' has invalid temperatures ({}, {}); use "
+                                    "--invalid-temperatures zero to bake them as no emission",
+                                    plan[i].input, o.temperature_grid, s.describe_invalid(),
+                                    s.describe_first_invalid()));
+        std::lock_guard<std::mutex> lock(total_mutex);
+        total += s;
+        progress.advance();
+    });
+    progress.finish();
+    const std::optional<double> adapting_K = auto_adapting_temperature_K(total);
+    if (adapting_K && !std::isfinite(*adapting_K))
+        throw Error(ErrorKind::Numerical,
+                    fmt::format("auto adaptation: the emission-weighted temperature of {} frame(s) is not a "
+                                "finite number (its weights, density x sigma_a per density x Y, overflow); "
+                                "give --adapt a temperature, or a smaller --sigma-a-per-density",
+                                plan.size()));
+    if (!global.quiet) {
+        if (adapting_K)
+            std::fprintf(stderr, "pyre bake: auto adaptation: emission-weighted temperature %.1f K\n", *adapting_K);
+        else
+            std::fprintf(stderr, "pyre bake: auto adaptation: nothing emits (all below %.0f K); "
+                                 "no adaptation\n", TemperatureTable::cutoff_K);
     }
+    return adapting_K;
+}
+
+// One frame baked: its input's grids but the baked ones, then emission, emission_core
+// and the bands, with the baker's metadata.
+BakedEmission bake_frame(const EmissionBaker& baker, FrameInput& in, const FramePaths& frame) {
+    BakedEmission baked;
+    try {
+        baked = baker.bake(*in.temperature, in.density.get(), in.sigma_a_per_density, frame.input);
+    } catch (const InvalidTemperatures& e) {
+        throw Error(e.kind(), std::string(e.what()) + "; --invalid-temperatures zero bakes them as no emission");
+    }
+    if (in.fuel) baker.add_core(*in.fuel, baked, frame.input);
+    openvdb::GridCPtrVec grids;
+    for (const auto& g : in.file.grids)
+        if (!is_baked_grid(g->getName())) grids.push_back(g);
+    grids.push_back(baked.emission);
+    if (baked.emission_core) grids.push_back(baked.emission_core);
+    for (const auto& g : baked.bands) grids.push_back(g);
+    openvdb::MetaMap meta = *in.file.metadata;
+    baker.annotate(meta);
+    meta.removeMeta(sigma_meta_key);
+    meta.insertMeta(sigma_meta_key, openvdb::DoubleMetadata(in.sigma_a_per_density));
+    write_vdb_atomic(frame.output, grids, meta);
+    return baked;
+}
+
+void write_preview_strip(const std::string& path, const ColourPipeline& pipeline,
+                         const std::optional<double>& adapting_K) {
+    write_display_png(path, blackbody_strip(pipeline, adapting_K), pipeline, "", "", 0.0,
+                      {{"pyre:content", "black bodies 800-3000 K, 2 K per column; top: no "
+                                        "adaptation, bottom: adapted " +
+                                            (adapting_K ? fmt::format("from {:.1f} K to D65", *adapting_K)
+                                                        : std::string("(none)"))},
+                       {"pyre:ocio_config", pipeline.description()}});
+}
+
+int run_bake(const BakeOptions& o, const GlobalOptions& global) {
+    const MemoryLimit limit = memory_limit(global);
+    const bool verbose = !global.quiet;
+    const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
+    if (verbose && !pipeline.fallback_notice().empty())
+        std::fprintf(stderr, "pyre bake: note: %s\n", pipeline.fallback_notice().c_str());
+    const BakeSettings settings = bake_settings(o, pipeline);
+    const std::vector<FramePaths> plan = plan_frames(o.input, o.output, o.frames);
+    require_writable_plan(plan, o);
+    const std::optional<double> adapting_K = bake_adapting_white_K(plan, o, settings, limit, global);
 
     const EmissionBaker baker(pipeline, settings, adapting_K);
     Progress progress("bake", static_cast<long>(plan.size()), global.quiet);
@@ -292,24 +337,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
                              plan[i].input.c_str(), in.sigma_a_per_density);
             warned_density = true;
         }
-        BakedEmission baked;
-        try {
-            baked = baker.bake(*in.temperature, in.density.get(), in.sigma_a_per_density, plan[i].input);
-        } catch (const InvalidTemperatures& e) {
-            throw Error(e.kind(), std::string(e.what()) + "; --invalid-temperatures zero bakes them as no emission");
-        }
-        if (in.fuel) baker.add_core(*in.fuel, baked, plan[i].input);
-        openvdb::GridCPtrVec grids;
-        for (const auto& g : in.file.grids)
-            if (!is_baked_grid(g->getName())) grids.push_back(g);
-        grids.push_back(baked.emission);
-        if (baked.emission_core) grids.push_back(baked.emission_core);
-        for (const auto& g : baked.bands) grids.push_back(g);
-        openvdb::MetaMap meta = *in.file.metadata;
-        baker.annotate(meta);
-        meta.removeMeta(sigma_meta_key);
-        meta.insertMeta(sigma_meta_key, openvdb::DoubleMetadata(in.sigma_a_per_density));
-        write_vdb_atomic(plan[i].output, grids, meta);
+        const BakedEmission baked = bake_frame(baker, in, plan[i]);
         std::lock_guard<std::mutex> lock(report_mutex);
         voxels += baked.survey.active_voxels;
         invalid += baked.survey.invalid_count();
@@ -319,13 +347,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
         progress.advance();
     });
     progress.finish();
-    if (!o.preview_strip.empty())
-        write_display_png(o.preview_strip, blackbody_strip(pipeline, adapting_K), pipeline, "", "", 0.0,
-                          {{"pyre:content", "black bodies 800-3000 K, 2 K per column; top: no "
-                                            "adaptation, bottom: adapted " +
-                                                (adapting_K ? fmt::format("from {:.1f} K to D65", *adapting_K)
-                                                            : std::string("(none)"))},
-                           {"pyre:ocio_config", pipeline.description()}});
+    if (!o.preview_strip.empty()) write_preview_strip(o.preview_strip, pipeline, adapting_K);
     if (verbose)
         std::fprintf(stderr, "pyre bake: %zu frame(s), %llu active voxels, emission in '%s', "
                              "adaptation %s, scale %g\n",
