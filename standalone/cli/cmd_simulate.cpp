@@ -126,28 +126,13 @@ void prepare_output_dir(const std::string& dir) {
     if (ec) throw Error(ErrorKind::OutputFile, fmt::format("-o {}: cannot create directory: {}", dir, ec.message()));
 }
 
-int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
-    const sim::Scene scene =
-        opt.scene_path.empty() ? sim::default_scene() : sim::load_scene_file(opt.scene_path);
-    const std::string scene_name = opt.scene_path.empty() ? sim::kEmbeddedSceneName : opt.scene_path;
-    const FrameSpan span = parse_frames(opt.frames, scene.frame_count());
-    const CheckpointSchedule checkpoints{
-        opt.checkpoint_every >= 0 ? opt.checkpoint_every : scene.checkpoint_every_frames,
-        opt.checkpoint_seconds >= 0 ? opt.checkpoint_seconds : scene.checkpoint_every_s, opt.checkpoint_every != 0};
-    const int threads = omp_get_max_threads();
-    require_memory(fmt::format("scene {} ({}x{}x{} cells, scalar up-res {})", scene_name, scene.cells[0],
-                               scene.cells[1], scene.cells[2], scene.scalar_upres),
-                   simulate_memory_bytes(scene), memory_limit(global), ErrorKind::InvalidArgument);
-    // Everything that can fail on its own first, so that a failed run leaves no empty
-    // output directory behind.
-    const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
-    initialize_vdb();
-    sim::FireSolver solver(scene);
-    prepare_output_dir(opt.out_dir);
-    double adapting_white_K = sequence_adapting_white_K(scene);
-    const std::string scene_toml = sim::scene_to_toml(scene);
-
-    if (opt.resume && has_checkpoint(opt.out_dir)) {
+// --resume: the solver loaded from OUT's checkpoint when there is one that fits this
+// scene and frame range; the adapting white to go on with (the checkpoint's, else
+// `adapting_white_K`).
+double resume(const SimulateOptions& opt, const GlobalOptions& global, const std::string& scene_name,
+              const std::string& scene_toml, const FrameSpan& span, int threads, sim::FireSolver& solver,
+              double adapting_white_K) {
+    if (has_checkpoint(opt.out_dir)) {
         const CheckpointInfo info = read_checkpoint_info(opt.out_dir);
         if (info.scene_toml != scene_toml)
             throw Error(ErrorKind::InvalidArgument,
@@ -170,14 +155,53 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
                          "pyre simulate: note: the checkpoint was written with %d threads, this run uses %d: the "
                          "result may differ in the last bits from an uninterrupted run (use --threads %d)\n",
                          info.threads, threads, info.threads);
-        adapting_white_K = info.adapting_white_K;
         if (!global.quiet)
             std::fprintf(stderr, "pyre simulate: resuming %s after frame %d\n", scene_name.c_str(), info.frames_done);
-    } else if (opt.resume) {
-        // Even with --quiet: the run the user asked to continue starts again.
-        std::fprintf(stderr, "pyre simulate: warning: --resume: no checkpoint in %s: starting again from frame 1\n",
-                     checkpoint_dir(opt.out_dir).c_str());
+        return info.adapting_white_K;
     }
+    // Even with --quiet: the run the user asked to continue starts again.
+    std::fprintf(stderr, "pyre simulate: warning: --resume: no checkpoint in %s: starting again from frame 1\n",
+                 checkpoint_dir(opt.out_dir).c_str());
+    return adapting_white_K;
+}
+
+// What a run stopped by a numerical failure leaves: this run writes from the frame after
+// its start (the checkpoint's, on --resume); a resumed run's earlier frames are the
+// first run's.
+std::string frames_kept(const FrameSpan& span, int start, int written) {
+    const int first = std::max(span.first, start + 1);
+    const int first_kept = start >= span.first ? span.first : first;
+    const int last_kept = first + written - 1;
+    std::string kept = last_kept >= first_kept
+                           ? fmt::format("frames {}-{} are written and valid", first_kept, last_kept)
+                           : std::string("no frame was written");
+    if (start >= span.first) kept += fmt::format(" (up to frame {} by the run that wrote the checkpoint)", start);
+    return kept;
+}
+
+int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
+    const sim::Scene scene =
+        opt.scene_path.empty() ? sim::default_scene() : sim::load_scene_file(opt.scene_path);
+    const std::string scene_name = opt.scene_path.empty() ? sim::kEmbeddedSceneName : opt.scene_path;
+    const FrameSpan span = parse_frames(opt.frames, scene.frame_count());
+    const CheckpointSchedule checkpoints{
+        opt.checkpoint_every >= 0 ? opt.checkpoint_every : scene.checkpoint_every_frames,
+        opt.checkpoint_seconds >= 0 ? opt.checkpoint_seconds : scene.checkpoint_every_s, opt.checkpoint_every != 0};
+    const int threads = omp_get_max_threads();
+    require_memory(fmt::format("scene {} ({}x{}x{} cells, scalar up-res {})", scene_name, scene.cells[0],
+                               scene.cells[1], scene.cells[2], scene.scalar_upres),
+                   simulate_memory_bytes(scene), memory_limit(global), ErrorKind::InvalidArgument);
+    // Everything that can fail on its own first, so that a failed run leaves no empty
+    // output directory behind.
+    const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
+    initialize_vdb();
+    sim::FireSolver solver(scene);
+    prepare_output_dir(opt.out_dir);
+    double adapting_white_K = sequence_adapting_white_K(scene);
+    const std::string scene_toml = sim::scene_to_toml(scene);
+
+    if (opt.resume)
+        adapting_white_K = resume(opt, global, scene_name, scene_toml, span, threads, solver, adapting_white_K);
 
     const FrameWriter writer(scene, pipeline, adapting_white_K);
     const int start = solver.frames_done();
@@ -222,18 +246,8 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
         progress.finish();
         if (e.kind() != ErrorKind::OutputFile) log.append(fmt::format("# stopped: {}\n", e.what()));
         if (e.kind() != ErrorKind::Numerical) throw;
-        // This run writes from the frame after its start (the checkpoint's, on --resume);
-        // a resumed run's earlier frames are the first run's.
-        const int first = std::max(span.first, start + 1);
-        const int first_kept = start >= span.first ? span.first : first;
-        const int last_kept = first + written - 1;
-        std::string kept = last_kept >= first_kept
-                               ? fmt::format("frames {}-{} are written and valid", first_kept, last_kept)
-                               : std::string("no frame was written");
-        if (start >= span.first)
-            kept += fmt::format(" (up to frame {} by the run that wrote the checkpoint)", start);
         throw Error(ErrorKind::Numerical, fmt::format("{}: simulation stopped: {}; {} in {}", scene_name, e.what(),
-                                                      kept, opt.out_dir));
+                                                      frames_kept(span, start, written), opt.out_dir));
     }
     progress.finish();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
