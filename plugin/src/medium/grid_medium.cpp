@@ -1,12 +1,11 @@
 #include "pyre/medium/grid_medium.hpp"
 
-#include "colour/kirchhoff.hpp"
-
 #include "pyre/colour/chemiluminescence.hpp"
 #include "pyre/core/error.hpp"
 #include "pyre/core/invalid_parameter.hpp"
 #include "pyre/core/page_memory.hpp"
 #include "pyre/colour/temperature_table.hpp"
+#include "medium/lattice_fill.hpp"
 #include "medium/medium_source.hpp"
 #include "medium/trilinear.hpp"
 
@@ -276,29 +275,9 @@ LatticeExtent lattice_extent(const detail::MediumSource& source, const std::vect
     return e;
 }
 
-// Emission channels 1..bands of each of `n` voxels (stride nc, σa in channel 0) from
-// temperatures T: σa × Planck per band (Kirchhoff, kirchhoff.hpp), times `scale`.
-void emission_from_temperature(const TemperatureTable& table, const float* T, long n, float scale, int bands,
-                               float* data, std::size_t nc) {
-#pragma omp parallel for schedule(static)
-    for (long v = 0; v < n; ++v) {
-        float* out = data + v * nc;
-        const float t = T[static_cast<std::size_t>(v)];
-        if (!(t > 0.0f) || out[0] == 0.0f) {  // T vetted by the caller: finite and >= 0
-            for (int b = 0; b < bands; ++b) out[1 + b] = 0.0f;
-            continue;
-        }
-        kirchhoff_emission(table, t, out[0] * scale, out + 1);
-    }
-}
-
-// Spectral mode from temperature: the chemiluminescence added to each band.
-// emission_core = w × c (c: the baker's RGB per unit radiance, its scale included, in the
-// grid's metadata), w = S·δ|∇φ|: w recovered by projection onto c, then spread over the
-// bands by the chemiluminescence spectrum, at this render's `scale`.
-void unfold_core_spectrum(const detail::MediumSource& source, const std::string& core, const float* core_rgb,
-                          long n, double scale, const SpectralBands& bands, float* data, std::size_t nc) {
-    double c[3];
+// The chemiluminescence's RGB per unit sheet radiance, from grid `core`'s metadata
+// (written by the baker): what spectral mode needs to spread emission_core over bands.
+void require_core_rgb_per_radiance(const detail::MediumSource& source, const std::string& core, double (&c)[3]) {
     const char* keys[3] = {"pyre:core_rgb_per_radiance_r", "pyre:core_rgb_per_radiance_g",
                            "pyre:core_rgb_per_radiance_b"};
     for (int k = 0; k < 3; ++k) {
@@ -310,23 +289,7 @@ void unfold_core_spectrum(const detail::MediumSource& source, const std::string&
                             "re-bake it with pyre bake, or render it in rgb mode");
         c[k] = *value;
     }
-    const double cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-    if (!(cc > 0.0)) return;
-    const std::vector<double> fractions = Chemiluminescence::methane_air_stoichiometric().band_fractions(bands);
-    std::vector<float> k(static_cast<std::size_t>(bands.count));
-    for (int b = 0; b < bands.count; ++b)
-        k[static_cast<std::size_t>(b)] = static_cast<float>(scale * fractions[static_cast<std::size_t>(b)] / cc);
-    const float c0 = float(c[0]), c1 = float(c[1]), c2 = float(c[2]);
-#pragma omp parallel for schedule(static)
-    for (long v = 0; v < n; ++v) {
-        const float* q = core_rgb + v * 3;
-        const float w_cc = q[0] * c0 + q[1] * c1 + q[2] * c2;  // w × |c|²
-        if (w_cc == 0.0f) continue;
-        float* out = data + v * nc;
-        for (int b = 0; b < bands.count; ++b) out[1 + b] += w_cc * k[static_cast<std::size_t>(b)];
-    }
 }
-
 
 }  // namespace
 
@@ -425,10 +388,15 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
         allocate_zeroed(T, static_cast<std::size_t>(voxels));
         source.fill(grids.temperature, frame, T.data(), 1, 0, kelvin_per_unit);
         require_valid(grids.temperature, T.data(), 1, 0, 1, /*non_negative=*/true);
-        emission_from_temperature(band_table(medium.bands_), T.data(), n, static_cast<float>(scale),
-                                  medium.bands_.count, data, nc);
-        if (!grids.core.empty())
-            unfold_core_spectrum(source, grids.core, core_rgb.data(), n, scale, medium.bands_, data, nc);
+        detail::emission_from_temperature(band_table(medium.bands_), T.data(), n, static_cast<float>(scale),
+                                          medium.bands_.count, data, nc);
+        if (!grids.core.empty()) {
+            double rgb_per_radiance[3];
+            require_core_rgb_per_radiance(source, grids.core, rgb_per_radiance);
+            detail::unfold_core_spectrum(
+                core_rgb.data(), n, rgb_per_radiance, scale,
+                Chemiluminescence::methane_air_stoichiometric().band_fractions(medium.bands_), data, nc);
+        }
     }
     medium.finish();
     return medium;
