@@ -492,22 +492,17 @@ BakedEmission EmissionBaker::bake(const FloatGrid& temperature, const FloatGrid*
 // ---------------------------------------------------------------------------------------
 // The reaction sheet's chemiluminescence
 
-void EmissionBaker::add_core(const FloatGrid& fuel, BakedEmission& baked, const std::string& source_name) const {
-    const double S = settings_.core_radiance_W_per_m2_sr;
-    if (!(S > 0.0) || !baked.emission) return;
-    const std::string where =
-        (source_name.empty() ? std::string() : source_name + ": ") + "grid '" + settings_.fuel_grid + "'";
-    const openvdb::math::Transform& xf = baked.emission->transform();
-    const openvdb::math::Transform& fxf = fuel.transform();
-    if (!xf.hasUniformScale() || !fxf.hasUniformScale())
-        throw Error(ErrorKind::InputFile, where + ": the fuel level set and the emission grid need cubic voxels");
-    const double h = xf.voxelSize()[0];
-    const double h_fuel = fxf.voxelSize()[0];
-    const double eps = settings_.core_smoothing_voxels * h;
-    const bool aligned = fxf == xf;
+namespace {
 
-    // Candidate voxels of the emission grid: those whose centres lie in a fuel voxel
-    // (or tile) near enough to the sheet that |φ| < ε is possible there.
+// The candidate voxels of the emission grid (transform `xf`) for the reaction sheet of
+// `fuel`: those whose centres lie in a fuel voxel (or tile) near enough to the sheet
+// that |φ| < ε is possible there. Throws Error(InputFile) naming `where` at a
+// non-finite φ.
+openvdb::MaskTree sheet_candidates(const FloatGrid& fuel, const openvdb::math::Transform& xf, double eps,
+                                   const std::string& where) {
+    const openvdb::math::Transform& fxf = fuel.transform();
+    const double h_fuel = fxf.voxelSize()[0];
+    const bool aligned = fxf == xf;
     openvdb::MaskTree candidates(false);
     {
         openvdb::tree::ValueAccessor<openvdb::MaskTree> mark(candidates);
@@ -542,17 +537,29 @@ void EmissionBaker::add_core(const FloatGrid& fuel, BakedEmission& baked, const 
         }
     }
 
-    // Per voxel: w = S·δ_ε(φ)·|∇φ| (W·m⁻³·sr⁻¹, the sheet radiance per metre of path),
+    return candidates;
+}
+
+// The sheet's emission on `candidates`: per voxel w = S·δ_ε(φ)·|∇φ| (W·m⁻³·sr⁻¹, the
+// sheet radiance per metre of path) into the weights, and w × `c_rgb` into the colour
+// tree; voxels off the sheet left inactive. Throws Error(Numerical) naming `where` when
+// w, its colour or its largest band share (× `band_k_max`) is not a finite float.
+struct SheetEmission {
+    std::shared_ptr<Vec3STree> rgb;
+    std::shared_ptr<FloatTree> weight;
+};
+
+SheetEmission sheet_emission(const FloatGrid& fuel, const openvdb::MaskTree& candidates,
+                             const openvdb::math::Transform& xf, double eps, double S, const float (&c_rgb)[3],
+                             double band_k_max, const std::string& where) {
+    const openvdb::math::Transform& fxf = fuel.transform();
+    const double h = xf.voxelSize()[0];
+    const bool aligned = fxf == xf;
     // φ and its central differences at the emission grid's spacing.
     auto core_tree = std::make_shared<Vec3STree>(candidates, openvdb::Vec3s(0.0f), openvdb::TopologyCopy());
     auto weight_tree = std::make_shared<FloatTree>(candidates, 0.0f, openvdb::TopologyCopy());
     openvdb::tree::LeafManager<Vec3STree> leaves(*core_tree);
     const long n = static_cast<long>(leaves.leafCount());
-    const float c_rgb[3] = {static_cast<float>(core_rgb_per_radiance_[0]), static_cast<float>(core_rgb_per_radiance_[1]),
-                            static_cast<float>(core_rgb_per_radiance_[2])};
-    // The largest factor a band grid adds w with (below): w times it must stay a float.
-    double band_k_max = 0.0;
-    for (double f : core_band_fractions_) band_k_max = std::max(band_k_max, emission_scale_ * f);
     long overflow = 0;  // voxels where w, its colour or its band share is not a finite float
     Coord an_overflow;  // one of them
 #pragma omp parallel
@@ -606,24 +613,51 @@ void EmissionBaker::add_core(const FloatGrid& fuel, BakedEmission& baked, const 
     }
     openvdb::tools::pruneInactive(*core_tree);
     openvdb::tools::pruneInactive(*weight_tree);
+    return {core_tree, weight_tree};
+}
 
-    // The band grids: + w × scale × (fraction of the spectrum in the band), one band
-    // per thread (each band its own tree).
-    const int nb = static_cast<int>(baked.bands.size());
-    if (nb > 0 && static_cast<int>(core_band_fractions_.size()) != nb)
-        throw std::logic_error("EmissionBaker::add_core: the baked band grids are not this baker's");
+// Band grid b += w × `scale` × fractions[b] (the spectrum's share in the band) on the
+// sheet's voxels.
+void add_sheet_to_bands(const FloatTree& weight, const std::vector<double>& fractions, double scale,
+                        std::vector<FloatGrid::Ptr>& bands) {
+    // One band per thread (each band its own tree).
+    const int nb = static_cast<int>(bands.size());
 #pragma omp parallel for schedule(dynamic, 1)
     for (int b = 0; b < nb; ++b) {
-        const float k = static_cast<float>(emission_scale_ * core_band_fractions_[static_cast<size_t>(b)]);
+        const float k = static_cast<float>(scale * fractions[static_cast<size_t>(b)]);
         if (k == 0.0f) continue;
-        openvdb::tree::ValueAccessor<FloatTree> bacc(baked.bands[static_cast<size_t>(b)]->tree());
-        for (auto it = weight_tree->cbeginValueOn(); it; ++it) {
+        openvdb::tree::ValueAccessor<FloatTree> bacc(bands[static_cast<size_t>(b)]->tree());
+        for (auto it = weight.cbeginValueOn(); it; ++it) {
             const Coord ijk = it.getCoord();
             bacc.setValue(ijk, bacc.getValue(ijk) + k * *it);
         }
     }
+}
 
-    auto grid = Vec3SGrid::create(core_tree);
+}  // namespace
+
+void EmissionBaker::add_core(const FloatGrid& fuel, BakedEmission& baked, const std::string& source_name) const {
+    const double S = settings_.core_radiance_W_per_m2_sr;
+    if (!(S > 0.0) || !baked.emission) return;
+    const std::string where =
+        (source_name.empty() ? std::string() : source_name + ": ") + "grid '" + settings_.fuel_grid + "'";
+    const openvdb::math::Transform& xf = baked.emission->transform();
+    if (!xf.hasUniformScale() || !fuel.transform().hasUniformScale())
+        throw Error(ErrorKind::InputFile, where + ": the fuel level set and the emission grid need cubic voxels");
+    if (!baked.bands.empty() && core_band_fractions_.size() != baked.bands.size())
+        throw std::logic_error("EmissionBaker::add_core: the baked band grids are not this baker's");
+    const double eps = settings_.core_smoothing_voxels * xf.voxelSize()[0];
+    const float c_rgb[3] = {static_cast<float>(core_rgb_per_radiance_[0]), static_cast<float>(core_rgb_per_radiance_[1]),
+                            static_cast<float>(core_rgb_per_radiance_[2])};
+    // The largest factor a band grid adds w with: w times it must stay a float.
+    double band_k_max = 0.0;
+    for (double f : core_band_fractions_) band_k_max = std::max(band_k_max, emission_scale_ * f);
+
+    const SheetEmission sheet =
+        sheet_emission(fuel, sheet_candidates(fuel, xf, eps, where), xf, eps, S, c_rgb, band_k_max, where);
+    add_sheet_to_bands(*sheet.weight, core_band_fractions_, emission_scale_, baked.bands);
+
+    auto grid = Vec3SGrid::create(sheet.rgb);
     grid->setName("emission_core");
     grid->setTransform(xf.copy());
     grid->setGridClass(openvdb::GRID_UNKNOWN);
