@@ -354,6 +354,9 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global) {
                      plan.size(), static_cast<unsigned long long>(voxels), baker.colour_space().c_str(),
                      adapting_K ? fmt::format("{:.1f} K -> D65", *adapting_K).c_str() : "none",
                      baker.emission_scale());
+    if (verbose)
+        std::fprintf(stderr, "pyre bake: peak memory %s (measured: VmHWM)\n",
+                     format_bytes(peak_resident_bytes_of_this_process()).c_str());
     return 0;
 }
 

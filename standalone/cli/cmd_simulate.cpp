@@ -256,6 +256,8 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
     if (!global.quiet) {
         std::fprintf(stderr, "pyre simulate: %d frames written to %s in %.1f s (adapting white %.0f K)\n", written,
                      opt.out_dir.c_str(), wall_s, adapting_white_K);
+        std::fprintf(stderr, "pyre simulate: peak memory %s (measured: VmHWM)\n",
+                     format_bytes(peak_resident_bytes_of_this_process()).c_str());
     }
     return 0;
 }

@@ -35,7 +35,10 @@ struct Run {
     std::string err;
 };
 
-// Runs the pyre binary with `args` (no shell: the peak RSS is pyre's own).
+// Runs the pyre binary with `args`. Each command reports its own peak (VmHWM, its
+// address space since exec); the tests compare estimates with that, not with wait4's
+// ru_maxrss, which for a spawned child starts from this test process's own peak (the
+// kernel carries it across exec), and writing test volumes here raises that.
 Run run_pyre(const std::vector<std::string>& args, const fs::path& err_path, bool quiet = true) {
     std::vector<std::string> all{PYRE_BINARY};
     if (quiet) all.push_back("-q");
@@ -60,6 +63,18 @@ Run run_pyre(const std::vector<std::string>& args, const fs::path& err_path, boo
     s << in.rdbuf();
     run.err = s.str();
     return run;
+}
+
+// The size ("106 MiB") that follows `key` in a command's report, in bytes (0 when absent).
+double reported_bytes(const std::string& err, const std::string& key) {
+    const std::size_t at = err.find(key);
+    if (at == std::string::npos) return 0.0;
+    std::istringstream in(err.substr(at + key.size()));
+    double value = 0.0;
+    std::string unit;
+    in >> value >> unit;
+    const double scale = unit == "GiB" ? 1073741824.0 : unit == "MiB" ? 1048576.0 : unit == "KiB" ? 1024.0 : 1.0;
+    return value * scale;
 }
 
 // The default scene at n x 2n x n velocity cells (the same 1 x 2 x 1 m box).
@@ -93,12 +108,14 @@ TEST_CASE("simulate's memory estimate is within 25 % of the peak RSS at three si
         fs::remove_all(out);
         const Run run = run_pyre({"simulate", scene_path.string(), "-o", out.string(), "--frames", "8",
                                   "--checkpoint-every", "4"},
-                                 dir / "err.txt");
-        INFO(n << " cells across: estimate " << estimate / 1048576.0 << " MiB, peak RSS "
-               << double(run.peak_rss_bytes) / 1048576.0 << " MiB\n" << run.err);
+                                 dir / "err.txt", /*quiet=*/false);
+        const double peak = reported_bytes(run.err, "pyre simulate: peak memory ");
+        INFO(n << " cells across: estimate " << estimate / 1048576.0 << " MiB, peak RSS " << peak / 1048576.0
+               << " MiB\n" << run.err);
         REQUIRE(run.code == 0);
-        CHECK(estimate <= 1.25 * double(run.peak_rss_bytes));
-        CHECK(estimate >= 0.75 * double(run.peak_rss_bytes));
+        REQUIRE(peak > 0.0);
+        CHECK(estimate <= 1.25 * peak);
+        CHECK(estimate >= 0.75 * peak);
     }
 }
 
@@ -228,18 +245,6 @@ void write_fog_volume(const fs::path& path, int n) {
     pyre::write_vdb_atomic(path.string(), openvdb::GridCPtrVec(grids.begin(), grids.end()), openvdb::MetaMap());
 }
 
-// The size ("106 MiB") that follows `key` in a command's report, in bytes (0 when absent).
-double reported_bytes(const std::string& err, const std::string& key) {
-    const std::size_t at = err.find(key);
-    if (at == std::string::npos) return 0.0;
-    std::istringstream in(err.substr(at + key.size()));
-    double value = 0.0;
-    std::string unit;
-    in >> value >> unit;
-    const double scale = unit == "GiB" ? 1073741824.0 : unit == "MiB" ? 1048576.0 : unit == "KiB" ? 1024.0 : 1.0;
-    return value * scale;
-}
-
 // "pyre <command>: about 106 MiB of memory at peak (estimated)", in bytes.
 double reported_peak_bytes(const std::string& err, const std::string& command = "bake") {
     return reported_bytes(err, "pyre " + command + ": about ");
@@ -256,21 +261,20 @@ TEST_CASE("bake's memory estimate is within 25 % of the peak RSS at three sizes"
                                   "--adapt", "none"},
                                  dir / "err.txt", /*quiet=*/false);
         const double estimate = reported_peak_bytes(run.err);
-        INFO(n << "^3 voxels: estimate " << estimate / 1048576.0 << " MiB, peak RSS "
-               << double(run.peak_rss_bytes) / 1048576.0 << " MiB\n" << run.err);
+        const double peak = reported_bytes(run.err, "pyre bake: peak memory ");
+        INFO(n << "^3 voxels: estimate " << estimate / 1048576.0 << " MiB, peak RSS " << peak / 1048576.0
+               << " MiB\n" << run.err);
         REQUIRE(run.code == 0);
-        CHECK(estimate <= 1.25 * double(run.peak_rss_bytes));
-        CHECK(estimate >= 0.75 * double(run.peak_rss_bytes));
+        REQUIRE(peak > 0.0);
+        CHECK(estimate <= 1.25 * peak);
+        CHECK(estimate >= 0.75 * peak);
         fs::remove(in);
     }
 }
 
 TEST_CASE("render's memory estimate is within 25 % of the peak RSS at three sizes", "[cli][memory]") {
     // Spectral mode from temperature: the lattice of 17 channels and the temperature
-    // it is computed from, besides the process and its image. The peak is the one render
-    // reads of itself (VmHWM, its own address space since exec): wait4's ru_maxrss of a
-    // spawned child starts from this test process's own peak, which the volumes written
-    // here raise.
+    // it is computed from, besides the process and its image.
     const fs::path dir = pyre::test::scratch_dir("memory_render");
     for (const int n : {96, 160, 256}) {
         const fs::path in = dir / ("fog" + std::to_string(n) + ".vdb");
