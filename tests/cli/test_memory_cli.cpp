@@ -77,6 +77,19 @@ double reported_bytes(const std::string& err, const std::string& key) {
     return value * scale;
 }
 
+// A run of `command` succeeded and `estimate_bytes` lies within 25 % of the peak it
+// reports of itself; `size` names the case in the failure message.
+void require_estimate_near_peak(const std::string& command, const Run& run, double estimate_bytes,
+                                const std::string& size) {
+    const double peak = reported_bytes(run.err, "pyre " + command + ": peak memory ");
+    INFO(size << ": estimate " << estimate_bytes / 1048576.0 << " MiB, peak RSS " << peak / 1048576.0 << " MiB\n"
+              << run.err);
+    REQUIRE(run.code == 0);
+    REQUIRE(peak > 0.0);
+    CHECK(estimate_bytes <= 1.25 * peak);
+    CHECK(estimate_bytes >= 0.75 * peak);
+}
+
 // The default scene at n x 2n x n velocity cells (the same 1 x 2 x 1 m box).
 std::string scene_at(int n, int scalar_upres = 2) {
     std::string text(pyre::sim::default_scene_text());
@@ -109,13 +122,7 @@ TEST_CASE("simulate's memory estimate is within 25 % of the peak RSS at three si
         const Run run = run_pyre({"simulate", scene_path.string(), "-o", out.string(), "--frames", "8",
                                   "--checkpoint-every", "4"},
                                  dir / "err.txt", /*quiet=*/false);
-        const double peak = reported_bytes(run.err, "pyre simulate: peak memory ");
-        INFO(n << " cells across: estimate " << estimate / 1048576.0 << " MiB, peak RSS " << peak / 1048576.0
-               << " MiB\n" << run.err);
-        REQUIRE(run.code == 0);
-        REQUIRE(peak > 0.0);
-        CHECK(estimate <= 1.25 * peak);
-        CHECK(estimate >= 0.75 * peak);
+        require_estimate_near_peak("simulate", run, estimate, std::to_string(n) + " cells across");
     }
 }
 
@@ -246,7 +253,7 @@ void write_fog_volume(const fs::path& path, int n) {
 }
 
 // "pyre <command>: about 106 MiB of memory at peak (estimated)", in bytes.
-double reported_peak_bytes(const std::string& err, const std::string& command = "bake") {
+double reported_peak_bytes(const std::string& err, const std::string& command) {
     return reported_bytes(err, "pyre " + command + ": about ");
 }
 
@@ -260,14 +267,7 @@ TEST_CASE("bake's memory estimate is within 25 % of the peak RSS at three sizes"
         const Run run = run_pyre({"bake", in.string(), "-o", (dir / "out.vdb").string(), "--bands", "8",
                                   "--adapt", "none"},
                                  dir / "err.txt", /*quiet=*/false);
-        const double estimate = reported_peak_bytes(run.err);
-        const double peak = reported_bytes(run.err, "pyre bake: peak memory ");
-        INFO(n << "^3 voxels: estimate " << estimate / 1048576.0 << " MiB, peak RSS " << peak / 1048576.0
-               << " MiB\n" << run.err);
-        REQUIRE(run.code == 0);
-        REQUIRE(peak > 0.0);
-        CHECK(estimate <= 1.25 * peak);
-        CHECK(estimate >= 0.75 * peak);
+        require_estimate_near_peak("bake", run, reported_peak_bytes(run.err, "bake"), std::to_string(n) + "^3 voxels");
         fs::remove(in);
     }
 }
@@ -282,14 +282,8 @@ TEST_CASE("render's memory estimate is within 25 % of the peak RSS at three size
         const Run run = run_pyre({"render", in.string(), "-o", (dir / "out.exr").string(), "--mode", "spectral",
                                   "--width", "256", "--height", "256"},
                                  dir / "err.txt", /*quiet=*/false);
-        const double estimate = reported_peak_bytes(run.err, "render");
-        const double peak = reported_bytes(run.err, "pyre render: peak memory ");
-        INFO(n << "^3 voxels: estimate " << estimate / 1048576.0 << " MiB, peak RSS " << peak / 1048576.0
-               << " MiB\n" << run.err);
-        REQUIRE(run.code == 0);
-        REQUIRE(peak > 0.0);
-        CHECK(estimate <= 1.25 * peak);
-        CHECK(estimate >= 0.75 * peak);
+        require_estimate_near_peak("render", run, reported_peak_bytes(run.err, "render"),
+                                   std::to_string(n) + "^3 voxels");
         fs::remove(in);
     }
 }
