@@ -75,9 +75,10 @@ pyre_library(pyre_bake
 
 # The render-stage plugin: a shared library whose only exported symbol is
 # pyre_plugin_api() (include/pyre/pyre.h); everything else, the static C++ core
-# included, is hidden.
+# included, is hidden. It reads VDB files through pyre's own decoder alone: it does
+# not link OpenVDB (tested with readelf).
 add_library(pyre_plugin SHARED src/abi/plugin_abi.cpp)
-target_link_libraries(pyre_plugin PRIVATE pyre_render pyre_openvdb pyre_warnings)
+target_link_libraries(pyre_plugin PRIVATE pyre_render pyre_warnings)
 set_target_properties(pyre_plugin PROPERTIES OUTPUT_NAME pyre C_VISIBILITY_PRESET hidden
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_options(pyre_plugin PRIVATE -Wl,--exclude-libs,ALL

@@ -373,10 +373,15 @@ class SequenceRender {
 
     bool walls_on() const { return plan_.settings.walls.method != WallMethod::None; }
 
-    // A frame's medium through pyre's own VDB decoder (what it does not read goes
-    // through OpenVDB); the first one sets the sequence's camera.
+    // A frame's medium through pyre's own VDB decoder (a file written to a stream or in
+    // another format version goes through OpenVDB, and render says so); the first one
+    // sets the sequence's camera.
     GridMedium load(const FramePaths& frame) {
-        GridMedium medium = GridMedium::load(frame.input, plan_.medium, &read_medium_with_openvdb);
+        std::string through_openvdb;
+        GridMedium medium = GridMedium::load(frame.input, plan_.medium, &read_medium_with_openvdb, &through_openvdb);
+        if (!through_openvdb.empty() && !g_.quiet)
+            std::fprintf(stderr, "pyre render: %s: %s, read through OpenVDB\n", frame.input.c_str(),
+                         through_openvdb.c_str());
         if (!camera_) {
             camera_ = sequence_camera(o_, medium, walls_on());
             if (!g_.quiet)

@@ -6,6 +6,7 @@
 #include "pyre/render/render.hpp"
 
 #include <catch2/catch.hpp>
+#include <openvdb/io/Stream.h>
 #include <dlfcn.h>
 
 #include <array>
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -282,4 +284,80 @@ TEST_CASE("create runs on several threads at once, each volume answering alike",
         api->destroy(volumes[std::size_t(t)]);
     }
     CHECK(answer[0][0] > 0.0f);
+}
+
+TEST_CASE("libpyre.so reads VDB files through pyre's own decoder, without OpenVDB", "[render][abi]") {
+    // The plugin names no OpenVDB library among its dependencies.
+    const fs::path dir = scratch("one_reader");
+    const std::string listing = (dir / "dynamic.txt").string();
+    REQUIRE(std::system(("readelf -d '" + std::string(PYRE_PLUGIN_PATH) + "' > '" + listing + "'").c_str()) == 0);
+    std::ifstream dynamic(listing);
+    const std::string needed((std::istreambuf_iterator<char>(dynamic)), std::istreambuf_iterator<char>());
+    REQUIRE(needed.find("(NEEDED)") != std::string::npos);
+    CHECK(needed.find("libopenvdb") == std::string::npos);
+
+    // Grids on two lattices (density at twice the emission's voxel size, offset by half
+    // a voxel): the plugin resamples them as OpenVDB's reader does.
+    initialize_vdb();
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    emission->setTransform(openvdb::math::Transform::createLinearTransform(0.02));
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    auto coarse = openvdb::math::Transform::createLinearTransform(0.04);
+    coarse->postTranslate(openvdb::Vec3d(0.01, 0.0, -0.01));
+    density->setTransform(coarse);
+    for (int x = 0; x < 24; ++x)
+        for (int y = 0; y < 24; ++y)
+            for (int z = 0; z < 24; ++z) {
+                const float g = float((x + 1) * (24 - x) * (y + 1) * (24 - y)) / 20000.0f;
+                emission->tree().setValue(openvdb::Coord(x, y, z), openvdb::Vec3s(g, 0.5f * g, 0.2f * g));
+                density->tree().setValue(openvdb::Coord(x / 2, y / 2, z / 2), 4.0f * g);
+            }
+    const std::string mixed = (dir / "mixed.vdb").string();
+    write_vdb_atomic(mixed, {emission, density}, openvdb::MetaMap());
+
+    void* lib = dlopen(PYRE_PLUGIN_PATH, RTLD_NOW | RTLD_LOCAL);
+    REQUIRE(lib != nullptr);
+    auto entry = reinterpret_cast<pyre_plugin_api_fn>(dlsym(lib, "pyre_plugin_api"));
+    REQUIRE(entry != nullptr);
+    const pyre_api2* api = pyre_api2_from(entry(PYRE_ABI_VERSION_2));
+    REQUIRE(api != nullptr);
+    pyre_volume* volume = nullptr;
+    pyre_volume_info2 info{};
+    info.struct_size = sizeof info;
+    char error[512] = "";
+    REQUIRE(api->create(mixed.c_str(), nullptr, &volume, &info, error, sizeof error) == PYRE_OK);
+    const GridMedium reference = read_medium_openvdb(mixed, MediumOptions{});
+    const DenseLattice& L = reference.lattice();
+    CHECK(info.bounds_min[0] == Approx(L.world_origin.x - 0.5 * L.voxel_size_m));
+    CHECK(info.bounds_max[1] == Approx(L.world_origin.y + (L.ny - 0.5) * L.voxel_size_m));
+    double worst = 0.0, peak = 0.0;
+    for (int k = 0; k < 200; ++k) {
+        const double p[3] = {0.01 + 0.0023 * k, 0.02 + 0.0021 * k, 0.47 - 0.0022 * k};
+        float got[4];
+        REQUIRE(api->sample(volume, p, got) == PYRE_OK);
+        float want[4];
+        reference.sample(Vec3(p[0], p[1], p[2]), want);
+        for (int c = 0; c < 4; ++c) {
+            peak = std::max(peak, double(std::abs(want[c])));
+            worst = std::max(worst, double(std::abs(got[c] - want[c])));
+        }
+    }
+    api->destroy(volume);
+    REQUIRE(peak > 0.0);
+    CHECK(worst == 0.0);
+
+    // A file written to a stream: refused with the reason (pyre render reads it through OpenVDB).
+    const std::string stream_path = (dir / "stream.vdb").string();
+    {
+        std::ofstream os(stream_path, std::ios::binary);
+        openvdb::io::Stream(os).write({emission});
+    }
+    volume = reinterpret_cast<pyre_volume*>(0x1);
+    CHECK(api->create(stream_path.c_str(), nullptr, &volume, &info, error, sizeof error) == PYRE_ERROR_INPUT_FILE);
+    CHECK(volume == nullptr);
+    CHECK(std::string(error).find(stream_path) != std::string::npos);
+    CHECK(std::string(error).find("written to a stream") != std::string::npos);
+    dlclose(lib);
 }

@@ -7,6 +7,7 @@
 #include "pyre/render/render.hpp"
 
 #include <catch2/catch.hpp>
+#include <openvdb/io/Stream.h>
 
 #include <OpenImageIO/imageio.h>
 
@@ -173,11 +174,11 @@ TEST_CASE("pyre render rejects bad input with a clear error and no output", "[re
         CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
 }
 
-TEST_CASE("pyre render reads what its own decoder does not through the OpenVDB module",
+TEST_CASE("pyre render resamples grids on two lattices and reads stream files through the OpenVDB module",
           "[render][cli]") {
-    // Density at twice emission's voxel size: its own decoder declines (different
-    // lattices), the module's OpenVDB reader resamples it; the image is the same as a
-    // render of the medium OpenVDB reads in this process.
+    // Density at twice emission's voxel size: pyre's decoder resamples it onto the
+    // emission's lattice; the image is the same as a render of the medium OpenVDB reads
+    // in this process.
     initialize_vdb();
     const fs::path dir = scratch("fallback");
     auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
@@ -195,17 +196,37 @@ TEST_CASE("pyre render reads what its own decoder does not through the OpenVDB m
             }
     const std::string vdb = (dir / "mixed.vdb").string();
     write_vdb_atomic(vdb, {density, emission}, openvdb::MetaMap());
-    REQUIRE_THROWS_WITH(GridMedium::load(vdb, MediumOptions{}), Catch::Contains("different lattices"));
-    const std::string exr = (dir / "mixed.exr").string();
-    const Result r = run("render '" + vdb + "' -o '" + exr + "' --width 24 --height 20", dir);
-    INFO(r.err);
-    REQUIRE(r.code == 0);
-    const Image img = read_rgb_image(exr);
     const GridMedium m = medium_from_openvdb(read_vdb(vdb), MediumOptions{});
     const Image ref = render(m, default_camera(m.bounds(), 24, 20), RenderSettings{});
-    const auto [worst, peak] = max_difference_and_peak(img.pixels, ref.pixels);
-    CHECK(peak > 0.0);
-    CHECK(worst <= 1e-6 * peak);
+    const auto require_reference_image = [&](const std::string& input, const std::string& name) {
+        const std::string exr = (dir / (name + ".exr")).string();
+        // Not --quiet: render's notes are read below.
+        const std::string cmd = "'" + std::string(PYRE_BINARY) + "' render '" + input + "' -o '" + exr +
+                                "' --width 24 --height 20 2>'" + (dir / "notes.txt").string() + "'";
+        const int status = std::system(cmd.c_str());
+        std::ifstream notes(dir / "notes.txt");
+        std::stringstream text;
+        text << notes.rdbuf();
+        const Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+        INFO(r.err);
+        REQUIRE(r.code == 0);
+        const auto [worst, peak] = max_difference_and_peak(read_rgb_image(exr).pixels, ref.pixels);
+        CHECK(peak > 0.0);
+        CHECK(worst <= 1e-6 * peak);
+        return r.err;
+    };
+    CHECK(require_reference_image(vdb, "mixed").find("OpenVDB") == std::string::npos);
+
+    // The same grids written to a stream (no grid offsets, which the decoder needs):
+    // read through the module, and render says so.
+    const std::string stream_path = (dir / "stream.vdb").string();
+    {
+        std::ofstream os(stream_path, std::ios::binary);
+        openvdb::io::Stream(os).write({density, emission});
+    }
+    const std::string err = require_reference_image(stream_path, "stream");
+    CHECK(err.find(stream_path + ": a file written to a stream (no grid offsets), read through OpenVDB") !=
+          std::string::npos);
 }
 
 TEST_CASE("pyre lists every subcommand and says so when its OpenVDB module is missing",

@@ -148,7 +148,8 @@ TEST_CASE("pyre's VDB decoder and OpenVDB give the same medium, bit for bit", "[
     }
 }
 
-TEST_CASE("grids on different lattices go to the OpenVDB fallback", "[render][medium]") {
+TEST_CASE("grids on different lattices are resampled by pyre's decoder as by OpenVDB, and only stream files fall back",
+          "[render][medium]") {
     initialize_vdb();
     const fs::path dir = test::scratch_dir("readers_fallback");
     auto density = openvdb::FloatGrid::create(0.0f);
@@ -165,21 +166,56 @@ TEST_CASE("grids on different lattices go to the OpenVDB fallback", "[render][me
             }
     const std::string path = (dir / "mixed.vdb").string();
     write_vdb_atomic(path, {density, emission}, openvdb::MetaMap());
-    CHECK_THROWS_WITH(GridMedium::load(path, MediumOptions{}),
-                      Catch::Contains(path) && Catch::Contains("different lattices"));
-    const GridMedium fallback = GridMedium::load(path, MediumOptions{}, &read_medium_openvdb);
-    require_same_medium(fallback, through_openvdb(path, MediumOptions{}));
-    CHECK(fallback.lattice().nx == 20);  // emission's lattice, density resampled onto it
+    const GridMedium native = GridMedium::load(path, MediumOptions{});
+    require_same_medium(native, through_openvdb(path, MediumOptions{}));
+    CHECK(native.lattice().nx == 20);  // emission's lattice, density resampled onto it
 
-    // Files written to a stream (no grid offsets) too.
+    // The lattice is the emission's (a coarse one here, offset); the finer density,
+    // shifted by a third of a voxel and with a non-zero background, is resampled onto
+    // it, background included.
+    auto coarse = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    coarse->setName("emission");
+    coarse->setTransform(xform(0.1, openvdb::Vec3d(0.0, 0.05, -0.1)));
+    for (int z = 0; z < 8; ++z)
+        for (int y = 0; y < 12; ++y)
+            for (int x = 0; x < 9; ++x)
+                coarse->tree().setValue(openvdb::Coord(x, y, z), openvdb::Vec3s(float(x * y), float(z), 2.0f));
+    auto fine = openvdb::FloatGrid::create(0.25f);
+    fine->setName("density");
+    fine->setTransform(xform(0.05, openvdb::Vec3d(0.05 / 3, -0.02, 0.3)));
+    for (int z = -3; z < 17; ++z)
+        for (int y = 0; y < 25; ++y)
+            for (int x = 2; x < 19; ++x)
+                fine->tree().setValue(openvdb::Coord(x, y, z), 1.0f + 0.1f * float(x) + 0.03f * float(y * (z + 3)));
+    const std::string shifted = (dir / "shifted.vdb").string();
+    write_vdb_atomic(shifted, {fine, coarse}, openvdb::MetaMap());
+    const GridMedium resampled = GridMedium::load(shifted, MediumOptions{});
+    require_same_medium(resampled, through_openvdb(shifted, MediumOptions{}));
+    CHECK(resampled.lattice().voxel_size_m == 0.1);
+
+    // Files written to a stream go to the fallback, which is told why.
     const std::string stream_path = (dir / "stream.vdb").string();
     {
         std::ofstream os(stream_path, std::ios::binary);
         openvdb::io::Stream(os).write({emission});
     }
-    CHECK_THROWS_AS(GridMedium::load(stream_path, MediumOptions{}), Error);
-    require_same_medium(load_medium(stream_path, MediumOptions{}),
+    CHECK_THROWS_WITH(GridMedium::load(stream_path, MediumOptions{}),
+                      Catch::Contains(stream_path) && Catch::Contains("written to a stream"));
+    std::string reason;
+    require_same_medium(GridMedium::load(stream_path, MediumOptions{}, &read_medium_openvdb, &reason),
                         through_openvdb(stream_path, MediumOptions{}));
+    CHECK(reason.find("written to a stream") != std::string::npos);
+    // Nothing else does: a rotated grid is refused by pyre's decoder even with a fallback.
+    auto rotated = density->deepCopy();
+    auto turn = xform(0.1);
+    turn->preRotate(0.3, openvdb::math::Y_AXIS);
+    rotated->setTransform(turn);
+    const std::string rotated_path = (dir / "rotated.vdb").string();
+    write_vdb_atomic(rotated_path, {rotated, emission}, openvdb::MetaMap());
+    reason.clear();
+    CHECK_THROWS_WITH(GridMedium::load(rotated_path, MediumOptions{}, &read_medium_openvdb, &reason),
+                      Catch::Contains(rotated_path) && Catch::Contains("rotated"));
+    CHECK(reason.empty());
 }
 
 TEST_CASE("both readers give the same errors for missing, mistyped and empty grids",

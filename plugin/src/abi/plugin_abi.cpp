@@ -4,7 +4,7 @@
 #include "pyre/pyre.h"
 
 #include "pyre/core/error.hpp"
-#include "pyre/openvdb/grid_io.hpp"
+#include "pyre/medium/grid_medium.hpp"
 #include "pyre/render/marcher.hpp"
 #include "pyre/core/version.hpp"
 
@@ -99,7 +99,7 @@ pyre_status read_options(const Options* options, const char* struct_name, Create
 }
 
 std::unique_ptr<pyre_volume> open_volume(const char* vdb_path, const CreateRequest& request) {
-    auto volume = std::make_unique<pyre_volume>(pyre_volume{pyre::load_medium(vdb_path, request.medium), nullptr, {}});
+    auto volume = std::make_unique<pyre_volume>(pyre_volume{pyre::GridMedium::load(vdb_path, request.medium), nullptr, {}});
     pyre::MarchSettings ms;
     ms.step_m = request.step_m > 0.0 ? request.step_m : volume->medium.auto_step_m();
     ms.quadrature = request.quadrature;

@@ -153,6 +153,7 @@ void read_transform(ByteCursor& c, std::size_t base, GridRecord& g) {
     for (int a = 0; a < 3; ++a) {
         if (!(scale[a] > 0.0) || !std::isfinite(scale[a]) || !std::isfinite(translation[a])) {
             g.transform_problem = "has a mirrored, degenerate or non-finite voxel size";
+            g.info.voxel_size_m = scale;  // as stored, for the caller's message
             return;
         }
     }

@@ -56,7 +56,9 @@ struct VdbGridInfo {
     VdbMetadata metadata;    // the grid's own metadata
     // world = world_origin_m + index ⊙ voxel_size_m (an axis-aligned linear map:
     // uniform or not, with or without translation). Left at these defaults for a grid
-    // whose map is not such a map (active_box and fill throw VdbUnsupported for it).
+    // whose map is not such a map (active_box and fill throw VdbUnsupported for it),
+    // except that a mirrored, zero or non-finite scale is kept as stored in
+    // voxel_size_m (so that a caller can name it).
     std::array<double, 3> voxel_size_m{1.0, 1.0, 1.0};
     std::array<double, 3> world_origin_m{0.0, 0.0, 0.0};
 };

@@ -140,15 +140,18 @@ struct RayExtent {
 class GridMedium {
 public:
     // Reads the grids of `path` named by `options` (grids_needed) with pyre's own VDB
-    // decoder, without OpenVDB. Files it does not decode (grids on different lattices,
-    // rotated maps, trees other than 5-4-3, files written to a stream) go to
-    // `fallback`, which reads through OpenVDB (pyre::load_medium in pyre/openvdb/grid_io.hpp
-    // passes one); without a fallback they throw Error(InputFile) saying what is unsupported.
-    // Throws Error(InputFile) naming the file and grid when a required grid is missing
-    // or mistyped, or when the grids' voxels are not axis-aligned cubes.
+    // decoder, without OpenVDB; grids on other lattices than the first (another voxel
+    // size or offset) are resampled trilinearly onto its lattice. Only a file whose
+    // header names a layout the decoder does not read (written to a stream, another file
+    // format version) goes to `fallback`, which reads through OpenVDB (pyre::load_medium
+    // in pyre/openvdb/grid_io.hpp passes one), and `fallback_reason` (when given) says
+    // which; without a fallback it throws Error(InputFile) saying so. Everything else the
+    // decoder does not read (value types other than float and vec3s, trees other than
+    // 5-4-3, rotated or sheared maps) and any failed check is Error(InputFile) naming the
+    // file, the grid and the reason, as is a required grid that is missing or mistyped.
     using Loader = GridMedium (*)(const std::string& path, const MediumOptions& options);
     static GridMedium load(const std::string& path, const MediumOptions& options,
-                           Loader fallback = nullptr);
+                           Loader fallback = nullptr, std::string* fallback_reason = nullptr);
     // The medium builder both readers share.
     static GridMedium from_source(const detail::MediumSource& source, const MediumOptions& options);
     // The grids a reader reads for `options`, out of the file's grid names: the density
