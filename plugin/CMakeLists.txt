@@ -51,7 +51,8 @@ pyre_library(pyre_io
 
 # The participating medium: GridMedium, its sources (pyre's decoder) and brick map.
 pyre_library(pyre_medium
-  SOURCES src/medium/grid_medium.cpp src/medium/lattice_fill.cpp src/medium/medium_source.cpp
+  SOURCES src/medium/grid_medium.cpp src/medium/lattice_fill.cpp src/medium/lattice_resample.cpp
+          src/medium/medium_source.cpp
           src/medium/medium_source_native.cpp
   PUBLIC pyre_colour
   PRIVATE pyre_io)

@@ -98,7 +98,7 @@ TEST_CASE("vdb decoder: grid listing, duplicate names, value types and metadata 
     compare_grid(decoder, *v, *openvdb::gridPtrCast<openvdb::Vec3SGrid>(grids[7]));
 }
 
-TEST_CASE("vdb decoder: axis-aligned linear transforms, and rotated ones refused",
+TEST_CASE("vdb decoder: every linear transform, axis-aligned or rotated",
           "[vdb_decoder]") {
     using namespace openvdb::math;
     const auto dir = scratch("transforms");
@@ -136,10 +136,18 @@ TEST_CASE("vdb decoder: axis-aligned linear transforms, and rotated ones refused
         INFO("grid '" << g.name << "' " << read[i]->transform().mapType());
         REQUIRE(g.name == read[i]->getName());
         const auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(read[i]);
+        // world = M·index + t (index_to_world) for every map, rotated included.
+        for (const Vec3d ijk : {Vec3d(0, 0, 0), Vec3d(1, 1, 1), Vec3d(-7, 3, 12)}) {
+            const Vec3d w = grid->transform().indexToWorld(ijk);
+            const auto& M = g.index_to_world;
+            for (int r = 0; r < 3; ++r)
+                CHECK(M[4 * r] * ijk[0] + M[4 * r + 1] * ijk[1] + M[4 * r + 2] * ijk[2] + M[4 * r + 3] ==
+                      Approx(w[r]).margin(1e-14));
+        }
+        CHECK(g.axis_aligned == (g.name != "m_rotated"));
         if (g.name == "m_rotated") {
-            CHECK_THROWS_AS(decoder.active_box(g), VdbUnsupported);
-            float dst[8] = {};
-            CHECK_THROWS_AS(decoder.fill(g, {0, 0, 0}, {2, 2, 2}, dst, 1, 0, 1.0f), VdbUnsupported);
+            // Its values are read in index space as any grid's.
+            compare_grid(decoder, g, *grid);
             continue;
         }
         // world = world_origin_m + index ⊙ voxel_size_m at a few index points.

@@ -114,13 +114,16 @@ std::array<double, 3> read_vec3d(ByteCursor& c) {
     return v;
 }
 
-// math::Transform::read: the map's type name, then its data (math/Maps.h). Only the
-// axis-aligned linear maps become voxel_size_m/world_origin_m; for the others the
-// problem is recorded and, where the map's size is known, the tree is still located
-// (tree_pos: `base` is the file position of the cursor's byte 0).
+// math::Transform::read: the map's type name, then its data (math/Maps.h). Every
+// linear map becomes index_to_world; the axis-aligned ones also voxel_size_m and
+// world_origin_m. For the others (non-linear maps, degenerate ones) the problem is
+// recorded and, where the map's size is known, the tree is still located (tree_pos:
+// `base` is the file position of the cursor's byte 0).
 void read_transform(ByteCursor& c, std::size_t base, GridRecord& g) {
     const std::string type = c.read_string();
     std::array<double, 3> scale{1.0, 1.0, 1.0}, translation{0.0, 0.0, 0.0};
+    bool axis_aligned = true;
+    std::array<double, 12>& M = g.info.index_to_world;
     if (type == "ScaleMap" || type == "UniformScaleMap") {
         scale = read_vec3d(c);
         c.take(4 * 24);  // voxel size, inverse scale, 1/scale^2, 1/(2 scale)
@@ -131,34 +134,48 @@ void read_transform(ByteCursor& c, std::size_t base, GridRecord& g) {
     } else if (type == "TranslationMap") {
         translation = read_vec3d(c);
     } else if (type == "AffineMap" || type == "UnitaryMap") {
-        // A Mat4d, row-major, applied to row vectors: world = index * M.
+        // A Mat4d, row-major, applied to row vectors: world = index * M (math/Mat4.h).
         double m[16];
         for (double& x : m) x = c.read<double>();
-        const bool axis_aligned = type == "AffineMap" && m[1] == 0 && m[2] == 0 && m[4] == 0 &&
-                                  m[6] == 0 && m[8] == 0 && m[9] == 0 && m[3] == 0 && m[7] == 0 &&
-                                  m[11] == 0 && m[15] == 1;
-        if (!axis_aligned) {
-            g.transform_problem = "has a rotated or sheared transform (" + type + ")";
+        axis_aligned = m[1] == 0 && m[2] == 0 && m[4] == 0 && m[6] == 0 && m[8] == 0 && m[9] == 0;
+        if (m[3] != 0 || m[7] != 0 || m[11] != 0 || m[15] != 1) {
+            g.transform_problem = "has a projective " + type + " (its last column is not 0, 0, 0, 1)";
         } else {
+            for (int r = 0; r < 3; ++r)
+                for (int k = 0; k < 3; ++k) M[std::size_t(4 * r + k)] = m[4 * k + r];
+            for (int r = 0; r < 3; ++r) M[std::size_t(4 * r + 3)] = m[12 + r];
             scale = {m[0], m[5], m[10]};
             translation = {m[12], m[13], m[14]};
         }
     } else {
-        g.transform_problem = "has a " + type + " transform, not an axis-aligned linear map";
+        g.transform_problem = type == "NonlinearFrustumMap"
+                                  ? "has a frustum (non-linear) transform, which pyre does not sample"
+                                  : "has a " + type + " transform, not a linear map";
         return;  // its size is unknown: the tree cannot be found
     }
     g.tree_pos = base + c.pos();
     g.tree_located = true;
     if (!g.transform_problem.empty()) return;
-    for (int a = 0; a < 3; ++a) {
-        if (!(scale[a] > 0.0) || !std::isfinite(scale[a]) || !std::isfinite(translation[a])) {
-            g.transform_problem = "has a mirrored, degenerate or non-finite voxel size";
-            g.info.voxel_size_m = scale;  // as stored, for the caller's message
-            return;
+    if (axis_aligned) {
+        M = {scale[0], 0, 0, translation[0], 0, scale[1], 0, translation[1], 0, 0, scale[2], translation[2]};
+        for (int a = 0; a < 3; ++a) {
+            if (!(scale[a] > 0.0) || !std::isfinite(scale[a]) || !std::isfinite(translation[a])) {
+                g.transform_problem = "has a mirrored, degenerate or non-finite voxel size";
+                g.info.voxel_size_m = scale;  // as stored, for the caller's message
+                return;
+            }
         }
+        g.info.axis_aligned = true;
+        g.info.voxel_size_m = scale;
+        g.info.world_origin_m = translation;
+        return;
     }
-    g.info.voxel_size_m = scale;
-    g.info.world_origin_m = translation;
+    // Rotated, sheared or mirrored: the matrix must be finite and invertible.
+    const double det = M[0] * (M[5] * M[10] - M[6] * M[9]) - M[1] * (M[4] * M[10] - M[6] * M[8]) +
+                       M[2] * (M[4] * M[9] - M[5] * M[8]);
+    bool finite = std::isfinite(det);
+    for (const double x : M) finite = finite && std::isfinite(x);
+    if (!finite || det == 0.0) g.transform_problem = "has a degenerate or non-finite " + type;
 }
 
 // The dense destination of VdbDecoder::fill: index points lo + (x, y, z).
@@ -526,6 +543,10 @@ void VdbDecoder::fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array
         fill_tree<1>(parsed.tree, t, grid.name, impl_->file.fd());
     else
         fill_tree<3>(parsed.tree, t, grid.name, impl_->file.fd());
+}
+
+std::array<float, 3> VdbDecoder::background(const VdbGridInfo& grid) const {
+    return impl_->tree(grid).tree.coding.background;
 }
 
 void VdbDecoder::verify(const VdbGridInfo& grid) const {

@@ -16,8 +16,7 @@
 // OpenVDB: the constructor for a whole file it cannot list (written to a stream, without
 // grid offsets; file format versions outside 222-224), active_box and fill for a grid
 // it cannot decode (value types other than float and vec3s, trees other than 5-4-3,
-// non-linear, rotated, sheared or mirrored maps, an instance of a grid whose map it
-// cannot skip). Such grids are still listed by grids(), with their metadata.
+// non-linear or degenerate maps, an instance of a grid whose map it cannot skip). Such grids are still listed by grids(), with their metadata.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -54,11 +53,18 @@ struct VdbGridInfo {
     std::string value_type;  // OpenVDB's valueType(): "float", "vec3s", "double", "int32", ...
     bool half = false;       // values stored as 16-bit floats
     VdbMetadata metadata;    // the grid's own metadata
-    // world = world_origin_m + index ⊙ voxel_size_m (an axis-aligned linear map:
-    // uniform or not, with or without translation). Left at these defaults for a grid
-    // whose map is not such a map (active_box and fill throw VdbUnsupported for it),
-    // except that a mirrored, zero or non-finite scale is kept as stored in
-    // voxel_size_m (so that a caller can name it).
+    // Any linear map (scale, translation, rotation, shear; OpenVDB's ScaleMap,
+    // ScaleTranslateMap, TranslationMap, AffineMap, UnitaryMap and their uniform
+    // kinds): world_r = Σ_c M[4r + c]·index_c + M[4r + 3], M row-major 3×4, invertible.
+    // The identity for a grid whose map is not linear or is degenerate (active_box and
+    // fill throw VdbUnsupported for it).
+    std::array<double, 12> index_to_world{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    // The map is diagonal with positive scales: world = world_origin_m + index ⊙
+    // voxel_size_m (uniform or not, with or without translation). Then voxel_size_m and
+    // world_origin_m hold it; else they keep these defaults, except that a mirrored,
+    // zero or non-finite scale is kept as stored in voxel_size_m (so that a caller can
+    // name it).
+    bool axis_aligned = false;
     std::array<double, 3> voxel_size_m{1.0, 1.0, 1.0};
     std::array<double, 3> world_origin_m{0.0, 0.0, 0.0};
 };
@@ -94,6 +100,11 @@ class VdbDecoder {
     // std::runtime_error when the grid's tree is truncated or corrupt.
     void fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array<int, 3> n, float* dst,
               std::size_t stride, std::size_t offset, float scale) const;
+
+    // The tree's background value (components 1 and 2 are 0 for a float grid): what
+    // fill writes where the tree has no node. Parses the topology on first use, and
+    // throws as active_box does.
+    std::array<float, 3> background(const VdbGridInfo& grid) const;
 
     // Decodes every block of `grid`'s tree (topology, tile values, every leaf's values:
     // each zip or blosc block inflated and its size checked) and discards the values:

@@ -321,7 +321,10 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
                                 std::to_string(L.channel_count) + " channels";
     const double floats_per_voxel =
         L.channel_count + (grids.core.empty() ? 0 : 3) + (grids.temperature.empty() ? 0 : 1);
-    const double load_bytes = voxels * floats_per_voxel * sizeof(float);
+    // Plus the largest block a resampled grid decodes while it is filled (one at a time).
+    std::uint64_t scratch_bytes = 0;
+    for (const auto& grid : grids.read()) scratch_bytes = std::max(scratch_bytes, source.fill_scratch_bytes(grid, frame));
+    const double load_bytes = voxels * floats_per_voxel * sizeof(float) + double(scratch_bytes);
     if (load_bytes > 1.0e18)  // beyond any machine, and beyond 64-bit sizes
         throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
     medium.load_peak_bytes_ = static_cast<std::uint64_t>(load_bytes);

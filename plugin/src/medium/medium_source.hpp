@@ -6,6 +6,7 @@
 #include "io/vdb_decoder.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
@@ -40,6 +41,13 @@ class MediumSource {
     // the reference's.
     virtual void fill(const std::string& grid, const LatticePlacement& frame, float* dst,
                       std::size_t stride, std::size_t offset, float scale) const = 0;
+    // The memory fill(grid, frame) allocates while it runs (a resampled grid's values
+    // decoded over the box its samples read); 0 when it writes straight into dst.
+    virtual std::uint64_t fill_scratch_bytes(const std::string& grid, const LatticePlacement& frame) const {
+        (void)grid;
+        (void)frame;
+        return 0;
+    }
 };
 
 // "name (type)" for each (name, value type), comma separated; "no grids" for none.

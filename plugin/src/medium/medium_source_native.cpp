@@ -4,10 +4,10 @@
 #include "medium/medium_source.hpp"
 #include "io/vdb_decoder.hpp"
 #include "io/vdb_probe.hpp"
+#include "medium/lattice_resample.hpp"
 
 #include <algorithm>
-#include <array>
-#include <cmath>
+#include <cstdint>
 #include <exception>
 #include <memory>
 #include <vector>
@@ -15,28 +15,6 @@
 namespace pyre {
 
 namespace {
-
-bool same_lattice(const detail::VdbGridInfo& a, const detail::VdbGridInfo& b) {
-    return a.voxel_size_m == b.voxel_size_m && a.world_origin_m == b.world_origin_m;
-}
-
-// Grid g's active index box `own` in the index space of `reference`'s lattice: the
-// lattice voxels whose centres lie within g's active voxels (each widened by half a
-// voxel), as the OpenVDB reader places them (Coord::round of the mapped corners).
-detail::VdbIndexBox box_in_lattice_of(const detail::VdbGridInfo& reference, const detail::VdbGridInfo& g,
-                                      const detail::VdbIndexBox& own) {
-    if (own.empty() || same_lattice(g, reference)) return own;
-    detail::VdbIndexBox box;
-    for (int a = 0; a < 3; ++a) {
-        const auto to_reference = [&](double index) {
-            const double world = index * g.voxel_size_m[a] + g.world_origin_m[a];
-            return (world - reference.world_origin_m[a]) * (1.0 / reference.voxel_size_m[a]);
-        };
-        box.min[a] = int(std::floor(to_reference(own.min[a] - 0.5) + 0.5 + 0.5));
-        box.max[a] = int(std::floor(to_reference(own.max[a] + 0.5) - 0.5 + 0.5));
-    }
-    return box;
-}
 
 class NativeMediumSource final : public detail::MediumSource {
   public:
@@ -63,15 +41,11 @@ class NativeMediumSource final : public detail::MediumSource {
         return v ? *v : detail::VdbMetaValue{};
     }
     detail::LatticePlacement placement(const std::vector<std::string>& grids) const override {
-        const detail::VdbGridInfo& reference = info(grids.front());
         for (const auto& name : grids) {
-            const detail::VdbGridInfo& g = info(name);
-            const auto& vs = g.voxel_size_m;
-            detail::require_voxel_size(path_, name, {vs[0], vs[1], vs[2]});
-            if (!(vs[0] > 0.0) || std::abs(vs[0] - vs[1]) > 1e-6 * vs[0] ||
-                std::abs(vs[0] - vs[2]) > 1e-6 * vs[0])
-                throw detail::not_axis_aligned(path_, name);
+            const auto e = detail::voxel_edges_m(info(name));
+            detail::require_voxel_size(path_, name, {e[0], e[1], e[2]});
         }
+        const detail::AxisLattice L = detail::lattice_for(info(grids.front()));
         // Each grid's topology is a serial walk through its part of the file: the grids
         // are walked in parallel.
         const long count = static_cast<long>(grids.size());
@@ -81,7 +55,7 @@ class NativeMediumSource final : public detail::MediumSource {
         for (long i = 0; i < count; ++i) {
             try {
                 const detail::VdbGridInfo& g = info(grids[std::size_t(i)]);
-                boxes[std::size_t(i)] = box_in_lattice_of(reference, g, decoder_.active_box(g));
+                boxes[std::size_t(i)] = detail::box_on_lattice(g, decoder_.active_box(g), L);
             } catch (...) {
                 failures[std::size_t(i)] = std::current_exception();
             }
@@ -101,86 +75,54 @@ class NativeMediumSource final : public detail::MediumSource {
                 f.box.max[a] = std::max(f.box.max[a], b.max[a]);
             }
         }
-        f.voxel_size_m = reference.voxel_size_m[0];
-        const auto& o = reference.world_origin_m;
-        const auto& vs = reference.voxel_size_m;
+        f.voxel_size_m = L.h_m[0];
         const auto& lo = f.box.min;
-        f.world_origin = Vec3(o[0] + lo[0] * vs[0], o[1] + lo[1] * vs[1], o[2] + lo[2] * vs[2]);
+        f.world_origin = Vec3(L.origin_m[0] + lo[0] * L.h_m[0], L.origin_m[1] + lo[1] * L.h_m[1],
+                              L.origin_m[2] + lo[2] * L.h_m[2]);
         return f;
+    }
+    std::uint64_t fill_scratch_bytes(const std::string& name, const detail::LatticePlacement& frame) const override {
+        const detail::VdbGridInfo& g = info(name);
+        const detail::AxisLattice L = detail::lattice_for(info(frame.reference_grid));
+        if (detail::on_lattice(g, L)) return 0;
+        const detail::VdbIndexBox box = detail::source_box(g, L, block_of(frame), decoder_.active_box(g));
+        return box.empty() ? 0 : points(box) * components(g) * sizeof(float);
     }
     void fill(const std::string& name, const detail::LatticePlacement& frame, float* dst,
               std::size_t stride, std::size_t offset, float scale) const override {
-        const auto& b = frame.box;
-        const std::array<int, 3> n{b.max[0] - b.min[0] + 1, b.max[1] - b.min[1] + 1, b.max[2] - b.min[2] + 1};
         const detail::VdbGridInfo& g = info(name);
-        const detail::VdbGridInfo& reference = info(frame.reference_grid);
-        if (same_lattice(g, reference))
-            decoder_.fill(g, b.min, n, dst, stride, offset, scale);
-        else
-            resample_onto(reference, g, b.min, n, dst, stride, offset, scale);
+        const detail::AxisLattice L = detail::lattice_for(info(frame.reference_grid));
+        const detail::LatticeBlock block = block_of(frame);
+        if (detail::on_lattice(g, L)) {
+            decoder_.fill(g, block.lo, block.n, dst, stride, offset, scale);
+            return;
+        }
+        // Another lattice: the grid decoded over the box its samples read, then
+        // interpolated at the lattice's voxel centres.
+        detail::SourceValues source;
+        source.components = int(components(g));
+        source.outside = decoder_.background(g);
+        source.box = detail::source_box(g, L, block, decoder_.active_box(g));
+        if (!source.box.empty()) {
+            source.values.assign(points(source.box) * components(g), 0.0f);
+            const auto& b = source.box;
+            decoder_.fill(g, b.min, {b.max[0] - b.min[0] + 1, b.max[1] - b.min[1] + 1, b.max[2] - b.min[2] + 1},
+                          source.values.data(), components(g), 0, 1.0f);
+        }
+        detail::resample(g, source, L, block, dst, stride, offset, scale);
     }
 
   private:
     const detail::VdbGridInfo& info(const std::string& name) const { return *decoder_.find(name); }
-
-    // Grid `g`'s values trilinearly interpolated at the reference lattice's voxel
-    // centres lo + (x, y, z): g decoded densely over the index box those centres touch,
-    // then OpenVDB's BoxSampler at each centre (the same arithmetic, so both readers
-    // give the same medium bit for bit).
-    void resample_onto(const detail::VdbGridInfo& reference, const detail::VdbGridInfo& g,
-                       std::array<int, 3> lo, std::array<int, 3> n, float* dst, std::size_t stride,
-                       std::size_t offset, float scale) const {
-        const int nc = g.value_type == "vec3s" ? 3 : 1;
-        // The index of g's voxel at or below each lattice centre, per axis, and its weight.
-        struct AxisSamples {
-            std::vector<int> i0;
-            std::vector<double> w;
-        };
-        std::array<AxisSamples, 3> axes;
-        std::array<int, 3> src_lo{}, src_n{};
-        for (int a = 0; a < 3; ++a) {
-            const double inv_h = 1.0 / g.voxel_size_m[a];
-            for (int x = 0; x < n[a]; ++x) {
-                const double world = double(lo[a] + x) * reference.voxel_size_m[a] + reference.world_origin_m[a];
-                const double q = (world - g.world_origin_m[a]) * inv_h;
-                const double q0 = std::floor(q);
-                axes[a].i0.push_back(int(q0));
-                axes[a].w.push_back(q - q0);
-            }
-            src_lo[a] = axes[a].i0.front();
-            src_n[a] = axes[a].i0.back() + 2 - src_lo[a];
-        }
-        const std::size_t src_floats =
-            std::size_t(src_n[0]) * std::size_t(src_n[1]) * std::size_t(src_n[2]) * std::size_t(nc);
-        std::vector<float> src(src_floats);
-        decoder_.fill(g, src_lo, src_n, src.data(), std::size_t(nc), 0, 1.0f);
-        const auto at = [&](int x, int y, int z, int c) {
-            return src[((std::size_t(z) * std::size_t(src_n[1]) + std::size_t(y)) * std::size_t(src_n[0]) +
-                        std::size_t(x)) * std::size_t(nc) + std::size_t(c)];
-        };
-        // BoxSampler::trilinearInterpolation's order and rounding: a + float((b − a)·w).
-        const auto lerp = [](float a, float b, double w) { return a + float(double(b - a) * w); };
-#pragma omp parallel for schedule(static)
-        for (int z = 0; z < n[2]; ++z)
-            for (int y = 0; y < n[1]; ++y)
-                for (int x = 0; x < n[0]; ++x) {
-                    const int i = axes[0].i0[std::size_t(x)] - src_lo[0];
-                    const int j = axes[1].i0[std::size_t(y)] - src_lo[1];
-                    const int k = axes[2].i0[std::size_t(z)] - src_lo[2];
-                    const double u = axes[0].w[std::size_t(x)], v = axes[1].w[std::size_t(y)],
-                                 w = axes[2].w[std::size_t(z)];
-                    float* out = dst + ((std::size_t(z) * std::size_t(n[1]) + std::size_t(y)) * std::size_t(n[0]) +
-                                        std::size_t(x)) * stride + offset;
-                    for (int c = 0; c < nc; ++c) {
-                        const float x0 = lerp(lerp(at(i, j, k, c), at(i, j, k + 1, c), w),
-                                              lerp(at(i, j + 1, k, c), at(i, j + 1, k + 1, c), w), v);
-                        const float x1 = lerp(lerp(at(i + 1, j, k, c), at(i + 1, j, k + 1, c), w),
-                                              lerp(at(i + 1, j + 1, k, c), at(i + 1, j + 1, k + 1, c), w), v);
-                        out[c] = lerp(x0, x1, u) * scale;
-                    }
-                }
+    static std::size_t components(const detail::VdbGridInfo& g) { return g.value_type == "vec3s" ? 3 : 1; }
+    static std::uint64_t points(const detail::VdbIndexBox& b) {
+        return std::uint64_t(b.max[0] - b.min[0] + 1) * std::uint64_t(b.max[1] - b.min[1] + 1) *
+               std::uint64_t(b.max[2] - b.min[2] + 1);
     }
-
+    static detail::LatticeBlock block_of(const detail::LatticePlacement& frame) {
+        const auto& b = frame.box;
+        return {b.min, {b.max[0] - b.min[0] + 1, b.max[1] - b.min[1] + 1, b.max[2] - b.min[2] + 1}};
+    }
     const std::string& path_;
     const detail::VdbDecoder& decoder_;
 };
