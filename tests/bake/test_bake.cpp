@@ -9,8 +9,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include <omp.h>
 
 using namespace pyre;
 using openvdb::Coord;
@@ -218,4 +221,22 @@ TEST_CASE("bake settings: bad values are named", "[bake][errors]") {
     s = BakeSettings{};
     s.bands = 1000;
     CHECK_THROWS_WITH(EmissionBaker(p, s, std::nullopt), Catch::StartsWith("BakeSettings::bands: must be 0-400"));
+}
+
+TEST_CASE("auto adaptation: the survey's sums are the same bits whatever the thread count", "[bake][adapt]") {
+    // Many leaves of varied temperatures, so that dynamic scheduling hands them out
+    // differently from run to run: the sums are taken per leaf, then in leaf order.
+    const auto t = test::make_block("temperature", 96, 0.01, [](int i, int j, int k) {
+        return 900.0f + 13.7f * float((i * 31 + j * 17 + k * 7) % 101);
+    });
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const TemperatureSurvey one = survey_temperature(*t, nullptr, 1.0, 1.0);
+    omp_set_num_threads(std::max(2, threads));
+    for (int run = 0; run < 4; ++run) {
+        const TemperatureSurvey many = survey_temperature(*t, nullptr, 1.0, 1.0);
+        CHECK(many.weight_sum == one.weight_sum);
+        CHECK(many.weighted_temperature_sum == one.weighted_temperature_sum);
+    }
+    omp_set_num_threads(threads);
 }

@@ -188,11 +188,13 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
     // The first invalid voxel, as (leaf, offset): the least over threads, so the same
     // voxel whatever the thread count.
     std::pair<long, openvdb::Index> first_invalid{n, 0};
+    // The weights summed per leaf, then over the leaves in their order: the same sums
+    // whatever the thread count and schedule (a bake of one file is reproducible).
+    std::vector<double> leaf_w(static_cast<std::size_t>(n), 0.0), leaf_wt(static_cast<std::size_t>(n), 0.0);
 #pragma omp parallel
     {
         TemperatureSurvey local = empty_survey();
         std::pair<long, openvdb::Index> local_first_invalid{n, 0};
-        double wsum = 0.0, wtsum = 0.0;
         std::unique_ptr<FloatGrid::ConstAccessor> dacc;
         std::unique_ptr<DensitySampler> sampler;
         if (density) {
@@ -205,6 +207,7 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
             DensitySource::Leaf d;
             if (density) d = source.leaf_at(leaf.origin(), *dacc);
             const float* t = leaf.buffer().data();
+            double wsum = 0.0, wtsum = 0.0;
             for (auto it = leaf.getValueMask().beginOn(); it; ++it) {
                 const openvdb::Index k = it.pos();
                 ++local.active_voxels;
@@ -221,14 +224,18 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
                 wsum += w;
                 wtsum += w * double(T);
             }
+            leaf_w[static_cast<std::size_t>(i)] = wsum;
+            leaf_wt[static_cast<std::size_t>(i)] = wtsum;
         }
-        local.weight_sum = wsum;
-        local.weighted_temperature_sum = wtsum;
 #pragma omp critical(pyre_survey_reduce)
         {
             total += local;
             first_invalid = std::min(first_invalid, local_first_invalid);
         }
+    }
+    for (std::size_t i = 0; i < leaf_w.size(); ++i) {
+        total.weight_sum += leaf_w[i];
+        total.weighted_temperature_sum += leaf_wt[i];
     }
     if (first_invalid.first < n) {
         const Coord c = leaves.leaf(static_cast<size_t>(first_invalid.first)).offsetToGlobalCoord(first_invalid.second);
