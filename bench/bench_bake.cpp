@@ -145,10 +145,10 @@ int main(int argc, char** argv) {
     write_vdb_atomic(in_path, {vol.temperature, vol.density}, openvdb::MetaMap());
     const BakedEmission baked = baker.bake(*vol.temperature, vol.density.get(), 1.0);
     std::vector<double> e2e, plain;
-    // The peer reads with OpenVDB alone; the bake also checks every block with pyre's
-    // decoder first (VdbReadOptions::check_first), and that cost is part of the ratio.
+    // The peer reads with OpenVDB's io::File (VdbReadOptions::through_openvdb); the bake
+    // reads through pyre's decoder, which checks every block and builds the trees.
     VdbReadOptions openvdb_alone;
-    openvdb_alone.check_first = false;
+    openvdb_alone.through_openvdb = true;
     for (int r = 0; r < runs; ++r) {
         // Alternate the two so drifting machine load hits both alike.
         plain.push_back(seconds([&] {

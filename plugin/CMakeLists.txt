@@ -65,7 +65,7 @@ pyre_library(pyre_render
 # Reading and writing through OpenVDB: grid I/O and the medium from OpenVDB grids (any
 # linear axis-aligned transforms).
 pyre_library(pyre_openvdb
-  SOURCES src/openvdb/grid_io.cpp src/openvdb/vdb_reader.cpp src/openvdb/medium_source_openvdb.cpp
+  SOURCES src/openvdb/grid_io.cpp src/openvdb/decoded_grids.cpp src/openvdb/medium_source_openvdb.cpp
   PUBLIC pyre_medium OpenVDB::openvdb
   PRIVATE pyre_io)
 

@@ -300,13 +300,86 @@ TEST_CASE("files without grid offsets (written as a stream) are read and selecte
     options.select = [](const std::vector<std::string>&) {
         return std::vector<std::string>{"density"};
     };
-    // pyre's decoder cannot check a stream's grids before OpenVDB reads them: refused
-    // by default (what `pyre bake` reads), read by the render medium's fallback.
+    // pyre's decoder does not read a stream's grids: refused by default (what `pyre
+    // bake` reads), read through OpenVDB by the render medium's fallback.
     CHECK_THROWS_WITH(read_vdb(path, options),
-                      Catch::Contains("stream.vdb: cannot be checked before reading: a file written to a stream"));
-    options.check_first = false;
+                      Catch::Contains("stream.vdb: cannot be read by pyre's VDB reader: a file written to a stream"));
+    options.through_openvdb = true;
     const VdbFile file = read_vdb(path, options);
     REQUIRE(file.grids.size() == 1);
     CHECK(require_float_grid(file, "density")->tree().getValue(openvdb::Coord(1, 2, 3)) == 0.5f);
     CHECK(file.describe_grids() == "temperature (float), density (float)");  // file order
+}
+
+TEST_CASE("read_vdb keeps every metadata type and any linear map and half-float storage as io::File reads them",
+          "[grid_io]") {
+    initialize_vdb();
+    const fs::path dir = scratch("metadata_types");
+    auto density = openvdb::FloatGrid::create(0.25f);
+    density->setName("density");
+    auto rotated = openvdb::math::Transform::createLinearTransform(0.05);
+    rotated->preRotate(0.4, openvdb::math::Z_AXIS);
+    rotated->preScale(openvdb::Vec3d(1.0, 2.0, 0.5));
+    rotated->postTranslate(openvdb::Vec3d(0.1, -0.3, 2.0));
+    density->setTransform(rotated);
+    density->setGridClass(openvdb::GRID_FOG_VOLUME);
+    density->setSaveFloatAsHalf(true);
+    for (int i = 0; i < 12; ++i) density->tree().setValue(openvdb::Coord(i, 2 * i, -i), 0.5f * float(i));
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    emission->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1.0f, 2.0f, 3.0f));
+    density->insertMeta("a_vec3i", openvdb::Vec3IMetadata(openvdb::Vec3i(1, -2, 3)));
+    density->insertMeta("a_mat4d", openvdb::Mat4DMetadata(rotated->baseMap()->getAffineMap()->getMat4()));
+    density->insertMeta("a_bool", openvdb::BoolMetadata(true));
+    openvdb::MetaMap meta;
+    meta.insertMeta("a_vec2s", openvdb::Vec2SMetadata(openvdb::Vec2s(0.5f, 4.0f)));
+    meta.insertMeta("a_string", openvdb::StringMetadata("fire"));
+    meta.insertMeta("a_double", openvdb::DoubleMetadata(1.0 / 3.0));
+    openvdb::UnknownMetadata unknown("some_tool_type");
+    unknown.setValue({1, 2, 3, 4, 5});
+    meta.insertMeta("an_unknown", unknown);
+    const std::string path = (dir / "typed.vdb").string();
+    write_vdb_atomic(path, {density, emission}, meta);
+
+    const VdbFile ours = read_vdb(path);
+    openvdb::io::File reference(path);
+    reference.open(false);
+    const openvdb::MetaMap::Ptr file_meta = reference.getMetadata();
+    // File metadata: every entry, its type and its value.
+    REQUIRE(ours.metadata->metaCount() == file_meta->metaCount());
+    for (auto it = file_meta->beginMeta(); it != file_meta->endMeta(); ++it) {
+        INFO("file metadata " << it->first);
+        const auto mine = (*ours.metadata)[it->first];
+        REQUIRE(mine);
+        CHECK(mine->typeName() == it->second->typeName());
+        CHECK(mine->str() == it->second->str());
+    }
+    const auto unknown_back = std::dynamic_pointer_cast<openvdb::UnknownMetadata>((*ours.metadata)["an_unknown"]);
+    REQUIRE(unknown_back);
+    CHECK(unknown_back->value() == openvdb::UnknownMetadata::ByteVec{1, 2, 3, 4, 5});
+    // Grid metadata, the map and the storage.
+    const auto theirs = openvdb::gridPtrCast<openvdb::FloatGrid>(reference.readGrid("density"));
+    const auto mine = require_float_grid(ours, "density");
+    for (auto it = theirs->beginMeta(); it != theirs->endMeta(); ++it) {
+        INFO("grid metadata " << it->first);
+        const auto m = (*mine)[it->first];
+        REQUIRE(m);
+        CHECK(m->typeName() == it->second->typeName());
+        CHECK(m->str() == it->second->str());
+    }
+    CHECK(mine->transform() == theirs->transform());
+    CHECK(mine->getGridClass() == openvdb::GRID_FOG_VOLUME);
+    CHECK(mine->saveFloatAsHalf());
+    CHECK(same_tree(*mine, *theirs));
+    CHECK(same_tree(*require_vec3_grid(ours, "emission"),
+                    *openvdb::gridPtrCast<openvdb::Vec3SGrid>(reference.readGrid("emission"))));
+    // Written back and read again: the same again (what a bake keeps).
+    const std::string copy = (dir / "copy.vdb").string();
+    write_vdb_atomic(copy, openvdb::GridCPtrVec(ours.grids.begin(), ours.grids.end()), *ours.metadata);
+    const VdbFile again = read_vdb(copy);
+    CHECK(same_tree(*require_float_grid(again, "density"), *theirs));
+    CHECK(require_float_grid(again, "density")->transform() == theirs->transform());
+    const auto unknown_again = std::dynamic_pointer_cast<openvdb::UnknownMetadata>((*again.metadata)["an_unknown"]);
+    REQUIRE(unknown_again);
+    CHECK(unknown_again->value() == unknown_back->value());
 }

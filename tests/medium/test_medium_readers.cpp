@@ -56,7 +56,7 @@ void require_same_medium(const GridMedium& a, const GridMedium& b) {
 // The reference: OpenVDB's reader alone (no check by pyre's decoder first).
 GridMedium through_openvdb(const std::string& path, const MediumOptions& options) {
     VdbReadOptions unchecked;
-    unchecked.check_first = false;
+    unchecked.through_openvdb = true;
     return medium_from_openvdb(read_vdb(path, unchecked), options);
 }
 

@@ -36,7 +36,8 @@ struct GridRecord {
 };
 
 // MetaMap::readMeta: int32 count, then name, type name, uint32 size and value bytes.
-VdbMetadata read_metadata(ByteCursor& c) {
+// Every entry's bytes also go to *records when given.
+VdbMetadata read_metadata(ByteCursor& c, VdbMetaRecords* records = nullptr) {
     VdbMetadata out;
     const auto count = c.read<std::uint32_t>();
     for (std::uint32_t i = 0; i < count; ++i) {
@@ -44,6 +45,7 @@ VdbMetadata read_metadata(ByteCursor& c) {
         const std::string type = c.read_string();
         const auto size = c.read<std::uint32_t>();
         const unsigned char* p = c.take(size);
+        if (records) records->push_back({name, type, std::string(reinterpret_cast<const char*>(p), size)});
         VdbMetaValue value;
         const auto as = [&](auto v) {
             if (size != sizeof(v)) return;
@@ -306,6 +308,7 @@ struct VdbDecoder::Impl {
 
     ReadableFile file;
     VdbMetadata file_metadata;
+    VdbMetaRecords file_metadata_records;
     std::vector<GridRecord> records;  // sorted by name (stable), as grids
     std::vector<VdbGridInfo> grids;
     // By record, parsed on first use; one lock per record, so that grids parse in parallel.
@@ -328,6 +331,7 @@ void VdbDecoder::Impl::read_header() {
     struct Header {
         bool has_grid_offsets = false;
         VdbMetadata metadata;
+        VdbMetaRecords records;
         std::size_t end = 0;
     };
     const Header header = parse_part(window, 0, size, 64 << 10, [&](const unsigned char* p, std::size_t n) {
@@ -344,11 +348,12 @@ void VdbDecoder::Impl::read_header() {
         h.has_grid_offsets = c.read<std::uint8_t>() != 0;
         c.take(36);  // UUID
         ByteCursor m(p, n, c.pos(), metadata_where);
-        h.metadata = read_metadata(m);
+        h.metadata = read_metadata(m, &h.records);
         h.end = m.pos();
         return h;
     });
     file_metadata = header.metadata;
+    file_metadata_records = header.records;
     if (!header.has_grid_offsets) throw VdbUnsupported("a file written to a stream (no grid offsets)");
 
     const std::string descriptors_where = "the grid descriptors";
@@ -398,12 +403,19 @@ void VdbDecoder::Impl::read_header() {
             GridRecord r = g;
             ByteCursor h(p, n, 0, grid_where);
             r.compression = h.read<std::uint32_t>();
-            r.info.metadata = read_metadata(h);
+            r.info.metadata = read_metadata(h, &r.info.metadata_records);
             // Archive::readGrid removes the delayed-load table; so does this reader.
             r.info.metadata.erase(
                 std::remove_if(r.info.metadata.begin(), r.info.metadata.end(),
                                [](const auto& e) { return e.first == "file_delayed_load"; }),
                 r.info.metadata.end());
+            // ... and the half-float flag, which it turns into the grid's storage setting.
+            auto& records = r.info.metadata_records;
+            records.erase(std::remove_if(records.begin(), records.end(),
+                                         [](const VdbMetaRecord& e) {
+                                             return e.name == "file_delayed_load" || e.name == "is_saved_as_half_float";
+                                         }),
+                          records.end());
             r.tree_pos = 0;
             read_transform(h, grid_pos, r);
             return r;
@@ -415,6 +427,10 @@ void VdbDecoder::Impl::read_header() {
     std::stable_sort(records.begin(), records.end(), [](const GridRecord& a, const GridRecord& b) {
         return a.info.name < b.info.name;
     });
+    for (auto& g : records)
+        for (std::size_t j = 0; j < records.size() && !g.instance_parent.empty(); ++j)
+            if (records[j].unique_name == g.instance_parent && records[j].instance_parent.empty())
+                g.info.instance_of = int(j);
     for (const auto& g : records) grids.push_back(g.info);
     trees.resize(records.size());
     tree_mutexes = std::make_unique<std::mutex[]>(records.size());
@@ -549,7 +565,19 @@ std::array<float, 3> VdbDecoder::background(const VdbGridInfo& grid) const {
     return impl_->tree(grid).tree.coding.background;
 }
 
-void VdbDecoder::verify(const VdbGridInfo& grid) const {
+const VdbMetaRecords& VdbDecoder::file_metadata_records() const {
+    return impl_->file_metadata_records;
+}
+
+const std::vector<VdbTile>& VdbDecoder::tiles(const VdbGridInfo& grid) const {
+    return impl_->tree(grid, /*need_map=*/false).tree.tiles;
+}
+
+std::size_t VdbDecoder::leaf_count(const VdbGridInfo& grid) const {
+    return impl_->tree(grid, /*need_map=*/false).tree.leaves.size();
+}
+
+void VdbDecoder::for_each_leaf(const VdbGridInfo& grid, const LeafVisitor& visit) const {
     const VdbTree& tree = impl_->tree(grid, /*need_map=*/false).tree;
     const std::string where = "grid '" + grid.name + "' leaf buffers";
     const int nc = tree.coding.components;
@@ -571,15 +599,18 @@ void VdbDecoder::verify(const VdbGridInfo& grid) const {
                     const VdbLeaf& leaf = tree.leaves[i];
                     decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size, tree.coding,
                                     leaf, values.data(), scratch, where);
+                    if (visit) visit(i, leaf, values.data());
                 }
             } catch (const std::exception& e) {
-#pragma omp critical(pyre_vdb_verify_error)
+#pragma omp critical(pyre_vdb_leaf_error)
                 if (error.empty()) error = e.what();
             }
         }
     }
     if (!error.empty()) throw std::runtime_error(error);
 }
+
+void VdbDecoder::verify(const VdbGridInfo& grid) const { for_each_leaf(grid, {}); }
 
 const VdbMetaValue* find_meta(const VdbMetadata& metadata, const std::string& key) {
     for (const auto& [name, value] : metadata)

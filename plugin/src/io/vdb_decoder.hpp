@@ -17,8 +17,11 @@
 // grid offsets; file format versions outside 222-224), active_box and fill for a grid
 // it cannot decode (value types other than float and vec3s, trees other than 5-4-3,
 // non-linear or degenerate maps, an instance of a grid whose map it cannot skip). Such grids are still listed by grids(), with their metadata.
+#include "io/vdb_tree.hpp"
+
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -40,6 +43,13 @@ struct VdbUnsupported : std::runtime_error {
 using VdbMetaValue = std::variant<std::monostate, bool, std::int32_t, std::int64_t, float,
                                   double, std::string, std::array<double, 3>>;
 using VdbMetadata = std::vector<std::pair<std::string, VdbMetaValue>>;  // in file order
+// One metadata entry as stored, whatever its type: for writers that copy it.
+struct VdbMetaRecord {
+    std::string name;
+    std::string type;   // OpenVDB's typeName(): "float", "vec3i", "mat4d", ...
+    std::string bytes;  // its value bytes (Metadata::writeValue)
+};
+using VdbMetaRecords = std::vector<VdbMetaRecord>;
 
 // Inclusive index-space box; empty when min > max on any axis.
 struct VdbIndexBox {
@@ -52,7 +62,9 @@ struct VdbGridInfo {
     std::string name;        // the grid's name (without the unique-name suffix)
     std::string value_type;  // OpenVDB's valueType(): "float", "vec3s", "double", "int32", ...
     bool half = false;       // values stored as 16-bit floats
+    int instance_of = -1;    // an instance: the index in grids() of the grid whose tree it shares
     VdbMetadata metadata;    // the grid's own metadata
+    VdbMetaRecords metadata_records;  // the same entries as stored (all types)
     // Any linear map (scale, translation, rotation, shear; OpenVDB's ScaleMap,
     // ScaleTranslateMap, TranslationMap, AffineMap, UnitaryMap and their uniform
     // kinds): world_r = Σ_c M[4r + c]·index_c + M[4r + 3], M row-major 3×4, invertible.
@@ -80,6 +92,7 @@ class VdbDecoder {
     VdbDecoder& operator=(const VdbDecoder&) = delete;
 
     const VdbMetadata& file_metadata() const;
+    const VdbMetaRecords& file_metadata_records() const;
     // In io::File's order: sorted by name (stable), as io::File lists a file with offsets.
     const std::vector<VdbGridInfo>& grids() const;
     // The first grid called `name` (as io::File::readGrid picks), or nullptr.
@@ -113,6 +126,18 @@ class VdbDecoder {
     // types other than float and vec3s and trees other than 5-4-3, std::runtime_error
     // naming the grid and the place when anything is truncated or corrupt.
     void verify(const VdbGridInfo& grid) const;
+
+    // The tree's tiles at every level (only those active or not the background) and
+    // its leaf count, for building the tree elsewhere. Parse the topology on first use;
+    // any map will do.
+    const std::vector<VdbTile>& tiles(const VdbGridInfo& grid) const;
+    std::size_t leaf_count(const VdbGridInfo& grid) const;
+    // Decodes every leaf of `grid` as verify does and calls visit(i, leaf, values) for
+    // leaf i < leaf_count (values: 512 voxels, x-major ((x·8 + y)·8 + z), components
+    // floats each), on several threads at once: visit must be thread safe. Throws as
+    // verify (an exception from visit too).
+    using LeafVisitor = std::function<void(std::size_t index, const VdbLeaf& leaf, const float* values)>;
+    void for_each_leaf(const VdbGridInfo& grid, const LeafVisitor& visit) const;
 
   private:
     struct Impl;

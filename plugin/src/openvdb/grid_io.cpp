@@ -1,10 +1,11 @@
 #include "pyre/openvdb/grid_io.hpp"
 
 #include "pyre/core/page_memory.hpp"
+#include "medium/lattice_resample.hpp"
 #include "medium/medium_source.hpp"
 #include "io/vdb_probe.hpp"
 #include "io/vdb_decoder.hpp"
-#include "openvdb/vdb_reader.hpp"
+#include "openvdb/decoded_grids.hpp"
 #include "pyre/core/error.hpp"
 
 #include <openvdb/io/Archive.h>
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
+#include <variant>
 
 namespace fs = std::filesystem;
 
@@ -48,124 +50,123 @@ std::string VdbFile::describe_grids() const {
 }
 
 namespace {
-// Walks the grid descriptors of a VDB file (format >= 222, with grid offsets) and
-// checks that every grid's data lies inside the file: OpenVDB itself may read past
-// the end of a truncated file into garbage sizes. Throws naming the grid and offsets.
-void check_vdb_layout(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(0, std::ios::end);
-    const std::int64_t size = static_cast<std::int64_t>(in.tellg());
-    in.seekg(0);
-    const auto fail = [&](const std::string& why) {
-        throw Error(ErrorKind::InputFile, path + ": truncated or corrupt VDB file (" + why + ")");
-    };
-    const auto read = [&](void* dst, std::int64_t n) {
-        if (n < 0 || static_cast<std::int64_t>(in.tellg()) + n > size) fail("header runs past the end of the file");
-        in.read(static_cast<char*>(dst), n);
-    };
-    const auto u32 = [&]() { std::uint32_t v = 0; read(&v, 4); return v; };
-    const auto skip_string = [&]() {
-        const std::uint32_t n = u32();
-        std::string s(n, '\0');
-        read(s.data(), n);
-        return s;
-    };
-    std::int64_t magic = 0;
-    read(&magic, 8);
-    const std::uint32_t version = u32();
-    if (version < 222) return;  // older layouts: leave it to OpenVDB
-    u32();                      // library major
-    u32();                      // library minor
-    char has_offsets = 0;
-    read(&has_offsets, 1);
-    if (!has_offsets) return;
-    char uuid[36];
-    read(uuid, 36);
-    const std::uint32_t meta_count = u32();
-    for (std::uint32_t i = 0; i < meta_count; ++i) {
-        skip_string();  // name
-        skip_string();  // type
-        const std::uint32_t n = u32();
-        in.seekg(n, std::ios::cur);
-        if (static_cast<std::int64_t>(in.tellg()) > size || !in) fail("file metadata runs past the end of the file");
-    }
-    const std::uint32_t grid_count = u32();
-    for (std::uint32_t i = 0; i < grid_count; ++i) {
-        const std::string name = skip_string();
-        skip_string();  // grid type
-        skip_string();  // instance parent
-        std::int64_t grid_pos = 0, block_pos = 0, end_pos = 0;
-        read(&grid_pos, 8);
-        read(&block_pos, 8);
-        read(&end_pos, 8);
-        // An instanced grid (one sharing another's tree) stores no blocks of its own,
-        // so only the end of each grid is checked against the file's size.
-        if (grid_pos < 0 || grid_pos > end_pos || block_pos > end_pos || end_pos > size)
-            fail("grid '" + name + "' ends at byte " + std::to_string(end_pos) + " but the file has " +
-                 std::to_string(size) + " bytes");
-        in.seekg(end_pos);
-    }
-}
-}  // namespace
 
-namespace {
-// Every grid OpenVDB is about to read, decoded in full by pyre first (VdbDecoder::verify):
-// OpenVDB trusts the sizes in a file's blocks, and a corrupt one makes it write past its
-// buffers. Throws Error(InputFile) naming the file, the grid and the reason.
-void vet_with_pyre_decoder(const std::string& path, const GridSelector& select) {
-    const auto refuse = [&](const std::string& why) {
-        throw Error(ErrorKind::InputFile, path + ": " + why);
-    };
+std::vector<std::string> chosen_names(const std::vector<std::string>& names, const GridSelector& select) {
+    return select ? select(names) : names;
+}
+
+bool is_chosen(const std::vector<std::string>& chosen, const std::string& name) {
+    return std::find(chosen.begin(), chosen.end(), name) != chosen.end();
+}
+
+// The in-memory size OpenVDB recorded for the grid when it wrote it (0 when absent).
+std::size_t recorded_memory_bytes(const detail::VdbGridInfo& g) {
+    const auto* v = detail::find_meta(g.metadata, "file_mem_bytes");
+    const auto* bytes = v ? std::get_if<std::int64_t>(v) : nullptr;
+    return bytes && *bytes > 0 ? std::size_t(*bytes) : 0;
+}
+
+// Through pyre's decoder: every block decoded and checked, then the OpenVDB trees built
+// from its values.
+VdbFile read_with_pyre_decoder(const std::string& path, const VdbReadOptions& options) {
+    const auto refuse = [&](const std::string& why) { throw Error(ErrorKind::InputFile, path + ": " + why); };
     std::unique_ptr<detail::VdbDecoder> decoder;
     try {
         decoder = std::make_unique<detail::VdbDecoder>(path);
     } catch (const detail::VdbUnsupported& e) {
-        refuse(std::string("cannot be checked before reading: ") + e.what() +
-               "; pyre reads only what it can check (OpenVDB 3 and later files written with grid offsets)");
+        refuse(std::string("cannot be read by pyre's VDB reader: ") + e.what() +
+               "; pyre reads OpenVDB 3 and later files written with grid offsets");
     } catch (const std::exception& e) {
         refuse(std::string("truncated or corrupt VDB file (") + e.what() + ")");
     }
+    VdbFile result;
+    result.path = path;
     std::vector<std::string> names;
-    for (const auto& g : decoder->grids()) names.push_back(g.name);
-    const std::vector<std::string> chosen = select ? select(names) : names;
     for (const auto& g : decoder->grids()) {
-        if (std::find(chosen.begin(), chosen.end(), g.name) == chosen.end()) continue;
-        try {
-            decoder->verify(g);
-        } catch (const detail::VdbUnsupported& e) {
-            refuse(std::string("cannot be checked before reading: ") + e.what());
-        } catch (const std::exception& e) {
-            refuse(std::string("truncated or corrupt VDB file (") + e.what() + ")");
-        }
+        names.push_back(g.name);
+        result.listing.emplace_back(g.name, g.value_type);
     }
+    const std::vector<std::string> chosen = chosen_names(names, options.select);
+    // The first grid of each chosen name (as io::File::readGrid(name) picks).
+    std::vector<const detail::VdbGridInfo*> wanted;
+    for (const auto& g : decoder->grids())
+        if (is_chosen(chosen, g.name) && std::none_of(wanted.begin(), wanted.end(), [&](const auto* w) {
+                return w->name == g.name;
+            }))
+            wanted.push_back(&g);
+    std::optional<detail::HeapReservation> heap;
+    if (options.huge_page_heap) {
+        std::size_t tree_bytes = 0;
+        for (const auto* g : wanted) tree_bytes += recorded_memory_bytes(*g);
+        heap.emplace(tree_bytes + tree_bytes / 8, tree_bytes);
+    }
+    try {
+        result.metadata = detail::decoded_metadata(decoder->file_metadata_records());
+        // Instances share their parent's tree when both are read (as io::File reads
+        // them), so the parents are built first.
+        const auto& all = decoder->grids();
+        std::vector<openvdb::GridBase::Ptr> built(all.size());
+        const auto parent_read = [&](const detail::VdbGridInfo& g) {
+            return g.instance_of >= 0 && std::find(wanted.begin(), wanted.end(),
+                                                   &all[std::size_t(g.instance_of)]) != wanted.end();
+        };
+        for (const bool instances : {false, true})
+            for (const auto* g : wanted) {
+                const bool shares = parent_read(*g);
+                if (shares != instances) continue;
+                const auto e = detail::voxel_edges_m(*g);
+                detail::require_voxel_size(path, g->name, {e[0], e[1], e[2]});
+                built[std::size_t(g - all.data())] =
+                    shares ? detail::decoded_instance(*g, *built[std::size_t(g->instance_of)])
+                           : detail::decoded_grid(*decoder, *g);
+            }
+        for (const auto* g : wanted) result.grids.push_back(built[std::size_t(g - all.data())]);
+    } catch (const Error&) {
+        throw;
+    } catch (const detail::VdbUnsupported& e) {
+        refuse(std::string("cannot be read by pyre's VDB reader: ") + e.what());
+    } catch (const std::exception& e) {
+        refuse(std::string("truncated or corrupt VDB file (") + e.what() + ")");
+    }
+    return result;
 }
+
+// Through OpenVDB's io::File, read whole into memory (no delayed loading, so no
+// mapping of the file).
+VdbFile read_with_openvdb(const std::string& path, const VdbReadOptions& options) {
+    VdbFile result;
+    result.path = path;
+    try {
+        openvdb::io::File file(path);
+        file.open(/*delayLoad=*/false);
+        std::vector<std::string> names;
+        const openvdb::GridPtrVecPtr listed = file.readAllGridMetadata();
+        for (const auto& g : *listed) {
+            names.push_back(g->getName());
+            result.listing.emplace_back(g->getName(), g->valueType());
+        }
+        const std::vector<std::string> chosen = chosen_names(names, options.select);
+        std::vector<std::string> read;
+        for (const auto& name : names)
+            if (is_chosen(chosen, name) && !is_chosen(read, name)) {
+                read.push_back(name);
+                result.grids.push_back(file.readGrid(name));
+            }
+        result.metadata = file.getMetadata();
+        file.close();
+    } catch (const std::exception& e) {
+        throw Error(ErrorKind::InputFile, path + ": truncated or corrupt VDB file (" + std::string(e.what()) + ")");
+    }
+    if (!result.metadata) result.metadata = std::make_shared<openvdb::MetaMap>();
+    return result;
+}
+
 }  // namespace
 
 VdbFile read_vdb(const std::string& path, const VdbReadOptions& options) {
     initialize_vdb();
     detail::require_vdb_file(path);
-    check_vdb_layout(path);
-    if (options.check_first) vet_with_pyre_decoder(path, options.select);
-    VdbFile result;
-    result.path = path;
-    try {
-        detail::VdbReadPlan plan;
-        plan.select = options.select;
-        std::optional<detail::HeapReservation> heap;
-        if (options.huge_page_heap)
-            plan.before_trees = [&](std::size_t tree_bytes) {
-                heap.emplace(tree_bytes + tree_bytes / 8, tree_bytes);
-            };
-        detail::VdbContents contents = detail::read_vdb_mapped(path, plan);
-        result.metadata = std::move(contents.metadata);
-        result.grids = std::move(contents.grids);
-        result.listing = std::move(contents.listing);
-    } catch (const std::exception& e) {
-        throw Error(ErrorKind::InputFile,
-                    path + ": truncated or corrupt VDB file (" + std::string(e.what()) + ")");
-    }
-    if (!result.metadata) result.metadata = std::make_shared<openvdb::MetaMap>();
-    return result;
+    return options.through_openvdb ? read_with_openvdb(path, options) : read_with_pyre_decoder(path, options);
 }
 
 template <typename GridT>

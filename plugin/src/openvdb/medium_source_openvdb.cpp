@@ -220,7 +220,7 @@ GridMedium read_medium_openvdb(const std::string& path, const MediumOptions& opt
     };
     // The fallback for what pyre's decoder does not read: files it cannot check either
     // (docs/reliability.md, "Readers").
-    read.check_first = false;
+    read.through_openvdb = true;
     return medium_from_openvdb(read_vdb(path, read), options);
 }
 

@@ -42,18 +42,22 @@ struct VdbReadOptions {
     // grown at once and advised as transparent huge pages (far fewer page faults),
     // at the cost of changing malloc's tuning for the rest of the process.
     bool huge_page_heap = false;
-    // Decode every block of the selected grids with pyre's own decoder before OpenVDB
-    // reads them (VdbDecoder::verify): a corrupt block size makes OpenVDB write past
-    // its buffers. Files the decoder cannot check (written to a stream, file format
-    // before 222, value types other than float and vec3s, trees other than 5-4-3) are
-    // then refused with Error(InputFile). Off only for the render medium's OpenVDB
-    // fallback (docs/reliability.md).
-    bool check_first = true;
+    // How the file is read. Default: pyre's own decoder decodes every block of the
+    // selected grids (each zip and blosc block inflated and its size checked) and the
+    // OpenVDB trees are built from its values, so OpenVDB's reader, which trusts the
+    // sizes in a file's blocks, never sees the file. Files the decoder does not read
+    // (written to a stream, file formats before 222, value types other than float and
+    // vec3s, trees other than 5-4-3, non-linear maps) are refused with
+    // Error(InputFile). True: OpenVDB's io::File reads it instead, unchecked; only for
+    // the render medium's fallback (a stream file, another format version) and for
+    // benchmarks that measure OpenVDB itself (docs/reliability.md).
+    bool through_openvdb = false;
 };
 
-// Reads the grids of `path` (all, or those options.select names). Throws
-// pyre::Error(InputFile) naming the file and the reason: missing, not a VDB, truncated,
-// corrupt, or (options.check_first) not checkable by pyre's decoder.
+// Reads the grids of `path` (all, or those options.select names), with the file's and
+// each grid's metadata of every type. Throws pyre::Error(InputFile) naming the file and
+// the reason: missing, not a VDB, truncated, corrupt, a voxel size out of range, or
+// not read by pyre's decoder.
 VdbFile read_vdb(const std::string& path, const VdbReadOptions& options = {});
 
 // The float grid `name` of `file`; throws naming the file, the grid and the grids it
