@@ -16,6 +16,7 @@
 #include "pyre/openvdb/grid_io.hpp"
 
 #include <fmt/format.h>
+#include <openvdb/tools/Count.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -74,6 +75,24 @@ std::uint64_t bake_memory_bytes(std::uint64_t active_voxels, bool core, int band
 // The process itself before any file: its libraries and the OCIO config (measured).
 constexpr std::uint64_t kBakeProcessBytes = std::uint64_t(56) << 20;
 
+// Refuses a temperature grid whose values cannot be kelvin: no fire peaks at 10 K or
+// less, so such a grid is normalised (Blender's Mantaflow caches store T / 1000 K) and
+// would bake to a black frame.
+void require_kelvin(const VdbFile& file, const std::string& name, const openvdb::FloatGrid& temperature,
+                    double scale) {
+    if (temperature.activeVoxelCount() == 0) return;
+    const double peak_K = double(openvdb::tools::minMax(temperature.tree()).max()) * scale;
+    if (!(peak_K <= 10.0)) return;
+    const bool mantaflow = file.has_grid("flame") && file.has_grid("shadow") && file.has_grid("density");
+    throw Error(ErrorKind::InputFile,
+                fmt::format("{}: grid '{}' peaks at {:.3g} K{}: no fire is that cold, so its values are not kelvin "
+                            "and nothing would glow; {}",
+                            file.path, name, peak_K, scale != 1.0 ? fmt::format(" (after --temperature-scale {})", scale) : "",
+                            mantaflow ? "this looks like a Blender Mantaflow cache (grids 'density', 'flame', 'shadow'), "
+                                        "which stores temperature / 1000 K: use --temperature-scale 1000"
+                                      : "--temperature-scale converts them (1000 for values in thousands of kelvin)"));
+}
+
 // Reads a frame's grids and checks, before any tile is voxelised, that baking
 // `frames_at_once` such frames side by side fits in `limit`.
 FrameInput read_frame(const std::string& path, const BakeOptions& o, const MemoryLimit& limit, int frames_at_once) {
@@ -91,9 +110,18 @@ FrameInput read_frame(const std::string& path, const BakeOptions& o, const Memor
                     fmt::format("{}: no temperature grid '{}' (--temperature-grid); the file has {}",
                                 path, o.temperature_grid, in.file.describe_grids()));
     in.temperature = require_float_grid(in.file, o.temperature_grid);
+    require_kelvin(in.file, o.temperature_grid, *in.temperature, o.temperature_scale);
     const std::string density_name = o.density_grid.empty() ? "density" : o.density_grid;
-    if (!o.density_grid.empty() || in.file.find(density_name))
+    if (!o.density_grid.empty() || in.file.find(density_name)) {
         in.density = require_float_grid(in.file, density_name);
+        // Signed distances, negative inside: σa would be negative there.
+        if (in.density->getGridClass() == openvdb::GRID_LEVEL_SET)
+            throw Error(ErrorKind::InputFile,
+                        fmt::format("{}: grid '{}' is a level set (class 'level set': signed distances, negative "
+                                    "inside), not a density; convert it to a fog volume first (OpenVDB's "
+                                    "tools::sdfToFogVolume) or name the density grid (--density-grid)",
+                                    path, density_name));
+    }
     const std::string fuel_name = o.fuel_grid.empty() ? "fuel" : o.fuel_grid;
     if (!o.fuel_grid.empty() && !in.file.find(fuel_name))
         throw Error(ErrorKind::InputFile,
@@ -192,7 +220,7 @@ BakeSettings bake_settings(const BakeOptions& o, const ColourPipeline& pipeline)
     settings.sigma_a_per_density_per_m = o.sigma_a_per_density >= 0.0 ? o.sigma_a_per_density : 1.0;
     settings.colour_space = o.colour_space.empty()
                                 ? pipeline.scene_linear_space()
-                                : pipeline.require_colour_space(o.colour_space, "--colorspace");
+                                : pipeline.require_emission_space(o.colour_space, "--colorspace");
     settings.adaptation = Adaptation::parse(o.adapt);
     settings.exposure_EV = o.exposure_EV;
     if (o.normalise_K && !(*o.normalise_K > 0.0))

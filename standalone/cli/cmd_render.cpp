@@ -259,7 +259,7 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
                      ? std::string(png_default_view)
                      : p.pipeline->default_view(display);
     }
-    if (!o.colour_space.empty()) p.pipeline->require_colour_space(o.colour_space, "--colorspace");
+    if (!o.colour_space.empty()) p.pipeline->require_emission_space(o.colour_space, "--colorspace");
     return p;
 }
 

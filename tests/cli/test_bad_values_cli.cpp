@@ -7,9 +7,11 @@
 #include "pyre/openvdb/grid_io.hpp"
 
 #include <catch2/catch.hpp>
+#include <openvdb/tools/LevelSetSphere.h>
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -298,4 +300,69 @@ TEST_CASE("an output name longer than the file system allows is exit 4 naming it
     INFO(r.err);
     CHECK(r.code == 4);  // it used to be exit 1, "internal error: filesystem error"
     CHECK_THAT(r.err, Catch::Contains(name + ": the file name is 256 bytes, more than the 255"));
+}
+
+TEST_CASE("a level set given as the density is refused by render and bake naming the grid", "[cli][reliability]") {
+    // A level set made by OpenVDB itself: negative inside, as σa it would add light.
+    pyre::initialize_vdb();
+    const fs::path dir = pyre::test::scratch_dir("level_set_density");
+    auto sphere = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.3f, openvdb::Vec3f(0.0f), 0.02f);
+    sphere->setName("density");
+    REQUIRE(sphere->getGridClass() == openvdb::GRID_LEVEL_SET);
+    auto temperature = openvdb::FloatGrid::create(300.0f);
+    temperature->setName("temperature");
+    temperature->setTransform(sphere->transform().copy());
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    emission->setTransform(sphere->transform().copy());
+    for (int i = -5; i <= 5; ++i) {
+        temperature->tree().setValue(openvdb::Coord(i, 0, 0), 1800.0f);
+        emission->tree().setValue(openvdb::Coord(i, 0, 0), openvdb::Vec3s(1.0f));
+    }
+    pyre::write_vdb_atomic((dir / "in.vdb").string(), {sphere, temperature, emission}, openvdb::MetaMap());
+    for (const char* command : {"render in.vdb -o out.exr --width 16 --height 16", "bake in.vdb -o out.vdb"}) {
+        const Run r = run_pyre(dir, command);
+        INFO(command << ": " << r.err);
+        CHECK(r.code == 3);
+        CHECK_THAT(r.err, Catch::Contains("in.vdb: grid 'density' is a level set"));
+    }
+    CHECK(!fs::exists(dir / "out.exr"));
+    CHECK(!fs::exists(dir / "out.vdb"));
+}
+
+TEST_CASE("a temperature grid in thousands of kelvin (a Mantaflow cache's) is refused with the scale to use",
+          "[cli][reliability]") {
+    // The grids of a Blender 3.4 Mantaflow cache, written by OpenVDB: temperature 0-3
+    // (T / 1000 K), no file metadata.
+    pyre::initialize_vdb();
+    const fs::path dir = pyre::test::scratch_dir("normalised_temperature");
+    const auto xform = openvdb::math::Transform::createLinearTransform(0.02);
+    openvdb::GridPtrVec grids;
+    for (const char* name : {"density", "flame", "shadow", "temperature"}) {
+        auto g = openvdb::FloatGrid::create(0.0f);
+        g->setName(name);
+        g->setTransform(xform->copy());
+        for (int i = 0; i < 10; ++i)
+            for (int j = 0; j < 10; ++j)
+                g->tree().setValue(openvdb::Coord(i, j, 0), std::string(name) == "temperature" ? 0.3f * float(j) : 0.5f);
+        g->setSaveFloatAsHalf(true);
+        grids.push_back(g);
+    }
+    pyre::write_vdb_atomic((dir / "fluid_data_0012.vdb").string(), openvdb::GridCPtrVec(grids.begin(), grids.end()),
+                           openvdb::MetaMap());
+    const Run r = run_pyre(dir, "bake fluid_data_0012.vdb -o out.vdb");
+    INFO(r.err);
+    CHECK(r.code == 3);
+    CHECK_THAT(r.err, Catch::Contains("fluid_data_0012.vdb: grid 'temperature' peaks at 2.7 K") &&
+                          Catch::Contains("Blender Mantaflow cache") && Catch::Contains("--temperature-scale 1000"));
+    CHECK(!fs::exists(dir / "out.vdb"));
+    // With the scale: 2700 K at the top, and it glows.
+    const Run scaled = run_pyre(dir, "bake fluid_data_0012.vdb -o out.vdb --temperature-scale 1000");
+    INFO(scaled.err);
+    REQUIRE(scaled.code == 0);
+    const pyre::VdbFile baked = pyre::read_vdb((dir / "out.vdb").string());
+    const auto emission = pyre::require_vec3_grid(baked, "emission");
+    float peak = 0.0f;
+    for (auto v = emission->cbeginValueOn(); v; ++v) peak = std::max(peak, (*v)[0]);
+    CHECK(peak > 0.0f);
 }

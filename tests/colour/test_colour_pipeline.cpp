@@ -272,3 +272,29 @@ TEST_CASE("display processor: exposure then the Standard view's sRGB curve", "[c
     CHECK_THROWS_WITH(p.display_processor("scene_linear", "sRGB", "Filmic", 0.0),
                       Catch::Contains("Filmic") && Catch::Contains("Standard"));
 }
+
+TEST_CASE("emission is never baked into or read from a data space or an encoded one", "[colour][ocio]") {
+    const ColourPipeline p = ColourPipeline::embedded_default();
+    const auto accepted = p.emission_space_names();
+    // The config's linear spaces, and neither Raw (isdata) nor the encoded sRGB.
+    for (const char* n : {"CIE-XYZ-D65", "Linear Rec.709 (sRGB)", "ACEScg"})
+        CHECK(std::find(accepted.begin(), accepted.end(), n) != accepted.end());
+    CHECK(std::find(accepted.begin(), accepted.end(), "Raw") == accepted.end());
+    CHECK(p.require_emission_space("scene_linear", "--colorspace") == "Linear Rec.709 (sRGB)");
+    try {
+        p.require_emission_space("Raw", "--colorspace");
+        FAIL("Raw accepted");
+    } catch (const Error& e) {
+        CHECK(e.kind() == ErrorKind::InvalidArgument);
+        const std::string what = e.what();
+        CHECK_THAT(what, Catch::Contains("--colorspace: colour space 'Raw' is a data space (isdata: true)"));
+        // The list it offers holds only accepted spaces.
+        const auto list = what.find("emission can be in: ");
+        REQUIRE(list != std::string::npos);
+        CHECK(what.find("'ACEScg'", list) != std::string::npos);
+        CHECK(what.find("'Raw'", list) == std::string::npos);
+        CHECK(what.find("'sRGB - Texture'", list) == std::string::npos);
+    }
+    CHECK_THROWS_WITH(p.require_emission_space("no-such-space", "--colorspace"),
+                      Catch::Contains("unknown colour space 'no-such-space'") && Catch::Contains("emission can be in: "));
+}

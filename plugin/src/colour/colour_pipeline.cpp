@@ -242,6 +242,44 @@ std::string ColourPipeline::require_colour_space(const std::string& name,
     return cs->getName();
 }
 
+namespace {
+// Why `name` cannot hold emission (empty when it can).
+std::string not_emission_space(const ColourPipeline& pipeline, const OCIO::ConstConfigRcPtr& config,
+                               const std::string& name) {
+    const auto cs = config->getColorSpace(name.c_str());
+    if (cs && cs->isData())
+        return "is a data space (isdata: true): OCIO passes its values through unconverted, so emission would "
+               "be written unconverted and labelled as data";
+    try {
+        (void)pipeline.rgb_from_xyz(name, std::nullopt);
+    } catch (const Error&) {
+        return "is not a linear map of CIE XYZ (an encoded or display space)";
+    }
+    return {};
+}
+}  // namespace
+
+std::vector<std::string> ColourPipeline::emission_space_names() const {
+    std::vector<std::string> out;
+    for (const auto& name : colour_space_names())
+        if (not_emission_space(*this, impl_->config, name).empty()) out.push_back(name);
+    return out;
+}
+
+std::string ColourPipeline::require_emission_space(const std::string& name, const std::string& option) const {
+    const auto cs = impl_->config->getColorSpace(name.c_str());
+    if (!cs)
+        throw Error(ErrorKind::InvalidArgument, option + ": unknown colour space '" + name + "' in OCIO config '" +
+                                                    impl_->description +
+                                                    "'; emission can be in: " + join(emission_space_names()));
+    const std::string canonical = cs->getName();
+    const std::string why = not_emission_space(*this, impl_->config, canonical);
+    if (!why.empty())
+        throw Error(ErrorKind::InvalidArgument, option + ": colour space '" + canonical + "' " + why +
+                                                    "; emission can be in: " + join(emission_space_names()));
+    return canonical;
+}
+
 bool ColourPipeline::has_cat02_lms_space() const { return !impl_->lms_space.empty(); }
 
 std::string ColourPipeline::xyz_route() const { return impl_->route; }

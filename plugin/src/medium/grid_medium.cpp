@@ -199,7 +199,16 @@ GridChoice choose_grids(const detail::MediumSource& source, const MediumOptions&
     const std::string& path = source.path();
     const auto has = [&](const std::string& name) { return !source.value_type(name).empty(); };
     GridChoice c;
-    if (has(options.density_grid)) c.density = require_grid(source, options.density_grid, "float");
+    if (has(options.density_grid)) {
+        c.density = require_grid(source, options.density_grid, "float");
+        // A level set holds signed distances, negative inside its surface: as a density it
+        // would make σa negative there and the medium gain light.
+        if (detail::string_value(source.metadata(c.density, "class")) == "level set")
+            throw Error(ErrorKind::InputFile,
+                        path + ": grid '" + c.density + "' is a level set (class 'level set': signed distances, " +
+                            "negative inside), not a density; convert it to a fog volume first (OpenVDB's " +
+                            "tools::sdfToFogVolume) or name the density grid");
+    }
     if (options.mode == MediumMode::Rgb) {
         if (!has(options.emission_grid)) {
             std::string hint;

@@ -57,6 +57,14 @@ public:
     // when `name` is not a colour space (or role/alias) of the config. Returns the
     // space's canonical name.
     std::string require_colour_space(const std::string& name, const std::string& option) const;
+    // The spaces emission can be baked into or read from: scene-linear, a linear map of
+    // CIE XYZ, and not data (OCIO's `isdata: true` spaces, such as Raw or Blender's
+    // Non-Color, pass values through untouched, so XYZ or ACES values would be labelled
+    // as data).
+    std::vector<std::string> emission_space_names() const;
+    // require_colour_space, and throws pyre::Error(InvalidArgument) naming `option`, the
+    // space, why, and emission_space_names() when it is not one of them.
+    std::string require_emission_space(const std::string& name, const std::string& option) const;
 
     // True when the config has a CAT02 LMS colour space (named `CAT02-LMS`, or with that
     // alias); otherwise pyre's built-in CAT02 matrices are used around the config's XYZ.
