@@ -383,3 +383,31 @@ TEST_CASE("read_vdb keeps every metadata type and any linear map and half-float 
     REQUIRE(unknown_again);
     CHECK(unknown_again->value() == unknown_back->value());
 }
+
+TEST_CASE("read_vdb without a selection keeps grids that share a name", "[grid_io]") {
+    // OpenVDB allows two grids of one name (it writes the second with a unique-name
+    // suffix); a bake keeps both.
+    initialize_vdb();
+    const fs::path dir = scratch("duplicate_names");
+    auto a = openvdb::FloatGrid::create(0.0f);
+    a->setName("density");
+    a->tree().setValue(openvdb::Coord(1, 2, 3), 1.0f);
+    auto b = openvdb::FloatGrid::create(0.0f);
+    b->setName("density");
+    b->tree().setValue(openvdb::Coord(4, 5, 6), 2.0f);
+    const std::string path = (dir / "twice.vdb").string();
+    write_vdb_atomic(path, {a, b}, openvdb::MetaMap());
+    for (const bool through_openvdb : {false, true}) {
+        INFO("through OpenVDB " << through_openvdb);
+        VdbReadOptions options;
+        options.through_openvdb = through_openvdb;
+        const VdbFile file = read_vdb(path, options);
+        REQUIRE(file.grids.size() == 2);
+        const auto first = openvdb::gridPtrCast<openvdb::FloatGrid>(file.grids[0]);
+        const auto second = openvdb::gridPtrCast<openvdb::FloatGrid>(file.grids[1]);
+        CHECK(first->tree().getValue(openvdb::Coord(1, 2, 3)) + second->tree().getValue(openvdb::Coord(1, 2, 3)) ==
+              1.0f);
+        CHECK(first->tree().getValue(openvdb::Coord(4, 5, 6)) + second->tree().getValue(openvdb::Coord(4, 5, 6)) ==
+              2.0f);
+    }
+}

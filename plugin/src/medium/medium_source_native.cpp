@@ -143,7 +143,11 @@ GridMedium GridMedium::load(const std::string& path, const MediumOptions& option
         // to a stream, another format version): the one case for the fallback.
         if (fallback) {
             if (fallback_reason) *fallback_reason = e.what();
-            return fallback(path, options);
+            try {
+                return fallback(path, options);
+            } catch (const Error& failed) {
+                throw Error(failed.kind(), std::string(failed.what()) + " (read through OpenVDB: " + e.what() + ")");
+            }
         }
         throw Error(ErrorKind::InputFile, path + ": " + e.what() + ", which pyre's own VDB reader does not read");
     } catch (const std::exception& e) {

@@ -86,13 +86,13 @@ VdbFile read_with_pyre_decoder(const std::string& path, const VdbReadOptions& op
         names.push_back(g.name);
         result.listing.emplace_back(g.name, g.value_type);
     }
+    // Every grid, duplicate names included (as io::File::getGrids reads a file); with a
+    // selection, the first grid of each chosen name (as io::File::readGrid(name) picks).
     const std::vector<std::string> chosen = chosen_names(names, options.select);
-    // The first grid of each chosen name (as io::File::readGrid(name) picks).
     std::vector<const detail::VdbGridInfo*> wanted;
     for (const auto& g : decoder->grids())
-        if (is_chosen(chosen, g.name) && std::none_of(wanted.begin(), wanted.end(), [&](const auto* w) {
-                return w->name == g.name;
-            }))
+        if (!options.select || (is_chosen(chosen, g.name) && std::none_of(wanted.begin(), wanted.end(),
+                                                                          [&](const auto* w) { return w->name == g.name; })))
             wanted.push_back(&g);
     std::optional<detail::HeapReservation> heap;
     if (options.huge_page_heap) {
@@ -145,13 +145,17 @@ VdbFile read_with_openvdb(const std::string& path, const VdbReadOptions& options
             names.push_back(g->getName());
             result.listing.emplace_back(g->getName(), g->valueType());
         }
-        const std::vector<std::string> chosen = chosen_names(names, options.select);
-        std::vector<std::string> read;
-        for (const auto& name : names)
-            if (is_chosen(chosen, name) && !is_chosen(read, name)) {
-                read.push_back(name);
-                result.grids.push_back(file.readGrid(name));
-            }
+        if (!options.select) {
+            result.grids = *file.getGrids();  // every grid, duplicate names included
+        } else {
+            const std::vector<std::string> chosen = options.select(names);
+            std::vector<std::string> read;
+            for (const auto& name : names)
+                if (is_chosen(chosen, name) && !is_chosen(read, name)) {
+                    read.push_back(name);
+                    result.grids.push_back(file.readGrid(name));
+                }
+        }
         result.metadata = file.getMetadata();
         file.close();
     } catch (const std::exception& e) {
