@@ -287,3 +287,35 @@ TEST_CASE("render's memory estimate is within 25 % of the peak RSS at three size
         fs::remove(in);
     }
 }
+
+TEST_CASE("an address-space limit (ulimit -v) counts in the memory check of render and bake", "[cli][memory]") {
+    // A 19 kB file of two active 512³ tiles: a 2 GiB lattice for render, 0.5 G voxels
+    // to bake. Under a 1.5 GB address-space limit both are refused up front (before,
+    // render blamed the file for the std::bad_alloc and bake aborted).
+    pyre::initialize_vdb();
+    const fs::path dir = pyre::test::scratch_dir("address_space");
+    auto temperature = openvdb::FloatGrid::create(300.0f);
+    temperature->setName("temperature");
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    const openvdb::CoordBBox box(openvdb::Coord(0), openvdb::Coord(511));
+    temperature->tree().fill(box, 1500.0f);
+    emission->tree().fill(box, openvdb::Vec3s(1.0f));
+    const std::string in = (dir / "tiles.vdb").string();
+    pyre::write_vdb_atomic(in, {temperature, emission}, openvdb::MetaMap());
+    for (const std::string command : {"render '" + in + "' -o '" + (dir / "o.png").string() + "' --width 16 --height 16",
+                                      "bake '" + in + "' -o '" + (dir / "o.vdb").string() + "'"}) {
+        const std::string err = (dir / "err.txt").string();
+        const int status =
+            std::system(("ulimit -v 1500000; '" + std::string(PYRE_BINARY) + "' -q " + command + " 2>'" + err + "'").c_str());
+        std::ifstream text(err);
+        std::stringstream s;
+        s << text.rdbuf();
+        INFO(command << ": " << s.str());
+        CHECK(WIFEXITED(status));
+        CHECK(WEXITSTATUS(status) == 3);
+        CHECK_THAT(s.str(), Catch::Contains("needs about") && Catch::Contains("address-space limit (ulimit -v)"));
+    }
+    CHECK(!fs::exists(dir / "o.png"));
+    CHECK(!fs::exists(dir / "o.vdb"));
+}

@@ -1,6 +1,7 @@
 #include "pyre/core/memory_limit.hpp"
 
 #include <cstdio>
+#include <sys/resource.h>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -82,6 +83,19 @@ std::uint64_t status_bytes(const char* format) {
 
 }  // namespace
 
+namespace {
+// The room the address-space limit (RLIMIT_AS, `ulimit -v`) leaves for resident memory:
+// the limit less what the process maps beyond its resident set (libraries, thread
+// stacks, allocator reserves). 0 when there is no such limit.
+std::uint64_t address_space_room_bytes() {
+    rlimit r{};
+    if (getrlimit(RLIMIT_AS, &r) != 0 || r.rlim_cur == RLIM_INFINITY) return 0;
+    const std::uint64_t mapped = status_bytes("VmSize: %lu kB"), resident = status_bytes("VmRSS: %lu kB");
+    const std::uint64_t reserved = mapped > resident ? mapped - resident : 0;
+    return std::uint64_t(r.rlim_cur) > reserved ? std::uint64_t(r.rlim_cur) - reserved : 1;
+}
+}  // namespace
+
 MemoryLimit MemoryLimit::of_this_process(std::uint64_t requested_bytes, const std::string& requested_source) {
     MemoryLimit limit;
     const auto consider = [&](std::uint64_t bytes, const std::string& source) {
@@ -89,6 +103,7 @@ MemoryLimit MemoryLimit::of_this_process(std::uint64_t requested_bytes, const st
     };
     consider(mem_available_bytes(), "MemAvailable");
     consider(cgroup_limit_bytes(), "the cgroup's memory limit");
+    consider(address_space_room_bytes(), "room under the address-space limit (ulimit -v)");
     consider(requested_bytes, requested_source);
     return limit;
 }

@@ -14,7 +14,9 @@ struct MemoryLimit {
 
     // The least of the system's available memory (/proc/meminfo's MemAvailable), the
     // memory limit of this process's cgroup and its ancestors (v2 memory.max, v1
-    // memory.limit_in_bytes) and `requested_bytes` (0: none), named `requested_source`.
+    // memory.limit_in_bytes), the room the address-space limit (RLIMIT_AS) leaves beyond
+    // what the process already maps, and `requested_bytes` (0: none), named
+    // `requested_source`.
     static MemoryLimit of_this_process(std::uint64_t requested_bytes = 0,
                                        const std::string& requested_source = "the requested limit");
 };
