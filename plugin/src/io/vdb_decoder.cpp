@@ -151,7 +151,7 @@ void read_transform(ByteCursor& c, std::size_t base, GridRecord& g) {
         }
     } else {
         g.transform_problem = type == "NonlinearFrustumMap"
-                                  ? "has a frustum (non-linear) transform, which pyre does not sample"
+                                  ? "has a frustum (non-linear) transform"
                                   : "has a " + type + " transform, not a linear map";
         return;  // its size is unknown: the tree cannot be found
     }
