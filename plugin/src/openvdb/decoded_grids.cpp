@@ -108,8 +108,8 @@ openvdb::GridBase::Ptr decoded_grid(const VdbDecoder& decoder, const VdbGridInfo
     else
         decoder.tiles(info);  // throws VdbUnsupported naming the value type
     if (!grid) throw VdbUnsupported("grid '" + info.name + "' has value type " + info.value_type);
-    // The transform last: active_box throws for a map the decoder cannot use.
-    decoder.active_box(info);
+    // decoded_tree's background() has thrown VdbUnsupported for a map the decoder
+    // cannot use, so the transform is one.
     describe(*grid, info);
     return grid;
 }
