@@ -31,6 +31,7 @@ set(PYRE_SIM_SOURCES
   sim/level_set.cpp
   sim/advection.cpp
   sim/combustion.cpp
+  sim/mixing.cpp
   sim/forces.cpp
   sim/sources.cpp
   sim/fire_solver.cpp

@@ -299,6 +299,8 @@ Scene read_scene(const toml::table& root, const std::string& source, const Scene
         r.number("rho_hot_kg_per_m3", s.rho_hot_kg_per_m3, positive(1e3, "kg/m^3"));
         r.number("soot_yield_per_s", s.soot_yield_per_s, closed(0.0, 1e3, "1/s"));
         r.number("soot_decay_per_s", s.soot_decay_per_s, closed(0.0, 1e3, "1/s"));
+        r.number("soot_inception_time_s", s.soot_inception_time_s, closed(0.0, 10.0, "seconds"));
+        r.number("eddy_diffusivity_m2_per_s", s.eddy_diffusivity_m2_per_s, closed(0.0, 10.0, "m^2/s"));
         r.boolean("low_oxygen_smoke", s.low_oxygen_smoke);
         r.reject_unknown();
     }
@@ -461,9 +463,10 @@ std::string scene_to_toml(const Scene& s) {
     regions("initial_fuel", s.initial_fuel, true);
     out += fmt::format(
         "[combustion]\nflame_speed_m_per_s = {}\nrho_fuel_kg_per_m3 = {}\nrho_hot_kg_per_m3 = {}\n"
-        "soot_yield_per_s = {}\nsoot_decay_per_s = {}\nlow_oxygen_smoke = {}\n\n",
+        "soot_yield_per_s = {}\nsoot_decay_per_s = {}\nsoot_inception_time_s = {}\neddy_diffusivity_m2_per_s = {}\n"
+        "low_oxygen_smoke = {}\n\n",
         num(s.flame_speed_m_per_s), num(s.rho_fuel_kg_per_m3), num(s.rho_hot_kg_per_m3), num(s.soot_yield_per_s),
-        num(s.soot_decay_per_s), s.low_oxygen_smoke);
+        num(s.soot_decay_per_s), num(s.soot_inception_time_s), num(s.eddy_diffusivity_m2_per_s), s.low_oxygen_smoke);
     out += fmt::format(
         "[temperature]\nT_air_K = {}\nT_ignition_K = {}\nT_max_K = {}\nrise_time_s = {}\ncooling_c_T_K_per_s = {}\n\n",
         num(s.T_air_K), num(s.T_ignition_K), num(s.T_max_K), num(s.temperature_curve.rise_time_s),

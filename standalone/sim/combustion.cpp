@@ -14,6 +14,7 @@ CombustionModel CombustionModel::from(const Scene& s) {
     m.products_speed_m_per_s = float(s.rho_fuel_kg_per_m3 / s.rho_hot_kg_per_m3 * s.flame_speed_m_per_s);
     m.soot_yield_per_s = float(s.soot_yield_per_s);
     m.soot_decay_per_s = float(s.soot_decay_per_s);
+    m.soot_inception_m = float(s.soot_inception_length_m());
     m.sigma_a_soot_per_m = float(s.sigma_a_soot_per_m);
     m.sigma_a_hot_gas_per_m = float(s.sigma_a_hot_gas_per_m);
     m.low_oxygen_smoke = s.low_oxygen_smoke;
@@ -52,8 +53,10 @@ void update_combustion(const Field3& phi, Field3& T_K, Field3& soot, const Combu
                     T = std::max(m.T_air_K, T - dt_s * m.c_T_K_per_s * f * f * f * f);
                 }
                 T_K[n] = T;
-                // Soot: produced in burning gas (or, low-oxygen, all hot gas), then decays.
-                const float burning = m.low_oxygen_smoke ? m.heat_fraction(T) : m.flame(T);
+                // Soot: produced in burning gas (or, low-oxygen, all hot gas) from the
+                // inception distance on, then decays.
+                const float burning = (m.low_oxygen_smoke ? m.heat_fraction(T) : m.flame(T)) *
+                                      m.soot_onset(behind_m);
                 soot[n] = soot[n] * soot_keep + dt_s * m.soot_yield_per_s * burning;
             }
 }

@@ -18,6 +18,7 @@ struct CombustionModel {
     float c_T_K_per_s = 3000.0f;      // cooling constant
     float products_speed_m_per_s = 0; // (rho_f/rho_h) S: how fast products leave the front
     float soot_yield_per_s = 1.0f, soot_decay_per_s = 0.2f;
+    float soot_inception_m = 0.0f;    // burnt gas makes no soot nearer the front than this
     float sigma_a_soot_per_m = 20.0f, sigma_a_hot_gas_per_m = 2.0f;
     bool low_oxygen_smoke = false;
 
@@ -41,6 +42,9 @@ struct CombustionModel {
     float sigma_a_per_m(float soot, float T_K) const {
         return sigma_a_soot_per_m * soot + sigma_a_hot_gas_per_m * heat_fraction(T_K);
     }
+    // Share 0-1 of the full soot yield at distance d behind the front: none nearer than
+    // the inception length, all of it from there on.
+    float soot_onset(float d_m) const { return d_m < soot_inception_m ? 0.0f : 1.0f; }
     // Reaction indicator 0-1 for the `flame` grid.
     float flame(float T_K) const {
         return std::clamp((T_K - T_ignition_K) / (T_max_K - T_ignition_K), 0.0f, 1.0f);
@@ -52,7 +56,8 @@ struct CombustionModel {
 // no soot; within the rise length behind the front (and the step's travel past it, so
 // that fast products get the curve at least once) T = max(T, curve(d)); further out
 // T cools by c_T ((T - T_air)/(T_max - T_air))^4 (Nguyen02 Eq. 8). Soot is produced at
-// the yield rate in burning gas and decays.
+// the yield rate in burning gas from soot_inception_m behind the front on
+// (none nearer: the blue base of a gas flame is soot-free), and decays.
 void update_combustion(const Field3& phi, Field3& T_K, Field3& soot, const CombustionModel& model, float dt_s);
 
 }  // namespace pyre::sim

@@ -7,6 +7,7 @@
 #include "sim/forces.hpp"
 #include "sim/ghost_fluid.hpp"
 #include "sim/level_set.hpp"
+#include "sim/mixing.hpp"
 #include "sim/mac_grid.hpp"
 #include "sim/pressure_solver.hpp"
 #include "sim/sources.hpp"
@@ -75,6 +76,7 @@ struct FireSolver::State {
     NormalField normals;
     bool faces_current = false;  // normals and faces_new hold phi's (set by a sub-step)
     ScalarWorkspace scalar_ws;
+    MixingWorkspace mixing_ws;
     VorticityWorkspace vorticity_ws;
     ReinitialiseWorkspace reinitialise_ws;
     LevelSetAdvectionWorkspace level_set_ws;
@@ -128,7 +130,7 @@ FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     // instead of page by page during the first step.
     const std::size_t bytes = std::size_t(state_bytes(scene));
     s.heap.emplace(bytes, bytes);
-    s.band_m = float(std::max(6.0, scene.cfl + 4.0)) * s.dx_m;
+    s.band_m = float(scene.level_set_band_m());
 
     s.front.S_m_per_s = float(scene.flame_speed_m_per_s);
     s.front.rho_f_kg_per_m3 = float(scene.rho_fuel_kg_per_m3);
@@ -193,6 +195,10 @@ void FireSolver::State::substep(float dt_s, bool reinitialise_now, StepStats& st
     // Velocity and scalars.
     advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);
     advect_scalars({&T_K, &soot}, {float(scene.T_air_K), 0.0f}, u_hot, dt_s, scalar_ws);
+    // Sub-grid mixing: below a millikelvin and a soot density of 1e-6 (sigma_a ~1e-5 /m)
+    // the gas is ambient air.
+    mix_scalars({{&T_K, float(scene.T_air_K), 1e-3f}, {&soot, 0.0f, 1e-6f}}, float(scene.eddy_diffusivity_m2_per_s),
+                dt_s, mixing_ws);
     update_combustion(phi_new, T_K, soot, combustion, dt_s);
 
     level_set_normals(phi_new, band_m, normals);

@@ -2,6 +2,7 @@
 // A fire scene: every parameter of the Nguyen02 simulator, in SI units.
 // Parsed from TOML by scene_file.cpp (keys carry their units in their names, e.g.
 // `flame_speed_m_per_s`); the solver consumes this struct and nothing else.
+#include <algorithm>
 #include <array>
 #include <string>
 #include <vector>
@@ -57,6 +58,8 @@ struct Scene {
     double vorticity_eps_hot = 2.0;         // ε for the hot products
     double soot_yield_per_s = 1.0;          // soot produced per second in hot products
     double soot_decay_per_s = 0.2;          // soot dissipation
+    double soot_inception_time_s = 0.0;     // time since reaction before soot forms
+    double eddy_diffusivity_m2_per_s = 0.0; // sub-grid mixing of heat and soot with the air
     double sigma_a_soot_per_m = 20.0;       // σa per unit soot density (1/m)
     double sigma_a_hot_gas_per_m = 2.0;     // σa of hot products at T_max (1/m)
     bool low_oxygen_smoke = false;          // the seed's "future work: smoke"
@@ -80,6 +83,19 @@ struct Scene {
     double checkpoint_every_s = 60.0;
 
     int frame_count() const { return static_cast<int>(duration_s * fps + 0.5); }
+    // Half-width of the level set's narrow band (m): max(6, CFL + 4) velocity cells, so a
+    // sub-step's travel stays inside it, and at least a cell past the soot inception
+    // length, so the distance behind the front is known where soot starts; phi is
+    // clamped to +-band beyond.
+    double level_set_band_m() const {
+        return std::max(std::max(6.0, cfl + 4.0) * cell_size_m, soot_inception_length_m() + cell_size_m);
+    }
+    // Distance behind the front before burnt gas makes soot: the distance the products
+    // travel in soot_inception_time_s, (rho_f/rho_h) S t (the rise curve's reading of
+    // time since reaction as distance behind the front).
+    double soot_inception_length_m() const {
+        return rho_fuel_kg_per_m3 / rho_hot_kg_per_m3 * flame_speed_m_per_s * soot_inception_time_s;
+    }
 };
 
 }  // namespace pyre::sim

@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <sys/wait.h>
@@ -333,15 +334,8 @@ TEST_CASE("blue core: pyre bake writes emission_core from a file's fuel level se
 
 namespace {
 
-// Measured on frame 24 (docs/blue_core.md): at the default sheet radiance the low
-// sheet's pixels have mean hue 60 deg, all clipped, at -5 EV; a 100x sheet at -10 EV
-// gives 299 deg (the core's blue mixed with the black body's orange: purple); 300x at
-// -12 EV gives 247 deg with none clipped.
-constexpr double kCoreBoost = 300.0;
-constexpr double kExposureEV = -12.0;
-
-// The pixels of a render of `frame` (camera of scripts/demo.sh, `exposure_EV`, sRGB
-// view) whose rays cross the reaction sheet in the lowest 10 % of the flame: the
+// The pixels of a render of `frame` (camera of scripts/demo.sh, `exposure_EV` or the
+// default metered exposure, the default Tone mapped view) whose rays cross the reaction sheet in the lowest 10 % of the flame: the
 // flame's height is the extent of the voxels whose black-body emission is above 1 %
 // of its peak (sum of channels) and of the sheet; the pixels are those where a render of the sheet
 // below 10 % of that height alone (same density, so the same transmittance) exceeds
@@ -352,7 +346,8 @@ struct SheetPixels {
     double mean_hue_deg = -1.0, mean_value = 0.0, y_cut_m = 0.0;
 };
 
-SheetPixels sheet_pixels(const fs::path& dir, const std::string& frame, double exposure_EV, const std::string& tag) {
+SheetPixels sheet_pixels(const fs::path& dir, const std::string& frame, std::optional<double> exposure_EV,
+                         const std::string& tag) {
     const VdbFile file = read_vdb(frame);
     const auto core = openvdb::GridBase::grid<openvdb::Vec3SGrid>(file.find("emission_core"));
     const auto emission = openvdb::GridBase::grid<openvdb::Vec3SGrid>(file.find("emission"));
@@ -389,8 +384,8 @@ SheetPixels sheet_pixels(const fs::path& dir, const std::string& frame, double e
     const std::string camera = " --width 320 --height 480 --eye 0.5,0.9,2.6 --look-at 0.5,0.8,0.5 --fov 50";
     const std::string png = (dir / (tag + ".png")).string();
     const std::string mask_exr = (dir / (tag + "_mask.exr")).string();
-    char exposure[64];
-    std::snprintf(exposure, sizeof exposure, " --exposure %g", exposure_EV);
+    char exposure[64] = "";
+    if (exposure_EV) std::snprintf(exposure, sizeof exposure, " --exposure %g", *exposure_EV);
     REQUIRE(run_pyre("render '" + frame + "' -o '" + png + "'" + camera + exposure + " --jitter") == 0);
     REQUIRE(run_pyre("render '" + mask_vdb + "' -o '" + mask_exr + "'" + camera + " --no-emission-core") == 0);
     const Image image = read_rgb_image(png);
@@ -420,25 +415,21 @@ SheetPixels sheet_pixels(const fs::path& dir, const std::string& frame, double e
         out.mean_hue_deg = std::atan2(sy, sx) * 180.0 / pi;
         if (out.mean_hue_deg < 0.0) out.mean_hue_deg += 360.0;
     }
-    std::printf("blue core render check [%s, %+g EV]: %ld pixels cross the sheet below y = %.3f m "
+    std::printf("blue core render check [%s, %s]: %ld pixels cross the sheet below y = %.3f m "
                 "(flame %.3f-%.3f m): mean hue %.1f deg, mean max channel %.3f, %ld clipped, %ld black\n",
-                tag.c_str(), exposure_EV, out.n, out.y_cut_m, y_lo, y_hi, out.mean_hue_deg, out.mean_value,
+                tag.c_str(), exposure_EV ? exposure + 1 : "auto exposure", out.n, out.y_cut_m, y_lo, y_hi, out.mean_hue_deg, out.mean_value,
                 out.clipped, out.black);
     return out;
 }
 
 }  // namespace
 
-// The default scene's frame 24 through the camera of scripts/demo.sh: the pixels whose
-// rays cross the reaction sheet in the lowest 10 % of the flame are blue.
-//
-// At the default sheet radiance the chemiluminescence is ~1 % of the black-body
-// emission of the hot gas and soot that the same rays cross at the flame's base (the
-// scene's sigma_a_hot_gas_per_m and sigma_a_soot_per_m), so those pixels show the black
-// body's hue at every exposure (hue does not depend on exposure below clipping), and at
-// the demo's -5 EV they are clipped white. The check therefore re-bakes the frame with
-// the sheet radiance raised by kCoreBoost and renders at kExposureEV, where neither the
-// black body nor the core clips (docs/blue_core.md, "Render check").
+// The default scene's frame 24 through the camera of scripts/demo.sh and pyre render's
+// defaults: the pixels whose rays cross the reaction sheet in the lowest 10 % of the
+// flame are blue at the default sheet radiance. They can be only because the scene's
+// products near the front are clear (no soot for soot_inception_time_s behind it, no
+// hot-gas term): with the soot and hot gas of the figure scenes there, their black-body
+// emission is ~100x the chemiluminescence (docs/blue_core.md, "Render check").
 TEST_CASE("blue core: the default scene's flame base renders blue", "[blue_core][render][slow]") {
     initialize_vdb();
     const fs::path dir = test::scratch_dir("blue_core_scene");
@@ -471,16 +462,8 @@ TEST_CASE("blue core: the default scene's flame base renders blue", "[blue_core]
                     std::size_t(baked.emission_core->activeVoxelCount()),
                     fuel->transform() == temperature->transform() ? "yes" : "no");
     }
-    // As simulated, at the demo's exposure: reported, not asserted (see above).
-    const SheetPixels as_is = sheet_pixels(dir, frame, -5.0, "default");
-    CHECK(as_is.n > 20);
-
-    const double boost = kCoreBoost, ev = kExposureEV;
-    const std::string boosted = (dir / "boosted.vdb").string();
-    char radiance[64];
-    std::snprintf(radiance, sizeof radiance, "%g", boost * Chemiluminescence::default_sheet_radiance_W_per_m2_sr);
-    REQUIRE(run_pyre("bake '" + frame + "' -o '" + boosted + "' --adapt 3000 --bands 8 --core-radiance " + radiance) == 0);
-    const SheetPixels s = sheet_pixels(dir, boosted, ev, "boosted");
+    // As simulated, rendered with pyre render's defaults (metered exposure, Tone mapped view).
+    const SheetPixels s = sheet_pixels(dir, frame, std::nullopt, "default");
     INFO(s.n << " pixels: mean hue " << s.mean_hue_deg << " deg, mean max channel " << s.mean_value << ", "
               << s.clipped << " clipped, " << s.black << " black");
     REQUIRE(s.n > 20);

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -85,6 +86,8 @@ TEST_CASE("the default fire's base: neighbouring emission within 10x, no dark ho
         }
         INFO("bright voxels span y " << y_lo << ".." << y_hi << "; base below " << base_top << ": " << jumps << " of "
                                      << pairs << " neighbour pairs differ by more than " << kJumpRatio << "x");
+        std::printf("the default fire's base, frame 24: %ld of %ld bright neighbour pairs (%.2f %%) differ by more "
+                    "than %gx in baked emission\n", jumps, pairs, 100.0 * double(jumps) / double(pairs), kJumpRatio);
         REQUIRE(pairs > 1000);
         CHECK(double(jumps) / double(pairs) < kMaxJumpShare);
     }
@@ -130,6 +133,8 @@ TEST_CASE("the default fire's base: neighbouring emission within 10x, no dark ho
             }
         INFO("base rows " << base_from << ".." << row_bottom << ": " << holes << " of " << lit
                           << " lit pixels below 1/4 of their 5x5 median");
+        std::printf("the default fire's base, frame 24 render: %ld of %ld lit pixels below 1/4 of their 5x5 median\n",
+                    holes, lit);
         REQUIRE(lit > 500);
         CHECK(double(holes) / double(lit) < kMaxHoleShare);
     }

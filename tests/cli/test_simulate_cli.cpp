@@ -9,6 +9,7 @@
 #include "simulate_io/simulate_output.hpp"
 
 #include <catch2/catch.hpp>
+#include <openvdb/tools/Interpolation.h>
 #include <zlib.h>
 
 #include <cmath>
@@ -190,16 +191,36 @@ TEST_CASE("simulate writes one VDB per frame with the documented grids and metad
     }
     CHECK(out_of_range == 0);
     CHECK(T_max_seen > scene.T_ignition_K);
-    // The hot products absorb and so emit (sigma_a > 0) wherever they are hot, soot or not.
+    // The medium is soot (the default scene has no hot-gas term), and burning gas makes
+    // soot from the inception distance (rho_f/rho_h) S t_inception behind the front on:
+    // hot gas further out than that absorbs and so emits (sigma_a > 0); hot gas nearer
+    // the front is clear (the blue base).
+    REQUIRE(scene.sigma_a_hot_gas_per_m == 0.0);
+    const double inception_m =
+        scene.rho_fuel_kg_per_m3 / scene.rho_hot_kg_per_m3 * scene.flame_speed_m_per_s * scene.soot_inception_time_s;
+    REQUIRE(inception_m > 2.0 * h_scalar);
+    const auto fuel = pyre::require_float_grid(file, "fuel");  // -phi: distance behind the front (m)
+    const openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> behind(*fuel);
     auto density_acc = density->getConstAccessor();
-    int hot_voxels = 0, hot_without_sigma_a = 0;
+    int far_hot = 0, far_hot_clear = 0, near_hot = 0, near_hot_clear = 0;
     for (auto it = T->cbeginValueOn(); it; ++it) {
         if (double(*it) < scene.T_ignition_K) continue;
-        ++hot_voxels;
-        if (!(double(density_acc.getValue(it.getCoord())) * sigma_a_per_density > 0.0)) ++hot_without_sigma_a;
+        const double d_m = behind.wsSample(T->indexToWorld(it.getCoord()));
+        const bool clear = !(double(density_acc.getValue(it.getCoord())) * sigma_a_per_density > 0.0);
+        if (d_m > inception_m + 2.0 * h_scalar) {
+            ++far_hot;
+            far_hot_clear += clear;
+        } else if (d_m > 0.0 && d_m < inception_m - 2.0 * h_scalar) {
+            ++near_hot;
+            near_hot_clear += clear;
+        }
     }
-    CHECK(hot_voxels > 0);
-    CHECK(hot_without_sigma_a == 0);
+    INFO("hot voxels beyond the inception distance " << far_hot << " (" << far_hot_clear << " clear), nearer "
+                                                     << near_hot << " (" << near_hot_clear << " clear)");
+    CHECK(far_hot > 0);
+    CHECK(far_hot_clear == 0);
+    CHECK(near_hot > 0);
+    CHECK(near_hot_clear > near_hot / 2);
     // Emission is baked wherever the gas is hot: non-negative, and positive somewhere.
     const auto emission = pyre::require_vec3_grid(file, "emission");
     float emission_max = 0.0f;
@@ -459,6 +480,7 @@ TEST_CASE("a CFL blow-up after --resume names the frames of both runs", "[simula
     const fs::path scene = dir / "blowup.toml";
     std::ofstream(scene) << "[domain]\ncells = [8, 16, 8]\ncell_size_m = 0.0625\nscalar_upres = 1\n"
                             "[[source]]\nshape = \"disc\"\ncentre_m = [0.25, 0.0625, 0.25]\nradius_m = 0.1\n"
+                            "[combustion]\neddy_diffusivity_m2_per_s = 0\n"  // no mixing: the plume speeds up unchecked
                             "[time]\nduration_s = 40\nfps = 0.2\n[output]\nemission_bands = 0\n";
     const fs::path out = dir / "out";
     REQUIRE(run_pyre("simulate '" + scene.string() + "' -o '" + out.string() + "' --frames 1").exit_code == 0);

@@ -84,6 +84,8 @@ rho_fuel_kg_per_m3 = 1.2
 rho_hot_kg_per_m3 = 0.3
 soot_yield_per_s = 0.5
 soot_decay_per_s = 0.1
+soot_inception_time_s = 0.04
+eddy_diffusivity_m2_per_s = 0.003
 low_oxygen_smoke = true
 [temperature]
 T_air_K = 290
@@ -127,6 +129,8 @@ checkpoint_every_frames = 5
     CHECK(s.rho_hot_kg_per_m3 == 0.3);
     CHECK(s.soot_yield_per_s == 0.5);
     CHECK(s.soot_decay_per_s == 0.1);
+    CHECK(s.soot_inception_time_s == 0.04);
+    CHECK(s.eddy_diffusivity_m2_per_s == 0.003);
     CHECK(s.low_oxygen_smoke);
     CHECK(s.T_air_K == 290.0);
     CHECK(s.T_ignition_K == 900.0);

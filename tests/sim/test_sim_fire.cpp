@@ -1,12 +1,15 @@
 // Whole-solver checks on small burners: buoyancy, the emitting medium, bitwise
 // checkpoints (the blue core's shape: test_sim_nozzle.cpp).
 #include "pyre/core/error.hpp"
+#include "sim/combustion.hpp"
 #include "support/sim_test_util.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 using namespace pyre::sim;
 using namespace pyre::sim::test;
@@ -106,6 +109,47 @@ TEST_CASE("the medium absorbs and emits wherever the gas is hot", "[sim][fire][m
     CHECK(dark == 0);
     CHECK(double(T_lo) >= scene.T_air_K);
     CHECK(double(T_hi) <= scene.T_max_K * (1 + 1e-6));
+}
+
+// Soot inception: burnt gas makes no soot until soot_inception_time_s after the front,
+// read as the distance (rho_f/rho_h) S times that behind it (the default scene's
+// soot-free blue base). A planar front across y, products above it at T_max.
+TEST_CASE("soot forms only beyond the inception distance behind the front", "[sim][fire][medium]") {
+    const float h = 1.0f / 64.0f, front_y_m = 0.1f, dt_s = 0.01f;
+    const Dims dims{4, 64, 4};
+    Field3 phi(dims, h, Vec3f{0.5f, 0.5f, 0.5f});  // > 0 in the fuel, below the front
+    for (int k = 0; k < dims.nz; ++k)
+        for (int j = 0; j < dims.ny; ++j)
+            for (int i = 0; i < dims.nx; ++i) phi(i, j, k) = front_y_m - (float(j) + 0.5f) * h;
+    CombustionModel m;
+    m.products_speed_m_per_s = 2.5f;
+    m.soot_yield_per_s = 1.0f;
+    // Soot made in one step at each height: (distance behind the front, soot).
+    auto one_step = [&](float inception_s) {
+        m.soot_inception_m = m.products_speed_m_per_s * inception_s;
+        Field3 T(dims, h, Vec3f{0.5f, 0.5f, 0.5f}, m.T_max_K), soot(dims, h, Vec3f{0.5f, 0.5f, 0.5f}, 0.0f);
+        update_combustion(phi, T, soot, m, dt_s);
+        std::vector<std::pair<float, float>> out;
+        for (int j = 0; j < dims.ny; ++j) out.emplace_back((float(j) + 0.5f) * h - front_y_m, soot(1, j, 1));
+        return out;
+    };
+    const float inception_m = 2.5f * 0.06f;  // 0.15 m
+    int checked_near = 0, checked_far = 0;
+    for (const auto& [behind_m, soot] : one_step(0.06f)) {
+        INFO("behind the front " << behind_m << " m: soot " << soot);
+        if (behind_m < inception_m - 0.5f * h) {
+            CHECK(soot == 0.0f);
+            checked_near += behind_m > 0.0f;
+        } else if (behind_m > inception_m + 0.5f * h) {
+            CHECK(soot > 0.9f * dt_s * m.soot_yield_per_s);  // burning gas: flame(T) near 1
+            ++checked_far;
+        }
+    }
+    CHECK(checked_near >= 8);
+    CHECK(checked_far >= 8);
+    // Without the delay the same burnt gas makes soot right behind the front.
+    for (const auto& [behind_m, soot] : one_step(0.0f))
+        if (behind_m > 0.0f) CHECK(soot > 0.9f * dt_s * m.soot_yield_per_s);
 }
 
 TEST_CASE("save_state / load_state continue bitwise, runs repeat bitwise", "[sim][fire][checkpoint]") {
