@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs pyre's build, test and validation dependencies from Debian 12's apt.
-# Usage: scripts/install-deps.sh [--bench|--sanitize]   (--bench adds the peers, Blender, and the plots'
-# matplotlib; --sanitize the clang-14 toolchain of scripts/sanitize.sh)
+# Usage: scripts/install-deps.sh [--bench|--sanitize]   (--bench adds hyperfine and the plots'
+# matplotlib; --sanitize the clang-14 toolchain of scripts/sanitize.sh). Blender is always
+# installed: the add-on's tests (label blender) render with it, and it is the simulate
+# benchmark's peer (Mantaflow).
 set -euo pipefail
 
 packages=(
@@ -13,9 +15,9 @@ packages=(
   libopencolorio-dev opencolorio-tools
   catch2 libcli11-dev libtomlplusplus-dev libfmt-dev
   libfreetype-dev fonts-dejavu-core
-  povray
+  povray blender
 )
-[[ "${1:-}" == "--bench" ]] && packages+=(blender hyperfine python3-matplotlib)
+[[ "${1:-}" == "--bench" ]] && packages+=(hyperfine python3-matplotlib)
 # The sanitizer build (scripts/sanitize.sh): clang-14, its sanitizer and libFuzzer
 # runtimes (libclang-rt-14-dev is only a recommended package of clang-14: named here),
 # its OpenMP runtime.

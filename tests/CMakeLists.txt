@@ -72,6 +72,10 @@ pyre_add_test(test_povray LABELS external povray
               SOURCES validation/test_povray_export.cpp validation/test_povray_validate.cpp validation/test_povray_exr.cpp
               LIBS pyre_test_main pyre_povray pyre_cli_support PkgConfig::OpenImageIO)
 pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES colour/test_ociocheck.cpp LIBS pyre_test_main)
+# Blender 3.4 (Debian's `blender`) with the add-on in plugin/blender: Cycles against pyre
+# render. Slow (a simulation and Blender's start-up), so the sanitizer build leaves it out.
+pyre_add_test(test_blender LABELS external blender SLOW_CASES "blender" SOURCES blender/test_blender_cycles.cpp
+              LIBS pyre_test_main)
 pyre_add_test(test_simulate_cli LABELS cli SOURCES cli/test_simulate_cli.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support ZLIB::ZLIB)
 # Peak-RSS measurements (label rss: the sanitizer build leaves them out, its shadow

@@ -74,9 +74,13 @@ void mix_scalars(const std::vector<MixedScalar>& scalars, float kappa_m2_per_s, 
             for (int c = 1; c < pz - 1; ++c)
                 for (int b = 1; b < py - 1; ++b) {
                     const float* p = padded + std::size_t(b) * psj + std::size_t(c) * psk;
+                    const float* below = p - psj;  // the rows around this one
+                    const float* above = p + psj;
+                    const float* behind = p - psk;
+                    const float* ahead = p + psk;
                     float* out = q.data().data() + q.index(box.lo[0], box.lo[1] + b - 1, box.lo[2] + c - 1);
                     for (int a = 1; a < px - 1; ++a) {
-                        const float sum = p[a - 1] + p[a + 1] + p[a - psj] + p[a + psj] + p[a - psk] + p[a + psk];
+                        const float sum = p[a - 1] + p[a + 1] + below[a] + above[a] + behind[a] + ahead[a];
                         const float mixed = p[a] + lambda * (sum - 6.0f * p[a]);
                         out[a - 1] = std::fabs(mixed - ambient) < negligible ? ambient : mixed;
                     }

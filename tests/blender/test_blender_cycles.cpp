@@ -1,0 +1,138 @@
+// The Blender add-on (plugin/blender/pyre_blender) in Blender itself: a frame of the
+// default scene imported with it and rendered by Cycles headless against `pyre render`
+// on the same camera (tests/blender/cycles_vs_pyre.py does the Blender side).
+#include "support/external_tool.hpp"
+#include "support/scratch_dir.hpp"
+
+#include <catch2/catch.hpp>
+#include <openvdb/openvdb.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The add-on as a user installs it: a zip of the package folder.
+fs::path addon_zip(const fs::path& dir) {
+    const fs::path zip = dir / "pyre_blender.zip";
+    const std::string command = "cd '" PYRE_SOURCE_DIR "/plugin/blender' && cmake -E tar cf '" + zip.string() +
+                                "' --format=zip pyre_blender/__init__.py pyre_blender/importer.py "
+                                "pyre_blender/vdb_metadata.py";
+    REQUIRE(std::system(command.c_str()) == 0);
+    return zip;
+}
+
+// `blender -b` on one of tests/blender's scripts with Blender's user folders in dir.
+std::string blender_command(const fs::path& dir, const std::string& script, const std::string& args,
+                            const fs::path& log) {
+    fs::create_directories(dir / "user" / "scripts");
+    fs::create_directories(dir / "user" / "config");
+    return "BLENDER_USER_SCRIPTS='" + (dir / "user" / "scripts").string() + "' BLENDER_USER_CONFIG='" +
+           (dir / "user" / "config").string() + "' blender -b --factory-startup -noaudio --python '" PYRE_SOURCE_DIR
+           "/tests/blender/" + script + "' -- " + args + " > '" + log.string() + "' 2>&1";
+}
+
+// The last lines of a log, for a failure's message.
+std::string tail_of(const fs::path& log, std::size_t lines = 25) {
+    std::ifstream in(log);
+    std::vector<std::string> all;
+    for (std::string line; std::getline(in, line);) all.push_back(line);
+    std::string out;
+    for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += all[i] + "\n";
+    return out;
+}
+
+int run(const std::string& command) {
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The number after "key": in the RESULT line's JSON.
+double json_number(const std::string& json, const std::string& key) {
+    const std::string tag = "\"" + key + "\": ";
+    const auto at = json.find(tag);
+    REQUIRE(at != std::string::npos);
+    return std::strtod(json.c_str() + at + tag.size(), nullptr);
+}
+
+}  // namespace
+
+TEST_CASE("blender: a frame imported by the add-on renders in Cycles as in pyre render", "[blender]") {
+    pyre::test::require_tool("blender", "blender");
+    const fs::path dir = pyre::test::scratch_dir("blender_cycles");
+    const std::string pyre = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' -q ";
+    REQUIRE(run(pyre + "simulate -o '" + dir.string() + "' --frames 24-24") == 0);
+    const std::string frame = (dir / "fire.0024.vdb").string();
+    // The camera of scripts/demo.sh at 160 x 240; pyre at 1/4 voxel, no jitter (pixel centres).
+    const std::string eye = "0.5,0.9,2.6", look_at = "0.5,0.8,0.5", fov = "50";
+    const std::string pyre_exr = (dir / "pyre.exr").string();
+    REQUIRE(run(pyre + "render '" + frame + "' -o '" + pyre_exr + "' --width 160 --height 240 --eye " + eye +
+                " --look-at " + look_at + " --fov " + fov + " --step 0.00390625") == 0);
+    const fs::path log = dir / "blender.log";
+    const int samples = 16;
+    REQUIRE(run(blender_command(dir, "cycles_vs_pyre.py",
+                                "'" + addon_zip(dir).string() + "' '" + frame + "' '" + pyre_exr + "' '" +
+                                    dir.string() + "' " + eye + " " + look_at + " " + fov + " 160 240 " +
+                                    std::to_string(samples),
+                                log)) == 0);
+    std::ifstream in(log);
+    std::string line, result;
+    while (std::getline(in, line))
+        if (line.rfind("RESULT ", 0) == 0) result = line.substr(7);
+    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
+    REQUIRE_FALSE(result.empty());
+    std::printf("blender: Cycles (%d samples) against pyre render, default scene frame 24, 160x240: %s\n", samples,
+                result.c_str());
+    const double all = json_number(result, "mean_relative_error");
+    const double off_floor = json_number(result, "mean_relative_error_off_floor");
+    INFO(result);
+    CHECK(json_number(result, "lit_pixels") > 2000);
+    CHECK(all <= 0.02);          // every pixel above 1 % of the peak
+    CHECK(off_floor <= 0.005);   // those whose rays do not leave through the domain's floor
+    CHECK(json_number(result, "sum_ratio_cycles_over_pyre") == Approx(1.0).margin(0.02));
+}
+
+TEST_CASE("blender: the add-on imports a sequence in place and refuses a file without emission", "[blender]") {
+    pyre::test::require_tool("blender", "blender");
+    const fs::path dir = pyre::test::scratch_dir("blender_import");
+    const std::string pyre = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' -q ";
+    REQUIRE(run(pyre + "simulate -o '" + (dir / "seq").string() + "' --frames 3") == 0);
+    // A file another tool might hand over: a density grid, no emission.
+    const fs::path density_only = dir / "density_only.vdb";
+    {
+        openvdb::initialize();
+        auto density = openvdb::FloatGrid::create(0.0f);
+        density->setName("density");
+        density->tree().setValue(openvdb::Coord(1, 2, 3), 1.0f);
+        openvdb::io::File(density_only.string()).write({density});
+    }
+    const fs::path log = dir / "blender.log";
+    REQUIRE(run(blender_command(dir, "importer_checks.py",
+                                "'" + addon_zip(dir).string() + "' '" + (dir / "seq").string() + "' '" +
+                                    density_only.string() + "'",
+                                log)) == 0);
+    std::ifstream in(log);
+    int checks = 0, failed = 0;
+    bool done = false;
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("CHECK ", 0) == 0) {
+            ++checks;
+            if (line.find(" ok") == std::string::npos) {
+                ++failed;
+                UNSCOPED_INFO(line);
+            }
+        }
+        if (line.rfind("CHECKS DONE", 0) == 0) done = true;
+    }
+    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
+    CHECK(done);
+    CHECK(checks >= 15);
+    CHECK(failed == 0);
+}
