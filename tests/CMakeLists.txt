@@ -76,6 +76,8 @@ pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES colour/test_ocioc
 # render. Slow (a simulation and Blender's start-up), so the sanitizer build leaves it out.
 pyre_add_test(test_blender LABELS external blender SLOW_CASES "blender" SOURCES blender/test_blender_cycles.cpp
               LIBS pyre_test_main)
+target_compile_definitions(test_blender PRIVATE PYRE_PLUGIN_PATH="$<TARGET_FILE:pyre_plugin>")
+add_dependencies(test_blender pyre_plugin)
 pyre_add_test(test_simulate_cli LABELS cli SOURCES cli/test_simulate_cli.cpp
               LIBS pyre_test_main pyre_simulate_io pyre_cli_support ZLIB::ZLIB)
 # Peak-RSS measurements (label rss: the sanitizer build leaves them out, its shadow

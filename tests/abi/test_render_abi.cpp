@@ -361,3 +361,69 @@ TEST_CASE("libpyre.so reads VDB files through pyre's own decoder, without OpenVD
     CHECK(std::string(error).find("written to a stream") != std::string::npos);
     dlclose(lib);
 }
+
+TEST_CASE("integrate_batch gives every ray integrate's bits, on any thread count, and fails whole on a bad ray",
+          "[render][abi]") {
+    const pyre_api2* api = pyre_api2_from(plugin_table(PYRE_ABI_VERSION_2));
+    REQUIRE(api != nullptr);
+    REQUIRE(api->struct_size >= offsetof(pyre_api2, integrate_batch) + sizeof api->integrate_batch);
+    REQUIRE(api->integrate_batch != nullptr);
+    const fs::path dir = scratch("batch");
+    const std::string vdb = write_blob(dir);
+    pyre_options2 opt{};
+    opt.struct_size = sizeof opt;
+    pyre_volume_info2 info{};
+    info.struct_size = sizeof info;
+    pyre_volume* volume = nullptr;
+    char error[512] = "";
+    REQUIRE(api->create(vdb.c_str(), &opt, &volume, &info, error, sizeof error) == PYRE_OK);
+    const std::size_t ne = std::size_t(info.channel_count - 1);
+    // A fan of rays from one eye through the blob, some missing it, with jitters.
+    const std::size_t n = 1000;
+    std::vector<double> origins(3 * n), directions(3 * n), jitters(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        origins[3 * k] = 0.5, origins[3 * k + 1] = 0.4, origins[3 * k + 2] = 1.2;
+        directions[3 * k] = -0.6 + 0.6 * double(k % 40) / 39.0;
+        directions[3 * k + 1] = -0.5 + 0.5 * double(k / 40) / 24.0;
+        directions[3 * k + 2] = -2.0;  // not unit: t in its units
+        jitters[k] = 0.05 + 0.95 * double((k * 7919) % 1000) / 1000.0;
+    }
+    std::vector<float> single(ne * n), single_T(n);
+    for (std::size_t k = 0; k < n; ++k)
+        REQUIRE(api->integrate(volume, &origins[3 * k], &directions[3 * k], 0.0, 1e30, jitters[k], &single[ne * k],
+                               &single_T[k]) == PYRE_OK);
+    double lit = 0.0;
+    for (float v : single) lit += double(v);
+    CHECK(lit > 0.0);
+    for (const int32_t threads : {1, 2, 0}) {
+        std::vector<float> batch(ne * n, -1.0f), batch_T(n, -1.0f);
+        REQUIRE(api->integrate_batch(volume, n, origins.data(), directions.data(), 0.0, 1e30, jitters.data(), threads,
+                                     batch.data(), batch_T.data()) == PYRE_OK);
+        INFO("threads " << threads);
+        CHECK(batch == single);
+        CHECK(batch_T == single_T);
+    }
+    // Without jitters: integrate's jitter 1; without transmittances: radiance only.
+    std::vector<float> plain(ne * n), one(ne);
+    REQUIRE(api->integrate_batch(volume, n, origins.data(), directions.data(), 0.0, 1e30, nullptr, 0, plain.data(),
+                                 nullptr) == PYRE_OK);
+    REQUIRE(api->integrate(volume, &origins[3 * 123], &directions[3 * 123], 0.0, 1e30, 1.0, one.data(), nullptr) ==
+            PYRE_OK);
+    for (std::size_t c = 0; c < ne; ++c) CHECK(plain[ne * 123 + c] == one[c]);
+    // A bad ray anywhere: the whole call fails, naming it, and writes nothing.
+    std::vector<float> untouched(ne * n, -7.0f);
+    directions[3 * 500] = directions[3 * 500 + 1] = directions[3 * 500 + 2] = 0.0;
+    CHECK(api->integrate_batch(volume, n, origins.data(), directions.data(), 0.0, 1e30, jitters.data(), 0,
+                               untouched.data(), nullptr) == PYRE_ERROR_INVALID_ARGUMENT);
+    CHECK(std::string(api->last_error()).find("ray 500") != std::string::npos);
+    CHECK(untouched == std::vector<float>(ne * n, -7.0f));
+    directions[3 * 500 + 2] = -1.0;
+    jitters[9] = 0.0;
+    CHECK(api->integrate_batch(volume, n, origins.data(), directions.data(), 0.0, 1e30, jitters.data(), 0,
+                               untouched.data(), nullptr) == PYRE_ERROR_INVALID_ARGUMENT);
+    CHECK(std::string(api->last_error()).find("ray 9: jitter") != std::string::npos);
+    CHECK(api->integrate_batch(volume, n, nullptr, directions.data(), 0.0, 1e30, nullptr, 0, untouched.data(),
+                               nullptr) == PYRE_ERROR_INVALID_ARGUMENT);
+    CHECK(api->integrate_batch(volume, 0, nullptr, nullptr, 0.0, 1e30, nullptr, 0, nullptr, nullptr) == PYRE_OK);
+    api->destroy(volume);
+}

@@ -1,14 +1,15 @@
 # Run inside Blender 3.4 (tests/blender/test_blender.sh):
 #   blender -b --factory-startup -noaudio --python cycles_vs_pyre.py -- \
-#       ADDON_ZIP FRAME.vdb PYRE.exr OUT_DIR EYE LOOK_AT FOV W H SAMPLES
+#       ADDON_ZIP FRAME.vdb PYRE.exr OUT_DIR EYE LOOK_AT FOV W H SAMPLES [ENGINE]
 # Installs the pyre add-on from ADDON_ZIP into Blender's user scripts (the caller points
 # BLENDER_USER_SCRIPTS and BLENDER_USER_CONFIG at a temporary directory), imports
-# FRAME.vdb with it, renders it with Cycles through the camera `pyre render` used for
+# FRAME.vdb with it, renders it with ENGINE (CYCLES, the default, or PYRE: the add-on's
+# engine, libpyre.so from $PYRE_LIBRARY) through the camera `pyre render` used for
 # PYRE.exr (EYE, LOOK_AT in pyre's y-up file space, horizontal FOV in degrees), and
 # compares the linear images: the mean relative error of the luminance over pixels
 # above 1 % of the peak, over all of them and over those whose rays do not leave the
-# domain through its floor. Prints one line "RESULT {json}"; exit 0 either way (the
-# caller asserts).
+# domain through its floor, and the largest. Prints one line "RESULT {json}"; exit 0
+# either way (the caller asserts).
 import json
 import math
 import os
@@ -22,6 +23,7 @@ addon_zip, frame, pyre_exr, out_dir = argv[0:4]
 eye = Vector([float(v) for v in argv[4].split(",")])
 look_at = Vector([float(v) for v in argv[5].split(",")])
 fov_deg, width, height, samples = float(argv[6]), int(argv[7]), int(argv[8]), int(argv[9])
+engine = argv[10] if len(argv) > 10 else "CYCLES"
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.preferences.addon_install(filepath=addon_zip, overwrite=True)
@@ -46,7 +48,7 @@ scene.camera = cam
 eye_b, look_b = to_blender @ eye, to_blender @ look_at
 cam.matrix_world = Matrix.Translation(eye_b) @ (look_b - eye_b).to_track_quat("-Z", "Y").to_matrix().to_4x4()
 
-scene.render.engine = "CYCLES"
+scene.render.engine = engine
 scene.cycles.device = "CPU"
 scene.cycles.samples = samples
 scene.cycles.seed = 1
@@ -63,7 +65,7 @@ scene.view_settings.exposure = 0.0
 world = bpy.data.worlds.new("black")
 world.color = (0.0, 0.0, 0.0)
 scene.world = world
-cycles_exr = os.path.join(out_dir, "cycles.exr")
+cycles_exr = os.path.join(out_dir, "blender_" + engine.lower() + ".exr")
 scene.render.filepath = cycles_exr
 bpy.ops.render.render(write_still=True)
 
@@ -126,7 +128,8 @@ for j in range(height):
         if not leaves_through_floor(i, j):
             errors_off_floor.append(e)
 print("RESULT " + json.dumps({
-    "blender": bpy.app.version_string, "samples": samples, "lit_pixels": len(errors),
+    "blender": bpy.app.version_string, "engine": engine, "samples": samples, "lit_pixels": len(errors),
+    "max_relative_error": max(errors) if errors else 0.0,
     "lit_pixels_off_floor": len(errors_off_floor),
     "mean_relative_error": sum(errors) / max(len(errors), 1),
     "mean_relative_error_off_floor": sum(errors_off_floor) / max(len(errors_off_floor), 1),

@@ -24,7 +24,7 @@ fs::path addon_zip(const fs::path& dir) {
     const fs::path zip = dir / "pyre_blender.zip";
     const std::string command = "cd '" PYRE_SOURCE_DIR "/plugin/blender' && cmake -E tar cf '" + zip.string() +
                                 "' --format=zip pyre_blender/__init__.py pyre_blender/importer.py "
-                                "pyre_blender/vdb_metadata.py";
+                                "pyre_blender/vdb_metadata.py pyre_blender/engine.py pyre_blender/libpyre.py";
     REQUIRE(std::system(command.c_str()) == 0);
     return zip;
 }
@@ -135,4 +135,34 @@ TEST_CASE("blender: the add-on imports a sequence in place and refuses a file wi
     CHECK(done);
     CHECK(checks >= 15);
     CHECK(failed == 0);
+}
+
+TEST_CASE("blender: the pyre engine renders the imported frame as pyre render does", "[blender]") {
+    pyre::test::require_tool("blender", "blender");
+    const fs::path dir = pyre::test::scratch_dir("blender_engine");
+    const std::string pyre = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' -q ";
+    REQUIRE(run(pyre + "simulate -o '" + dir.string() + "' --frames 24-24") == 0);
+    const std::string frame = (dir / "fire.0024.vdb").string();
+    // The same camera as above, pyre's default step (the C ABI's too), pixel centres.
+    const std::string eye = "0.5,0.9,2.6", look_at = "0.5,0.8,0.5", fov = "50";
+    const std::string pyre_exr = (dir / "pyre.exr").string();
+    REQUIRE(run(pyre + "render '" + frame + "' -o '" + pyre_exr + "' --width 160 --height 240 --eye " + eye +
+                " --look-at " + look_at + " --fov " + fov) == 0);
+    const fs::path log = dir / "blender.log";
+    REQUIRE(run("PYRE_LIBRARY='" PYRE_PLUGIN_PATH "' " +
+                blender_command(dir, "cycles_vs_pyre.py",
+                                "'" + addon_zip(dir).string() + "' '" + frame + "' '" + pyre_exr + "' '" +
+                                    dir.string() + "' " + eye + " " + look_at + " " + fov + " 160 240 1 PYRE",
+                                log)) == 0);
+    std::ifstream in(log);
+    std::string line, result;
+    while (std::getline(in, line))
+        if (line.rfind("RESULT ", 0) == 0) result = line.substr(7);
+    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
+    REQUIRE_FALSE(result.empty());
+    std::printf("blender: the pyre engine against pyre render, default scene frame 24, 160x240: %s\n",
+                result.c_str());
+    INFO(result);
+    CHECK(json_number(result, "lit_pixels") > 2000);
+    CHECK(json_number(result, "max_relative_error") <= 1e-4);  // the same marcher, every lit pixel
 }

@@ -4,6 +4,8 @@ Install: Edit > Preferences > Add-ons > Install... on a zip of this folder
 (plugin/blender/pyre_blender), or copy the folder into Blender's scripts/addons.
 Then File > Import > pyre VDB (.vdb), or from a script:
     bpy.ops.import_scene.pyre_vdb(filepath="fire.0024.vdb", exposure_ev=-8)
+and render with Cycles, or with the "pyre" render engine (pyre's own marcher through
+libpyre.so: set its path in the add-on's preferences or $PYRE_LIBRARY).
 Blender 3.4 is the only version tested.
 """
 
@@ -13,20 +15,24 @@ bl_info = {
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
     "location": "File > Import > pyre VDB",
-    "description": "Import pyre's physically based fire (emission, absorption) as Volumes for Cycles",
+    "description": "Import pyre's physically based fire as Volumes for Cycles, and render them with pyre's marcher",
     "category": "Import-Export",
 }
 
 import bpy
 
-from . import importer
+from . import engine, importer
+
+_classes = (importer.IMPORT_OT_pyre_vdb, engine.PyrePreferences, engine.PyreRenderEngine, engine.PYRE_PT_render)
 
 
 def register():
-    bpy.utils.register_class(importer.IMPORT_OT_pyre_vdb)
+    for c in _classes:
+        bpy.utils.register_class(c)
     bpy.types.TOPBAR_MT_file_import.append(importer.menu_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(importer.menu_import)
-    bpy.utils.unregister_class(importer.IMPORT_OT_pyre_vdb)
+    for c in reversed(_classes):
+        bpy.utils.unregister_class(c)

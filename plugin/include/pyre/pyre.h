@@ -191,6 +191,19 @@ typedef struct pyre_api2 {
     int32_t (*integrate)(const pyre_volume* volume, const double origin[3], const double direction[3],
                          double t0, double t1, double jitter, float* radiance, float* transmittance);
     const char* (*last_error)(void);
+
+    /* Appended for hosts that render whole images (Blender's pyre engine): integrate
+     * for n rays in one call, on `threads` threads inside the plugin (0: all cores).
+     * origins and directions hold 3n doubles (xyz per ray); every ray runs over
+     * [t0, t1] in the units of its direction, as integrate's; jitters holds n values in
+     * (0, 1], or is NULL for none. Writes (channel_count − 1)·n radiance values (ray by
+     * ray) and, when transmittance is non-NULL, n transmittances: each ray exactly as
+     * integrate would. A bad ray (a zero or non-finite direction, a jitter out of range)
+     * fails the call before any ray is integrated, naming its index. Present when the
+     * table's struct_size reaches past it. */
+    int32_t (*integrate_batch)(const pyre_volume* volume, size_t n, const double* origins,
+                               const double* directions, double t0, double t1, const double* jitters,
+                               int32_t threads, float* radiance, float* transmittance);
 } pyre_api2;
 
 /* The function table for ABI `abi_version` (1: a pyre_api, 2: a pyre_api2, read with

@@ -9,6 +9,7 @@
 #include "pyre/core/version.hpp"
 
 #include <cmath>
+#include <omp.h>
 #include <cstddef>
 #include <cstring>
 #include <memory>
@@ -256,6 +257,41 @@ pyre_status integrate(const pyre_volume* volume, const double origin[3], const d
     });
 }
 
+int32_t integrate_batch(const pyre_volume* volume, size_t n, const double* origins, const double* directions,
+                        double t0, double t1, const double* jitters, int32_t threads, float* radiance,
+                        float* transmittance) {
+    return int32_t(guarded([&]() -> pyre_status {
+        if (!volume || (n > 0 && (!origins || !directions || !radiance)))
+            return fail(PYRE_ERROR_INVALID_ARGUMENT, "integrate_batch: NULL argument");
+        if (threads < 0)
+            return fail(PYRE_ERROR_INVALID_ARGUMENT,
+                        "integrate_batch: threads = " + std::to_string(threads) + ": need >= 0 (0: all cores)");
+        // Every ray checked before any is integrated: the call fails whole or not at all.
+        for (size_t k = 0; k < n; ++k) {
+            const double len = pyre::length(vec(directions + 3 * k));
+            if (!(len > 0.0) || !std::isfinite(len))
+                return fail(PYRE_ERROR_INVALID_ARGUMENT, "integrate_batch: ray " + std::to_string(k) +
+                                                             ": direction must be non-zero and finite");
+            if (jitters && !(jitters[k] > 0.0 && jitters[k] <= 1.0))
+                return fail(PYRE_ERROR_INVALID_ARGUMENT,
+                            "integrate_batch: ray " + std::to_string(k) + ": jitter must lie in (0, 1]");
+        }
+        const std::size_t ne = std::size_t(volume->medium.channel_count() - 1);
+        const long count = long(n);
+        const int team = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 64) num_threads(team) if (count > 64)
+        for (long k = 0; k < count; ++k) {
+            const pyre::Vec3 d = vec(directions + 3 * k);
+            const double len = pyre::length(d);
+            const pyre::MarchResult r = volume->marcher->integrate(
+                pyre::Ray{vec(origins + 3 * k), d / len}, t0 * len, t1 * len, radiance + std::size_t(k) * ne,
+                jitters ? jitters[k] : 1.0);
+            if (transmittance) transmittance[k] = r.transmittance;
+        }
+        return PYRE_OK;
+    }));
+}
+
 const char* last_error() { return last_error_message.c_str(); }
 
 // Version 2's functions but create are version 1's with the status as int32_t.
@@ -286,6 +322,7 @@ extern "C" PYRE_EXPORT const pyre_api* pyre_plugin_api(uint32_t abi_version) {
         &AsInt32<&value_range>::call,
         &AsInt32<&integrate>::call,
         &last_error,
+        &integrate_batch,
     };
     switch (abi_version) {
     case PYRE_ABI_VERSION_1: return &api_v1;
