@@ -11,6 +11,8 @@
 #                                    (--before BINARY compares another build, --plot PNG)
 #   scripts/bench.sh render [ARGS]   ray marcher: samples/s (rgb, spectral-16), 1->2 threads, the
 #                                    procedural fire at 512x512 vs vdb_render, wall methods
+#   scripts/bench.sh blender [ARGS]  the Blender add-on's pyre engine vs pyre render at 1920x1080
+#                                    (render() <= 1.3x load + march), and Cycles at <= 2 % error
 # Environment: BUILD_DIR (default build). Builds the benchmark first.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -39,6 +41,11 @@ case "${1:-}" in
     shift
     cmake --build "$build" --target bench_render >/dev/null
     exec "$build/bench/bench_render" --work "$build/bench-render" "$@" ;;
+  blender)
+    shift
+    cmake --build "$build" --target pyre pyre_plugin >/dev/null
+    exec /usr/bin/python3 "$root/bench/bench_blender.py" --pyre-binary "$build/standalone/pyre" \
+      --library "$build/plugin/libpyre.so" --work "$build/bench-blender" "$@" ;;
   *)
-    echo "usage: scripts/bench.sh povray|bake|simulate|figures|render [ARGS]" >&2; exit 2 ;;
+    echo "usage: scripts/bench.sh povray|bake|simulate|figures|render|blender [ARGS]" >&2; exit 2 ;;
 esac

@@ -15,7 +15,10 @@ import math
 import os
 import sys
 
+import time
+
 import bpy
+import numpy as np
 from mathutils import Matrix, Vector
 
 argv = sys.argv[sys.argv.index("--") + 1:]
@@ -67,71 +70,85 @@ world.color = (0.0, 0.0, 0.0)
 scene.world = world
 cycles_exr = os.path.join(out_dir, "blender_" + engine.lower() + ".exr")
 scene.render.filepath = cycles_exr
+# The engine's own render() time (the pyre engine), beside the whole render call's.
+engine_seconds = []
+if engine == "PYRE":
+    import pyre_blender.engine as pyre_engine
+
+    original = pyre_engine.PyreRenderEngine.render
+
+    def timed_render(self, depsgraph):
+        t = time.perf_counter()
+        original(self, depsgraph)
+        engine_seconds.append(time.perf_counter() - t)
+
+    pyre_engine.PyreRenderEngine.render = timed_render
+t_render = time.perf_counter()
 bpy.ops.render.render(write_still=True)
+render_s = time.perf_counter() - t_render
 
 
-def luminance_rows(path):
+def luminance(path):
+    """Linear luminance, (height, width), top row first as pyre's rays."""
     img = bpy.data.images.load(path, check_existing=False)
     img.colorspace_settings.name = "Non-Color"  # raw linear values, no view
-    px = img.pixels[:]
     w, h = img.size
-    # Blender's pixels are bottom row first: flip to top row first, as pyre's rays.
-    rows = []
-    for j in range(h - 1, -1, -1):
-        base = 4 * w * j
-        rows.append([0.2126 * px[base + 4 * i] + 0.7152 * px[base + 4 * i + 1] + 0.0722 * px[base + 4 * i + 2]
-                     for i in range(w)])
-    return rows
+    px = np.empty(w * h * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    px = px.reshape(h, w, 4)[::-1]  # Blender's pixels are bottom row first
+    return 0.2126 * px[..., 0].astype(np.float64) + 0.7152 * px[..., 1] + 0.0722 * px[..., 2]
 
 
-Yc, Yp = luminance_rows(cycles_exr), luminance_rows(pyre_exr)
+Yc, Yp = luminance(cycles_exr), luminance(pyre_exr)
 
 # Rays that leave the domain through its floor (y = domain_min.y in file space).
-sys.path.insert(0, os.path.join(bpy.utils.user_resource("SCRIPTS"), "addons"))
 from pyre_blender.vdb_metadata import read_vdb_metadata  # noqa: E402
 
 file_meta, _ = read_vdb_metadata(frame)
-has_domain = "pyre:domain_min_m" in file_meta
-if has_domain:
-    lo, hi = Vector(file_meta["pyre:domain_min_m"]), Vector(file_meta["pyre:domain_max_m"])
-forward = (look_at - eye).normalized()
-right = forward.cross(Vector((0.0, 1.0, 0.0))).normalized()
-up = right.cross(forward)
+forward = np.array((look_at - eye).normalized())
+right = np.cross(forward, (0.0, 1.0, 0.0))
+right /= np.linalg.norm(right)
+up = np.cross(right, forward)
 tan_h = math.tan(math.radians(fov_deg) / 2.0)
+floor = np.zeros((height, width), dtype=bool)
+if "pyre:domain_min_m" in file_meta:
+    lo, hi = np.array(file_meta["pyre:domain_min_m"]), np.array(file_meta["pyre:domain_max_m"])
+    x = (2.0 * (np.arange(width) + 0.5) / width - 1.0) * tan_h
+    y = (1.0 - 2.0 * (np.arange(height) + 0.5) / height) * tan_h * height / width
+    d = forward + x[None, :, None] * right + y[:, None, None] * up  # (height, width, 3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(d > 0, hi - np.array(eye), lo - np.array(eye)) / d
+    t = np.where(np.abs(d) < 1e-12, np.inf, t)
+    floor = (np.argmin(t, axis=2) == 1) & (d[..., 1] < 0)
 
-
-def leaves_through_floor(i, j):
-    if not has_domain:
-        return False
-    x = (2.0 * (i + 0.5) / width - 1.0) * tan_h
-    y = (1.0 - 2.0 * (j + 0.5) / height) * tan_h * height / width
-    d = forward + x * right + y * up
-    t_exit, face = math.inf, None
-    for a in range(3):
-        if abs(d[a]) < 1e-12:
-            continue
-        t = ((hi[a] if d[a] > 0 else lo[a]) - eye[a]) / d[a]
-        if t < t_exit:
-            t_exit, face = t, (a, d[a] > 0)
-    return face == (1, False)
-
-
-peak = max(max(r) for r in Yp)
-errors, errors_off_floor = [], []
-for j in range(height):
-    for i in range(width):
-        p = Yp[j][i]
-        if p <= 0.01 * peak:
-            continue
-        e = abs(Yc[j][i] - p) / p
-        errors.append(e)
-        if not leaves_through_floor(i, j):
-            errors_off_floor.append(e)
-print("RESULT " + json.dumps({
-    "blender": bpy.app.version_string, "engine": engine, "samples": samples, "lit_pixels": len(errors),
-    "max_relative_error": max(errors) if errors else 0.0,
-    "lit_pixels_off_floor": len(errors_off_floor),
-    "mean_relative_error": sum(errors) / max(len(errors), 1),
-    "mean_relative_error_off_floor": sum(errors_off_floor) / max(len(errors_off_floor), 1),
-    "peak_luminance_pyre": peak, "peak_luminance_cycles": max(max(r) for r in Yc),
-    "sum_ratio_cycles_over_pyre": sum(map(sum, Yc)) / sum(map(sum, Yp))}))
+peak = float(Yp.max())
+lit = Yp > 0.01 * peak
+err = np.abs(Yc - Yp)[lit] / Yp[lit]
+err_off = (np.abs(Yc - Yp) / np.where(lit, Yp, 1.0))[lit & ~floor]
+extra = {}
+if engine == "PYRE":
+    # The engine follows the material's strength (the importer's 2^EV / emission_scale)
+    # and, with Film > Transparent, writes alpha = 1 - transmittance.
+    nodes = obj.data.materials[0].node_tree.nodes
+    nodes["pyre emission"].inputs["Strength"].default_value = 0.25
+    scene.render.film_transparent = True
+    quarter_exr = os.path.join(out_dir, "blender_pyre_quarter.exr")
+    scene.render.filepath = quarter_exr
+    bpy.ops.render.render(write_still=True)
+    img = bpy.data.images.load(quarter_exr, check_existing=False)
+    img.colorspace_settings.name = "Non-Color"
+    px = np.empty(width * height * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    px = px.reshape(height, width, 4)[::-1]
+    Yq = 0.2126 * px[..., 0].astype(np.float64) + 0.7152 * px[..., 1] + 0.0722 * px[..., 2]
+    extra = {"quarter_strength_ratio": float(Yq.sum() / Yc.sum()), "alpha_max": float(px[..., 3].max()),
+             "alpha_min": float(px[..., 3].min())}
+print("RESULT " + json.dumps({**extra, 
+    "blender": bpy.app.version_string, "engine": engine, "samples": samples, "lit_pixels": int(lit.sum()),
+    "max_relative_error": float(err.max()) if err.size else 0.0,
+    "lit_pixels_off_floor": int(err_off.size),
+    "mean_relative_error": float(err.mean()) if err.size else 0.0,
+    "mean_relative_error_off_floor": float(err_off.mean()) if err_off.size else 0.0,
+    "peak_luminance_pyre": peak, "peak_luminance_cycles": float(Yc.max()),
+    "sum_ratio_cycles_over_pyre": float(Yc.sum() / Yp.sum()),
+    "render_s": render_s, "engine_render_s": engine_seconds[0] if engine_seconds else None}))

@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -24,7 +25,8 @@ fs::path addon_zip(const fs::path& dir) {
     const fs::path zip = dir / "pyre_blender.zip";
     const std::string command = "cd '" PYRE_SOURCE_DIR "/plugin/blender' && cmake -E tar cf '" + zip.string() +
                                 "' --format=zip pyre_blender/__init__.py pyre_blender/importer.py "
-                                "pyre_blender/vdb_metadata.py pyre_blender/engine.py pyre_blender/libpyre.py";
+                                "pyre_blender/vdb_metadata.py pyre_blender/engine.py pyre_blender/libpyre.py "
+                                "pyre_blender/mantaflow.py";
     REQUIRE(std::system(command.c_str()) == 0);
     return zip;
 }
@@ -165,4 +167,72 @@ TEST_CASE("blender: the pyre engine renders the imported frame as pyre render do
     INFO(result);
     CHECK(json_number(result, "lit_pixels") > 2000);
     CHECK(json_number(result, "max_relative_error") <= 1e-4);  // the same marcher, every lit pixel
+    // The material's strength scales it as it scales Cycles; transparent film: alpha 1 - T.
+    CHECK(json_number(result, "quarter_strength_ratio") == Approx(0.25).epsilon(1e-5));
+    CHECK(json_number(result, "alpha_min") == 0.0);  // the background
+    CHECK(json_number(result, "alpha_max") > 0.5);   // the flame absorbs
+    CHECK(json_number(result, "alpha_max") <= 1.0);
+}
+
+TEST_CASE("blender: a Mantaflow fire Blender makes is baked by pyre through the add-on and renders lit",
+          "[blender]") {
+    pyre::test::require_tool("blender", "blender");
+    const fs::path dir = pyre::test::scratch_dir("blender_mantaflow");
+    const fs::path zip = addon_zip(dir);
+    const fs::path log = dir / "bake.log";
+    REQUIRE(run(blender_command(dir, "mantaflow_bake.py",
+                                "'" + zip.string() + "' '" PYRE_BINARY "' '" + dir.string() + "' bake", log)) == 0);
+    const auto checks_of = [&](const fs::path& path) {
+        std::ifstream in(path);
+        int checks = 0, failed = 0;
+        bool done = false;
+        for (std::string line; std::getline(in, line);) {
+            if (line.rfind("CHECK ", 0) == 0) {
+                ++checks;
+                if (line.find(" ok") == std::string::npos) {
+                    ++failed;
+                    UNSCOPED_INFO(line);
+                }
+            }
+            if (line.rfind("CHECKS DONE", 0) == 0) done = true;
+        }
+        INFO("Blender's log " << path.string() << ", last lines:\n" << tail_of(path));
+        CHECK(done);
+        CHECK(checks >= 2);
+        CHECK(failed == 0);
+    };
+    checks_of(log);
+    // Blender's normalised temperature: at most about 3, so 1000 to 3100 K after the
+    // x1000 the add-on bakes with.
+    openvdb::initialize();
+    const fs::path last = dir / "cache" / "data" / "fluid_data_0012.vdb";
+    REQUIRE(fs::exists(last));
+    openvdb::io::File cache(last.string());
+    cache.open();
+    openvdb::GridPtrVec grids = *cache.getGrids();
+    cache.close();
+    float T_max = 0.0f;
+    openvdb::GridPtrVec without_temperature;
+    for (const auto& g : grids) {
+        if (g->getName() == "temperature") {
+            const auto T = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
+            REQUIRE(T);
+            for (auto it = T->cbeginValueOn(); it; ++it) T_max = std::max(T_max, *it);
+        } else {
+            without_temperature.push_back(g);
+        }
+    }
+    std::printf("blender: Mantaflow cache frame 12: maximum temperature %.0f K after x1000\n", 1000.0 * T_max);
+    CHECK(1000.0 * T_max >= 1000.0);
+    CHECK(1000.0 * T_max <= 3100.0);
+    // The same cache without its temperature grid: a clear refusal, not a black image.
+    const fs::path refused = dir / "no_temperature";
+    fs::create_directories(refused / "data");
+    openvdb::io::File((refused / "data" / "fluid_data_0001.vdb").string()).write(without_temperature);
+    const fs::path refuse_log = dir / "refuse.log";
+    REQUIRE(run(blender_command(dir, "mantaflow_bake.py",
+                                "'" + zip.string() + "' '" PYRE_BINARY "' '" + dir.string() + "' refuse '" +
+                                    refused.string() + "'",
+                                refuse_log)) == 0);
+    checks_of(refuse_log);
 }

@@ -21,18 +21,21 @@ bl_info = {
 
 import bpy
 
-from . import engine, importer
+from . import engine, importer, mantaflow
 
-_classes = (importer.IMPORT_OT_pyre_vdb, engine.PyrePreferences, engine.PyreRenderEngine, engine.PYRE_PT_render)
+_classes = (importer.IMPORT_OT_pyre_vdb, mantaflow.OBJECT_OT_pyre_bake_mantaflow, engine.PyrePreferences,
+            engine.PyreRenderEngine, engine.PYRE_PT_render)
 
 
 def register():
     for c in _classes:
         bpy.utils.register_class(c)
     bpy.types.TOPBAR_MT_file_import.append(importer.menu_import)
+    bpy.types.VIEW3D_MT_object.append(mantaflow.menu_object)
 
 
 def unregister():
+    bpy.types.VIEW3D_MT_object.remove(mantaflow.menu_object)
     bpy.types.TOPBAR_MT_file_import.remove(importer.menu_import)
     for c in reversed(_classes):
         bpy.utils.unregister_class(c)

@@ -2,8 +2,9 @@
 
 Renders the scene's first Volume object whose material is the importer's (it has the
 "pyre emission" node) with pyre's emission-absorption marcher, exactly as `pyre render`
-integrates the file, and writes linear scene-referred radiance with alpha = 1 -
-transmittance into the render result, so that Blender's colour management and
+integrates the file, times the material's emission strength (as Cycles scales it), and
+writes linear scene-referred radiance, with alpha = 1 - transmittance when Film >
+Transparent is on (else 1, as Cycles), into the render result, so that Blender's colour management and
 compositing apply. Volumes only: no surfaces, lights or world. Supported: perspective
 cameras (every sensor fit, focal length, shift, clipping is ignored: pyre integrates
 the whole ray), resolution and its percentage, border, the frame (sequences), the
@@ -17,13 +18,15 @@ object, and a frame imported by the importer (moved by -1/2 voxel) renders in fi
 space, as `pyre render` does.
 """
 
+import time
+
 import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
 from . import libpyre
 
-ROWS_PER_BATCH = 16  # rows integrated per call: progress and cancelling in between
+ROWS_PER_BATCH = 16  # a frame's rows' worth of rays per call: progress and cancelling in between
 
 
 def _pyre_volume_objects(depsgraph):
@@ -54,21 +57,24 @@ def world_to_file(volume, matrix_world):
     return Matrix.Translation(-half_voxel) @ matrix_world.inverted()
 
 
-def camera_rays(scene, camera, x0, y0, w, h, W, H):
-    """World-space origins and directions (float64, (h*w, 3), rows bottom to top as in
-    Blender's render result) through the centres of pixels [x0, x0+w) x [y0, y0+h) of a
-    W x H frame."""
+def camera_rays(scene, camera, to_file, x0, y0, w, h, W, H):
+    """Origins and directions in the file's space (float64, (h*w, 3), rows bottom to top
+    as in Blender's render result) through the centres of pixels [x0, x0+w) x
+    [y0, y0+h) of a W x H frame; to_file maps Blender world space to the file's."""
     tr, br, bl, tl = [Vector(c) for c in camera.data.view_frame(scene=scene)]
-    xs = (np.arange(x0, x0 + w, dtype=np.float64) + 0.5) / W
-    ys = (np.arange(y0, y0 + h, dtype=np.float64) + 0.5) / H
-    u, v = np.meshgrid(xs, ys)  # (h, w): row y, column x
-    bl_, dx, dy = np.array(bl), np.array(br - bl), np.array(tl - bl)
-    local = bl_[None, None, :] + u[..., None] * dx[None, None, :] + v[..., None] * dy[None, None, :]
-    m = camera.matrix_world
-    rot = np.array(m.to_3x3(), dtype=np.float64)
-    directions = local.reshape(-1, 3) @ rot.T
-    origins = np.broadcast_to(np.array(m.translation, dtype=np.float64), directions.shape).copy()
-    return origins, np.ascontiguousarray(directions)
+    # Camera-local point bl + u (br - bl) + v (tl - bl) -> world -> file, as three vectors.
+    m = to_file @ camera.matrix_world
+    lin = m.to_3x3()
+    c0, cu, cv = (np.array(lin @ v, dtype=np.float64) for v in (bl, br - bl, tl - bl))
+    u = (np.arange(x0, x0 + w, dtype=np.float64) + 0.5) / W
+    v = (np.arange(y0, y0 + h, dtype=np.float64) + 0.5) / H
+    directions = np.empty((h, w, 3), dtype=np.float64)
+    directions[...] = c0
+    directions += u[None, :, None] * cu
+    directions += v[:, None, None] * cv
+    origins = np.empty((h * w, 3), dtype=np.float64)
+    origins[...] = np.array(m.translation, dtype=np.float64)
+    return origins, directions.reshape(-1, 3)
 
 
 class PyreRenderEngine(bpy.types.RenderEngine):
@@ -104,12 +110,14 @@ class PyreRenderEngine(bpy.types.RenderEngine):
             w, h = max(x1 - x0, 0), max(y1 - y0, 0)
         result = self.begin_result(x0, y0, w, h)
         pixels = np.zeros((h * w, 4), dtype=np.float32)
-        pixels[:, 3] = 0.0
         try:
             self._render_into(depsgraph, scene, x0, y0, w, h, W, H, pixels)
         except libpyre.LibpyreError as e:
             self.report({"ERROR"}, f"pyre: {e}")
-        result.layers[0].passes["Combined"].rect = pixels.tolist()
+        if not r.film_transparent:
+            pixels[:, 3] = 1.0  # as Cycles: alpha 1 unless Film > Transparent
+        # One copy of the (pixels, 4) array: a Python list of 4-lists would take seconds.
+        result.layers[0].passes["Combined"].rect.foreach_set(pixels)
         self.end_result(result)
 
     def _render_into(self, depsgraph, scene, x0, y0, w, h, W, H, pixels):
@@ -128,6 +136,12 @@ class PyreRenderEngine(bpy.types.RenderEngine):
         if len(volumes) > 1:
             self.report({"WARNING"}, f"pyre: {len(volumes)} pyre volumes; only '{volumes[0][0].name}' is rendered")
         obj, matrix_world = volumes[0]
+        # The material's emission strength (2^EV / pyre:emission_scale, set by the importer
+        # and editable), so that switching between Cycles and this engine keeps the
+        # brightness.
+        material = next(m for m in obj.data.materials if m and m.node_tree and "pyre emission" in m.node_tree.nodes)
+        strength = float(material.node_tree.nodes["pyre emission"].inputs["Strength"].default_value)
+        t_start = time.perf_counter()
         path = _file_of(obj.data)
         library = self.library()
         volume = self._volumes.get(path)
@@ -135,25 +149,28 @@ class PyreRenderEngine(bpy.types.RenderEngine):
             self._volumes.clear()  # one frame's volume at a time
             volume = libpyre.Volume(library, path)
             self._volumes[path] = volume
+        t_loaded = time.perf_counter()
         ne = volume.emission_channels
         if ne != 3:
             self.report({"ERROR"}, f"pyre: {path}: {ne} emission channels; the engine renders rgb emission")
             return
-        to_file = np.array(world_to_file(obj.data, matrix_world), dtype=np.float64)
-        origins, directions = camera_rays(scene, camera, x0, y0, w, h, W, H)
-        origins = np.ascontiguousarray(origins @ to_file[:3, :3].T + to_file[:3, 3])
-        directions = np.ascontiguousarray(directions @ to_file[:3, :3].T)
+        origins, directions = camera_rays(scene, camera, world_to_file(obj.data, matrix_world), x0, y0, w, h, W, H)
         radiance = np.zeros((h * w, ne), dtype=np.float32)
         transmittance = np.ones(h * w, dtype=np.float32)
+        t_rays = time.perf_counter()
         threads = scene.render.threads if scene.render.threads_mode == "FIXED" else 0
-        for row in range(0, h, ROWS_PER_BATCH):
+        per_batch = ROWS_PER_BATCH * w
+        for a in range(0, h * w, per_batch):
             if self.test_break():
                 return
-            a, b = row * w, min(row + ROWS_PER_BATCH, h) * w
+            b = min(a + per_batch, h * w)
             volume.integrate(origins[a:b], directions[a:b], radiance[a:b], transmittance[a:b], threads)
-            self.update_progress(min(row + ROWS_PER_BATCH, h) / max(h, 1))
-        pixels[:, :3] = radiance
+            self.update_progress(b / (h * w))
+        pixels[:, :3] = radiance * strength
         pixels[:, 3] = 1.0 - transmittance
+        t_end = time.perf_counter()
+        self.report({"INFO"}, f"pyre: {path}: load {t_loaded - t_start:.3f} s, rays {t_rays - t_loaded:.3f} s, "
+                              f"march {t_end - t_rays:.3f} s ({w}x{h})")
 
 
 class PyrePreferences(bpy.types.AddonPreferences):
@@ -162,9 +179,13 @@ class PyrePreferences(bpy.types.AddonPreferences):
     library_path: bpy.props.StringProperty(name="libpyre.so", subtype="FILE_PATH",
                                            description="pyre's C ABI library (empty: $PYRE_LIBRARY, or beside "
                                                        "the `pyre` executable on $PATH)")
+    pyre_path: bpy.props.StringProperty(name="pyre", subtype="FILE_PATH",
+                                        description="The `pyre` executable for baking Mantaflow caches (empty: "
+                                                    "$PATH, or beside libpyre.so)")
 
     def draw(self, context):
         self.layout.prop(self, "library_path")
+        self.layout.prop(self, "pyre_path")
 
 
 class PYRE_PT_render(bpy.types.Panel):

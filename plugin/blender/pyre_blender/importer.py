@@ -108,9 +108,12 @@ def _emission_material(name, grid_names, emission_strength, sigma_a_per_density)
     return mat
 
 
-def import_pyre_vdb(context, filepath, *, sequence=True, exposure_ev=DEFAULT_EXPOSURE_EV, name=None):
+def import_pyre_vdb(context, filepath, *, sequence=True, exposure_ev=DEFAULT_EXPOSURE_EV, name=None,
+                    blender_frame=False):
     """Import the VDB at filepath (and, with sequence, the frames beside it) as a Volume
-    object in the context's scene; returns the object."""
+    object in the context's scene; returns the object. blender_frame: the file is in
+    Blender's own frame and voxel convention (baked from a Mantaflow cache): no axis
+    change, no half-voxel shift; the caller places the object."""
     filepath = os.path.abspath(filepath)
     try:
         file_meta, grid_meta = read_vdb_metadata(filepath)
@@ -160,8 +163,9 @@ def import_pyre_vdb(context, filepath, *, sequence=True, exposure_ev=DEFAULT_EXP
 
     obj = bpy.data.objects.new(stem, volume)
     context.scene.collection.objects.link(obj)
-    # y-up file space to Blender's z-up, after moving by -1/2 voxel in file space.
-    obj.matrix_world = Matrix.Rotation(math.radians(90.0), 4, "X") @ Matrix.Translation((-0.5 * h,) * 3)
+    if not blender_frame:
+        # y-up file space to Blender's z-up, after moving by -1/2 voxel in file space.
+        obj.matrix_world = Matrix.Rotation(math.radians(90.0), 4, "X") @ Matrix.Translation((-0.5 * h,) * 3)
     obj["pyre_exposure_ev"] = float(exposure_ev)
     obj["pyre_emission_scale"] = float(emission_scale)
     obj["pyre_voxel_size_m"] = float(h)

@@ -54,8 +54,14 @@ class Api2(ctypes.Structure):
 
 
 def find_library(preference=""):
-    """The path of libpyre.so to load (see the module's note), or None."""
-    candidates = [preference, os.environ.get("PYRE_LIBRARY", "")]
+    """The path of libpyre.so to load (see the module's note), or None. A preference or
+    $PYRE_LIBRARY that names no file is an error naming it, not a reason to look on."""
+    for given, what in ((preference, "the add-on's preference"), (os.environ.get("PYRE_LIBRARY", ""), "$PYRE_LIBRARY")):
+        if given:
+            if not os.path.isfile(given):
+                raise LibpyreError(f"{given}: no such file ({what} names it as libpyre.so)")
+            return os.path.abspath(given)
+    candidates = []
     exe = shutil.which("pyre")
     if exe:
         here = os.path.dirname(os.path.realpath(exe))
