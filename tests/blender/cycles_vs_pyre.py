@@ -28,10 +28,10 @@ look_at = Vector([float(v) for v in argv[5].split(",")])
 fov_deg, width, height, samples = float(argv[6]), int(argv[7]), int(argv[8]), int(argv[9])
 engine = argv[10] if len(argv) > 10 else "CYCLES"
 
-bpy.ops.wm.read_factory_settings(use_empty=True)
-bpy.ops.preferences.addon_install(filepath=addon_zip, overwrite=True)
-bpy.ops.preferences.addon_enable(module="pyre_blender")
-scene = bpy.context.scene
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_checks import fresh_blender_with_addon  # noqa: E402
+
+scene = fresh_blender_with_addon(addon_zip)
 bpy.ops.import_scene.pyre_vdb(filepath=frame, sequence=False, exposure_ev=0.0)
 obj = bpy.context.scene.objects[0]
 # The EXR of `pyre render` holds the file's own units (physical x pyre:emission_scale):

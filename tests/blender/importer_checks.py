@@ -11,19 +11,10 @@ import bpy
 
 argv = sys.argv[sys.argv.index("--") + 1:]
 addon_zip, seq_dir, no_emission = argv[0:3]
-failures = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_checks import check, done, fresh_blender_with_addon  # noqa: E402
 
-
-def check(name, ok, detail=""):
-    global failures
-    failures += 0 if ok else 1
-    print(f"CHECK {name} {'ok' if ok else 'FAIL ' + str(detail)}")
-
-
-bpy.ops.wm.read_factory_settings(use_empty=True)
-bpy.ops.preferences.addon_install(filepath=addon_zip, overwrite=True)
-bpy.ops.preferences.addon_enable(module="pyre_blender")
-scene = bpy.context.scene
+scene = fresh_blender_with_addon(addon_zip)
 
 # A sequence: frame 2 of the scene reads file 2.
 result = bpy.ops.import_scene.pyre_vdb(filepath=os.path.join(seq_dir, "fire.0002.vdb"), exposure_ev=-8.0)
@@ -68,4 +59,4 @@ except RuntimeError as e:  # an operator's ERROR report raises in background mod
     check("no emission refused", "no 'emission' grid" in message and no_emission in message and "pyre bake" in message,
           message)
 check("nothing imported", len(scene.objects) == before, len(scene.objects))
-print("CHECKS DONE failures=%d" % failures)
+done()

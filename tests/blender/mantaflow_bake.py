@@ -16,20 +16,11 @@ from mathutils import Vector
 
 argv = sys.argv[sys.argv.index("--") + 1:]
 addon_zip, pyre, out_dir, mode = argv[0:4]
-failures = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_checks import check, done, fresh_blender_with_addon  # noqa: E402
 
-
-def check(name, ok, detail=""):
-    global failures
-    failures += 0 if ok else 1
-    print(f"CHECK {name} {'ok' if ok else 'FAIL ' + str(detail)}")
-
-
-bpy.ops.wm.read_factory_settings(use_empty=True)
-bpy.ops.preferences.addon_install(filepath=addon_zip, overwrite=True)
-bpy.ops.preferences.addon_enable(module="pyre_blender")
+scene = fresh_blender_with_addon(addon_zip)
 bpy.context.preferences.addons["pyre_blender"].preferences.pyre_path = pyre
-scene = bpy.context.scene
 
 
 def gas_domain(cache_dir, frames):
@@ -113,4 +104,4 @@ else:
         check("refused naming the temperature grid", "no cached frame has a temperature grid" in message and
               "pyre bake" in message, message)
     check("nothing imported", len(scene.objects) == before, len(scene.objects))
-print("CHECKS DONE failures=%d" % failures)
+done()

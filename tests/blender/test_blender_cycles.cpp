@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -51,6 +52,39 @@ std::string tail_of(const fs::path& log, std::size_t lines = 25) {
     return out;
 }
 
+// The script's "CHECK name ok|FAIL detail" lines in a Blender log: all must pass, at
+// least `at_least` of them, and the script must have finished ("CHECKS DONE").
+void expect_checks_passed(const fs::path& log, int at_least) {
+    std::ifstream in(log);
+    int checks = 0, failed = 0;
+    bool done = false;
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("CHECK ", 0) == 0) {
+            ++checks;
+            if (line.find(" ok") == std::string::npos) {
+                ++failed;
+                UNSCOPED_INFO(line);
+            }
+        }
+        if (line.rfind("CHECKS DONE", 0) == 0) done = true;
+    }
+    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
+    CHECK(done);
+    CHECK(checks >= at_least);
+    CHECK(failed == 0);
+}
+
+// The JSON of tests/blender/cycles_vs_pyre.py's "RESULT {...}" line in a Blender log.
+std::string result_of(const fs::path& log) {
+    std::ifstream in(log);
+    std::string result;
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("RESULT ", 0) == 0) result = line.substr(7);
+    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
+    REQUIRE_FALSE(result.empty());
+    return result;
+}
+
 int run(const std::string& command) {
     const int status = std::system(command.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -64,32 +98,35 @@ double json_number(const std::string& json, const std::string& key) {
     return std::strtod(json.c_str() + at + tag.size(), nullptr);
 }
 
+// The camera both renderers get: scripts/demo.sh's, at 160 x 240.
+const std::string kEye = "0.5,0.9,2.6", kLookAt = "0.5,0.8,0.5", kFov = "50";
+
+// The default scene's frame 24, simulated into dir, and `pyre render` of it through the
+// camera above (pixel centres, no jitter) with extra options: {frame, EXR}.
+std::pair<std::string, std::string> frame_and_pyre_render(const fs::path& dir, const std::string& options) {
+    const std::string pyre = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' -q ";
+    REQUIRE(run(pyre + "simulate -o '" + dir.string() + "' --frames 24-24") == 0);
+    const std::string frame = (dir / "fire.0024.vdb").string(), exr = (dir / "pyre.exr").string();
+    REQUIRE(run(pyre + "render '" + frame + "' -o '" + exr + "' --width 160 --height 240 --eye " + kEye +
+                " --look-at " + kLookAt + " --fov " + kFov + " " + options) == 0);
+    return {frame, exr};
+}
+
 }  // namespace
 
 TEST_CASE("blender: a frame imported by the add-on renders in Cycles as in pyre render", "[blender]") {
     pyre::test::require_tool("blender", "blender");
     const fs::path dir = pyre::test::scratch_dir("blender_cycles");
-    const std::string pyre = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' -q ";
-    REQUIRE(run(pyre + "simulate -o '" + dir.string() + "' --frames 24-24") == 0);
-    const std::string frame = (dir / "fire.0024.vdb").string();
-    // The camera of scripts/demo.sh at 160 x 240; pyre at 1/4 voxel, no jitter (pixel centres).
-    const std::string eye = "0.5,0.9,2.6", look_at = "0.5,0.8,0.5", fov = "50";
-    const std::string pyre_exr = (dir / "pyre.exr").string();
-    REQUIRE(run(pyre + "render '" + frame + "' -o '" + pyre_exr + "' --width 160 --height 240 --eye " + eye +
-                " --look-at " + look_at + " --fov " + fov + " --step 0.00390625") == 0);
+    // pyre at 1/4 voxel: the reference Cycles' 1/4-voxel steps are measured against.
+    const auto [frame, pyre_exr] = frame_and_pyre_render(dir, "--step 0.00390625");
     const fs::path log = dir / "blender.log";
     const int samples = 16;
     REQUIRE(run(blender_command(dir, "cycles_vs_pyre.py",
                                 "'" + addon_zip(dir).string() + "' '" + frame + "' '" + pyre_exr + "' '" +
-                                    dir.string() + "' " + eye + " " + look_at + " " + fov + " 160 240 " +
+                                    dir.string() + "' " + kEye + " " + kLookAt + " " + kFov + " 160 240 " +
                                     std::to_string(samples),
                                 log)) == 0);
-    std::ifstream in(log);
-    std::string line, result;
-    while (std::getline(in, line))
-        if (line.rfind("RESULT ", 0) == 0) result = line.substr(7);
-    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
-    REQUIRE_FALSE(result.empty());
+    const std::string result = result_of(log);
     std::printf("blender: Cycles (%d samples) against pyre render, default scene frame 24, 160x240: %s\n", samples,
                 result.c_str());
     const double all = json_number(result, "mean_relative_error");
@@ -120,48 +157,21 @@ TEST_CASE("blender: the add-on imports a sequence in place and refuses a file wi
                                 "'" + addon_zip(dir).string() + "' '" + (dir / "seq").string() + "' '" +
                                     density_only.string() + "'",
                                 log)) == 0);
-    std::ifstream in(log);
-    int checks = 0, failed = 0;
-    bool done = false;
-    for (std::string line; std::getline(in, line);) {
-        if (line.rfind("CHECK ", 0) == 0) {
-            ++checks;
-            if (line.find(" ok") == std::string::npos) {
-                ++failed;
-                UNSCOPED_INFO(line);
-            }
-        }
-        if (line.rfind("CHECKS DONE", 0) == 0) done = true;
-    }
-    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
-    CHECK(done);
-    CHECK(checks >= 15);
-    CHECK(failed == 0);
+    expect_checks_passed(log, 15);
 }
 
 TEST_CASE("blender: the pyre engine renders the imported frame as pyre render does", "[blender]") {
     pyre::test::require_tool("blender", "blender");
     const fs::path dir = pyre::test::scratch_dir("blender_engine");
-    const std::string pyre = std::string("OMP_WAIT_POLICY=passive '") + PYRE_BINARY + "' -q ";
-    REQUIRE(run(pyre + "simulate -o '" + dir.string() + "' --frames 24-24") == 0);
-    const std::string frame = (dir / "fire.0024.vdb").string();
-    // The same camera as above, pyre's default step (the C ABI's too), pixel centres.
-    const std::string eye = "0.5,0.9,2.6", look_at = "0.5,0.8,0.5", fov = "50";
-    const std::string pyre_exr = (dir / "pyre.exr").string();
-    REQUIRE(run(pyre + "render '" + frame + "' -o '" + pyre_exr + "' --width 160 --height 240 --eye " + eye +
-                " --look-at " + look_at + " --fov " + fov) == 0);
+    // pyre's default step, which the C ABI's volume uses too.
+    const auto [frame, pyre_exr] = frame_and_pyre_render(dir, "");
     const fs::path log = dir / "blender.log";
     REQUIRE(run("PYRE_LIBRARY='" PYRE_PLUGIN_PATH "' " +
                 blender_command(dir, "cycles_vs_pyre.py",
                                 "'" + addon_zip(dir).string() + "' '" + frame + "' '" + pyre_exr + "' '" +
-                                    dir.string() + "' " + eye + " " + look_at + " " + fov + " 160 240 1 PYRE",
+                                    dir.string() + "' " + kEye + " " + kLookAt + " " + kFov + " 160 240 1 PYRE",
                                 log)) == 0);
-    std::ifstream in(log);
-    std::string line, result;
-    while (std::getline(in, line))
-        if (line.rfind("RESULT ", 0) == 0) result = line.substr(7);
-    INFO("Blender's log " << log.string() << ", last lines:\n" << tail_of(log));
-    REQUIRE_FALSE(result.empty());
+    const std::string result = result_of(log);
     std::printf("blender: the pyre engine against pyre render, default scene frame 24, 160x240: %s\n",
                 result.c_str());
     INFO(result);
@@ -182,26 +192,7 @@ TEST_CASE("blender: a Mantaflow fire Blender makes is baked by pyre through the 
     const fs::path log = dir / "bake.log";
     REQUIRE(run(blender_command(dir, "mantaflow_bake.py",
                                 "'" + zip.string() + "' '" PYRE_BINARY "' '" + dir.string() + "' bake", log)) == 0);
-    const auto checks_of = [&](const fs::path& path) {
-        std::ifstream in(path);
-        int checks = 0, failed = 0;
-        bool done = false;
-        for (std::string line; std::getline(in, line);) {
-            if (line.rfind("CHECK ", 0) == 0) {
-                ++checks;
-                if (line.find(" ok") == std::string::npos) {
-                    ++failed;
-                    UNSCOPED_INFO(line);
-                }
-            }
-            if (line.rfind("CHECKS DONE", 0) == 0) done = true;
-        }
-        INFO("Blender's log " << path.string() << ", last lines:\n" << tail_of(path));
-        CHECK(done);
-        CHECK(checks >= 2);
-        CHECK(failed == 0);
-    };
-    checks_of(log);
+    expect_checks_passed(log, 5);
     // Blender's normalised temperature: at most about 3, so 1000 to 3100 K after the
     // x1000 the add-on bakes with.
     openvdb::initialize();
@@ -234,5 +225,5 @@ TEST_CASE("blender: a Mantaflow fire Blender makes is baked by pyre through the 
                                 "'" + zip.string() + "' '" PYRE_BINARY "' '" + dir.string() + "' refuse '" +
                                     refused.string() + "'",
                                 refuse_log)) == 0);
-    checks_of(refuse_log);
+    expect_checks_passed(refuse_log, 2);
 }
