@@ -130,7 +130,13 @@ FireSolver::FireSolver(const Scene& scene) : state_(std::make_unique<State>()) {
     // instead of page by page during the first step.
     const std::size_t bytes = std::size_t(state_bytes(scene));
     s.heap.emplace(bytes, bytes);
-    s.band_m = float(scene.level_set_band_m());
+    // The level set's narrow band half-width: max(6, CFL + 4) velocity cells, so a
+    // sub-step's travel stays inside it, and at least a cell past the soot inception
+    // length, so the distance behind the front is known where soot starts; phi is
+    // clamped to +-band beyond. (The first term in float, as it always was: the
+    // figure scenes' runs stay bitwise those measured.)
+    s.band_m = std::max(float(std::max(6.0, scene.cfl + 4.0)) * s.dx_m,
+                        float(scene.soot_inception_length_m()) + s.dx_m);
 
     s.front.S_m_per_s = float(scene.flame_speed_m_per_s);
     s.front.rho_f_kg_per_m3 = float(scene.rho_fuel_kg_per_m3);

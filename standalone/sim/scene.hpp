@@ -2,7 +2,6 @@
 // A fire scene: every parameter of the Nguyen02 simulator, in SI units.
 // Parsed from TOML by scene_file.cpp (keys carry their units in their names, e.g.
 // `flame_speed_m_per_s`); the solver consumes this struct and nothing else.
-#include <algorithm>
 #include <array>
 #include <string>
 #include <vector>
@@ -83,13 +82,6 @@ struct Scene {
     double checkpoint_every_s = 60.0;
 
     int frame_count() const { return static_cast<int>(duration_s * fps + 0.5); }
-    // Half-width of the level set's narrow band (m): max(6, CFL + 4) velocity cells, so a
-    // sub-step's travel stays inside it, and at least a cell past the soot inception
-    // length, so the distance behind the front is known where soot starts; phi is
-    // clamped to +-band beyond.
-    double level_set_band_m() const {
-        return std::max(std::max(6.0, cfl + 4.0) * cell_size_m, soot_inception_length_m() + cell_size_m);
-    }
     // Distance behind the front before burnt gas makes soot: the distance the products
     // travel in soot_inception_time_s, (rho_f/rho_h) S t (the rise curve's reading of
     // time since reaction as distance behind the front).
