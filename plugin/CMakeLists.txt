@@ -53,7 +53,7 @@ pyre_library(pyre_io
 pyre_library(pyre_medium
   SOURCES src/medium/grid_medium.cpp src/medium/lattice_fill.cpp src/medium/lattice_resample.cpp
           src/medium/medium_source.cpp
-          src/medium/medium_source_native.cpp
+          src/medium/medium_source_native.cpp src/medium/sparse_lattice.cpp
   PUBLIC pyre_colour
   PRIVATE pyre_io)
 

@@ -73,7 +73,7 @@ pyre_add_test(test_vdb_decoder LABELS unit SOURCES io/test_vdb_decoder.cpp io/te
 target_link_libraries(test_vdb_decoder PRIVATE pyre_private_headers pyre_io)
 pyre_add_test(test_render LABELS unit SOURCES render/test_render_marcher.cpp render/test_march_kernel.cpp render/test_render_geometry.cpp render/test_render_walls.cpp
               render/test_render_spectral.cpp render/test_render_room.cpp medium/test_grid_loading.cpp medium/test_medium_readers.cpp
-              medium/test_lattice_fill.cpp medium/test_medium_transforms.cpp
+              medium/test_lattice_fill.cpp medium/test_medium_transforms.cpp medium/test_sparse_medium.cpp
               LIBS pyre_test_main pyre_private_headers)
 pyre_add_test(test_povray LABELS external povray
               SOURCES validation/test_povray_export.cpp validation/test_povray_validate.cpp validation/test_povray_exr.cpp

@@ -50,6 +50,7 @@ struct RenderOptions {
     Quadrature quadrature = Quadrature::Exact;
     MarchOrder order = MarchOrder::FrontToBack;
     MediumMode mode = MediumMode::Rgb;
+    MediumLayout layout = MediumLayout::Auto;
     std::string wavelengths = "16";
     WallMethod walls = WallMethod::None;
     std::string wall_faces = "floor,sides";
@@ -229,6 +230,7 @@ Plan make_plan(const RenderOptions& o, const GlobalOptions& g) {
         throw Error(ErrorKind::InvalidArgument, "--wall-attenuate needs --walls exact");
     p.settings.walls.attenuate = o.wall_attenuate;
     p.medium.mode = o.mode;
+    p.medium.layout = o.layout;
     p.medium.memory_limit = memory_limit(g);
     // Checked in rgb mode too, where the bands are not used: a typo is an error either way.
     const SpectralBands bands = parse_wavelengths(o.wavelengths);
@@ -470,6 +472,7 @@ class SequenceRender {
             {"pyre:step_m", fmt::format("{:.9g}", stats.step_m)},
             {"pyre:quadrature", name_of(kQuadratureNames, o_.quadrature)},
             {"pyre:mode", name_of(kMediumModeNames, o_.mode)},
+            {"pyre:medium_layout", name_of(kMediumLayoutNames, medium.layout())},
             {"pyre:bands", medium.mode() == MediumMode::Spectral
                                ? fmt::format("{} over {}-{} nm", medium.bands().count,
                                              medium.bands().lambda_min_nm, medium.bands().lambda_max_nm)
@@ -606,6 +609,11 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
     cmd->add_option("--mode", o->mode, "rgb (baked emission) or spectral (bands or temperature)")
         ->transform(cli::enum_names(kMediumModeNames))
         ->default_str(name_of(kMediumModeNames, o->mode));
+    cmd->add_option("--medium", o->layout,
+                    "How the volume is held: dense (the whole box), sparse (8^3 bricks where it is non-zero) "
+                    "or auto (dense unless it needs over twice the bricks' memory); the images are the same")
+        ->transform(cli::enum_names(kMediumLayoutNames))
+        ->default_str(name_of(kMediumLayoutNames, o->layout));
     cmd->add_option("--wavelengths", o->wavelengths, "Spectral bands: N, A-B (nm) or A-B:N")->capture_default_str();
     cmd->add_option("--walls", o->walls, "Fire-lit walls: none, exact, mean-point or tree")
         ->transform(cli::enum_names(kWallMethodNames))

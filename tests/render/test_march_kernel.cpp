@@ -57,10 +57,10 @@ TEST_CASE("the SSE channel kernel gives the scalar kernel's bits", "[render][mar
     std::uniform_real_distribution<float> value(0.0f, 30.0f);
     lat.data.resize(std::size_t(lat.nx) * lat.ny * lat.nz * 4);
     for (std::size_t i = 0; i < lat.data.size(); ++i) lat.data[i] = value(rng);
-    const LatticeFrame frame(lat);
-    ChannelKernel<4> fast(lat.data.data(), frame, 4);
-    ScalarChannels<4> fixed(lat.data.data(), frame, 4);
-    ScalarChannels<0> any(lat.data.data(), frame, 4);
+    const DenseCorners corners(lat);
+    ChannelKernel<4> fast(corners, 4);
+    ScalarChannels<4> fixed(corners, 4);
+    ScalarChannels<0> any(corners, 4);
     std::uniform_real_distribution<float> q(-0.5f, 6.5f), tw(0.0f, 0.03f);
     const float wall[3] = {0.25f, 1.5f, 3.0f};
     for (const bool front : {true, false}) {

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <climits>
+#include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
@@ -242,8 +244,56 @@ void write_leaf(const DenseTarget& t, const VdbLeaf& leaf, const float* values,
     }
 }
 
+// A tree's leaves by origin (sorted), for fills of small boxes: the leaves a box meets
+// are looked up instead of every leaf being tested.
+struct LeafIndex {
+    std::vector<std::pair<std::array<int, 3>, std::uint32_t>> by_origin;  // (z, y, x) order
+    explicit LeafIndex(const VdbTree& tree) {
+        by_origin.reserve(tree.leaves.size());
+        for (std::size_t i = 0; i < tree.leaves.size(); ++i) {
+            const auto& o = tree.leaves[i].origin;
+            by_origin.push_back({{o[2], o[1], o[0]}, static_cast<std::uint32_t>(i)});
+        }
+        std::sort(by_origin.begin(), by_origin.end());
+    }
+    // The leaf at `origin` (x, y, z; a multiple of 8), or -1.
+    long find(const std::array<int, 3>& origin) const {
+        const std::array<int, 3> key{origin[2], origin[1], origin[0]};
+        const auto it = std::lower_bound(by_origin.begin(), by_origin.end(), key,
+                                         [](const auto& entry, const std::array<int, 3>& k) { return entry.first < k; });
+        return it != by_origin.end() && it->first == key ? long(it->second) : -1;
+    }
+};
+
+// The leaves that meet the target: every leaf tested, or, for a box holding fewer leaf
+// positions than a quarter of the tree's leaves, those positions looked up.
+std::vector<const VdbLeaf*> leaves_meeting(const VdbTree& tree, const LeafIndex& index, const DenseTarget& t) {
+    std::vector<const VdbLeaf*> hits;
+    std::array<std::int64_t, 3> b0{}, b1{};
+    std::int64_t lo[3], hi[3], slots = 1;
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::int64_t(t.lo[a]) & ~std::int64_t(7);
+        hi[a] = (std::int64_t(t.lo[a]) + t.n[a] - 1) & ~std::int64_t(7);
+        slots *= (hi[a] - lo[a]) / 8 + 1;
+    }
+    if (slots * 4 >= std::int64_t(tree.leaves.size())) {
+        for (const VdbLeaf& leaf : tree.leaves)
+            if (t.clip(leaf.origin, 8, b0, b1)) hits.push_back(&leaf);
+        return hits;
+    }
+    for (std::int64_t z = lo[2]; z <= hi[2]; z += 8)
+        for (std::int64_t y = lo[1]; y <= hi[1]; y += 8)
+            for (std::int64_t x = lo[0]; x <= hi[0]; x += 8) {
+                const long i = index.find({int(x), int(y), int(z)});
+                if (i >= 0) hits.push_back(&tree.leaves[std::size_t(i)]);
+            }
+    // In file order: consecutive leaves are read together.
+    std::sort(hits.begin(), hits.end());
+    return hits;
+}
+
 template <int NC>
-void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& grid, int fd) {
+void fill_tree(const VdbTree& tree, const LeafIndex& index, const DenseTarget& t, const std::string& grid, int fd) {
     std::array<std::int64_t, 3> b0{}, b1{};
     const auto& bg = tree.coding.background;
     const auto is_background = [&](const std::array<float, 3>& v) {
@@ -258,9 +308,7 @@ void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& gri
         if (!is_background(tile.value) && t.clip(tile.origin, 1 << tile.log2_dim, b0, b1))
             fill_box<NC>(t, b0, b1, tile.value);
 
-    std::vector<const VdbLeaf*> hits;
-    for (const VdbLeaf& leaf : tree.leaves)
-        if (t.clip(leaf.origin, 8, b0, b1)) hits.push_back(&leaf);
+    const std::vector<const VdbLeaf*> hits = leaves_meeting(tree, index, t);
     const std::string where = "grid '" + grid + "' leaf buffers";
     std::string error;
     // Tasks of consecutive leaves, whose records lie one after another in the file: each
@@ -301,6 +349,7 @@ void fill_tree(const VdbTree& tree, const DenseTarget& t, const std::string& gri
 // file's.
 struct ParsedGrid {
     VdbTree tree;
+    std::unique_ptr<LeafIndex> leaf_index;  // built with the tree
 };
 
 struct VdbDecoder::Impl {
@@ -478,6 +527,7 @@ const ParsedGrid& VdbDecoder::Impl::tree(const VdbGridInfo& grid, bool need_map)
                                       return read_vdb_topology(p, n, coding, o.info.name, &topology_bytes);
                                   });
         locate_vdb_leaves(parsed->tree, window, o.tree_pos + topology_bytes, o.end_pos, o.info.name);
+        parsed->leaf_index = std::make_unique<LeafIndex>(parsed->tree);
         trees[owner] = std::move(parsed);
     }
     return *trees[owner];
@@ -556,9 +606,9 @@ void VdbDecoder::fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array
     if (n[0] <= 0 || n[1] <= 0 || n[2] <= 0) return;
     const DenseTarget t{lo, n, dst, stride, offset, scale};
     if (parsed.tree.coding.components == 1)
-        fill_tree<1>(parsed.tree, t, grid.name, impl_->file.fd());
+        fill_tree<1>(parsed.tree, *parsed.leaf_index, t, grid.name, impl_->file.fd());
     else
-        fill_tree<3>(parsed.tree, t, grid.name, impl_->file.fd());
+        fill_tree<3>(parsed.tree, *parsed.leaf_index, t, grid.name, impl_->file.fd());
 }
 
 std::array<float, 3> VdbDecoder::background(const VdbGridInfo& grid) const {
@@ -567,6 +617,25 @@ std::array<float, 3> VdbDecoder::background(const VdbGridInfo& grid) const {
 
 const VdbMetaRecords& VdbDecoder::file_metadata_records() const {
     return impl_->file_metadata_records;
+}
+
+std::vector<VdbIndexBox> VdbDecoder::node_boxes(const VdbGridInfo& grid) const {
+    const VdbTree& tree = impl_->tree(grid).tree;
+    std::vector<VdbIndexBox> boxes;
+    boxes.reserve(tree.leaves.size() + tree.tiles.size());
+    const auto cube = [&](const std::array<int, 3>& o, int log2_dim) {
+        const std::int64_t d = (std::int64_t(1) << log2_dim) - 1;
+        VdbIndexBox b;
+        b.min = o;
+        for (int a = 0; a < 3; ++a) b.max[a] = int(std::min<std::int64_t>(std::int64_t(o[a]) + d, INT32_MAX));
+        boxes.push_back(b);
+    };
+    const auto& bg = tree.coding.background;
+    for (const VdbTile& tile : tree.tiles)
+        if (std::memcmp(tile.value.data(), bg.data(), sizeof(float) * std::size_t(tree.coding.components)) != 0)
+            cube(tile.origin, tile.log2_dim);
+    for (const VdbLeaf& leaf : tree.leaves) cube(leaf.origin, 3);
+    return boxes;
 }
 
 const std::vector<VdbTile>& VdbDecoder::tiles(const VdbGridInfo& grid) const {

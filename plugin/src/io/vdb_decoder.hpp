@@ -114,6 +114,11 @@ class VdbDecoder {
     void fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array<int, 3> n, float* dst,
               std::size_t stride, std::size_t offset, float scale) const;
 
+    // Index boxes outside which the tree holds its background: each leaf's 8³ and each
+    // tile whose value is not the background. Parses the topology on first use, and
+    // throws as active_box does.
+    std::vector<VdbIndexBox> node_boxes(const VdbGridInfo& grid) const;
+
     // The tree's background value (components 1 and 2 are 0 for a float grid): what
     // fill writes where the tree has no node. Parses the topology on first use, and
     // throws as active_box does.

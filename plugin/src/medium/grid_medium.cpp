@@ -7,6 +7,7 @@
 #include "pyre/colour/temperature_table.hpp"
 #include "medium/lattice_fill.hpp"
 #include "medium/medium_source.hpp"
+#include "medium/sparse_lattice.hpp"
 #include "medium/trilinear.hpp"
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <utility>
+#include <stdexcept>
 #include <variant>
 
 namespace pyre {
@@ -431,6 +433,142 @@ private:
     long n_;
 };
 
+// What turns the grids into channels, besides the grids themselves.
+struct ChannelRecipe {
+    double sigma_a_per_density = 1.0;
+    SpectralBands bands;             // spectral mode
+    double spectral_scale = 1.0;     // emission from temperature
+    float kelvin_per_unit = 1.0f;    // of the temperature grid
+};
+
+// The channels of the voxels of `frame` (the whole box, or one block of it) into `L`
+// (zeroed, the frame's size): σa from the density, then the emission (rgb, with the
+// chemiluminescence added), the band grids, or the emission from temperature.
+void fill_channels(const detail::MediumSource& source, const detail::LatticePlacement& frame, const GridChoice& grids,
+                   const ChannelRecipe& recipe, DenseLattice& L) {
+    LatticeFill fill(source, frame, L);
+    if (!grids.density.empty()) fill.absorption(grids.density, recipe.sigma_a_per_density);
+    if (!grids.emission.empty()) fill.emission(grids.emission);
+    LatticeData core_rgb;
+    if (!grids.core.empty()) core_rgb = fill.core(grids.core);
+    if (!grids.core.empty() && !grids.emission.empty()) fill.add_core_to_emission(core_rgb);
+    for (std::size_t b = 0; b < grids.band_grids.size(); ++b) fill.band(grids.band_grids[b], b);
+    if (!grids.temperature.empty())
+        fill.emission_from_temperature(grids.temperature, recipe.kelvin_per_unit, recipe.spectral_scale, recipe.bands,
+                                       grids.core, core_rgb);
+}
+
+// The sparse layout's load: the blocks of the box that can hold a non-zero voxel (from
+// the grids' nodes), each filled densely by fill_channels and cut into bricks.
+class SparseLoad {
+public:
+    SparseLoad(const detail::MediumSource& source, const GridChoice& grids, const LatticeExtent& extent,
+               const DenseLattice& box)
+        : source_(source), grids_(grids), extent_(extent), box_(box),
+          builder_(box.nx, box.ny, box.nz, box.channel_count, box.voxel_size_m, box.world_origin,
+                   extent.frame.box.min) {
+        // Emission from temperature is zero wherever σa is: the temperature's nodes do not
+        // place bricks.
+        std::vector<detail::VdbIndexBox> boxes;
+        for (const std::string& grid : grids.read()) {
+            if (grid == grids.temperature) continue;
+            for (detail::VdbIndexBox b : source.node_boxes(grid, extent.frame)) {
+                for (int a = 0; a < 3; ++a) {
+                    b.min[a] = int(std::max<std::int64_t>(std::int64_t(b.min[a]) - extent.frame.box.min[a], 0));
+                    b.max[a] = int(std::min<std::int64_t>(std::int64_t(b.max[a]) - extent.frame.box.min[a],
+                                                          extent.n[a] - 1));
+                }
+                boxes.push_back(b);
+            }
+        }
+        try {
+            blocks_ = builder_.blocks_covering(boxes);
+            bricks_ = builder_.brick_bound(boxes);
+        } catch (const std::length_error&) {
+            too_large_ = true;
+        }
+    }
+
+    // The most the bricks can take (every brick of every block stored).
+    double brick_bytes_bound() const {
+        if (too_large_) return 1.0e30;
+        return double(bricks_) * detail::SparseLattice::stored_voxels *
+               box_.channel_count * sizeof(float);
+    }
+
+    // The load's peak: the bricks' bound, one block's channels and temporaries (the
+    // chemiluminescence's RGB, a temperature grid) and the largest decoded block of a
+    // resampled grid. Throws InputFile naming `lattice` when it exceeds the limit.
+    std::uint64_t check_memory(const MediumOptions& options, const std::string& lattice) const {
+        const double block_voxels = std::pow(double(detail::SparseLatticeBuilder::block_voxels + 1), 3);
+        const double floats_per_voxel =
+            box_.channel_count + (grids_.core.empty() ? 0 : 3) + (grids_.temperature.empty() ? 0 : 1);
+        const double nodes = double(blocks_.size()) * sizeof(detail::SparseLattice::Node);
+        std::uint64_t scratch_bytes = 0;
+        if (!blocks_.empty())
+            for (const auto& grid : grids_.read())
+                scratch_bytes = std::max(scratch_bytes, source_.fill_scratch_bytes(grid, block_frame(blocks_.front())));
+        const double bytes = brick_bytes_bound() + nodes + block_voxels * floats_per_voxel * sizeof(float) +
+                             double(scratch_bytes);
+        if (bytes > 1.0e18) throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
+        const auto peak = static_cast<std::uint64_t>(bytes);
+        const MemoryLimit limit = options.memory_limit ? *options.memory_limit : MemoryLimit::of_this_process();
+        const std::string what = lattice + " in sparse bricks";
+        require_memory(options.held_bytes == 0
+                           ? what
+                           : what + " (with the " + format_bytes(options.held_bytes) + " the caller holds)",
+                       peak + options.held_bytes, limit, ErrorKind::InputFile);
+        return peak;
+    }
+
+    std::shared_ptr<const detail::SparseLattice> build(const ChannelRecipe& recipe) {
+        DenseLattice block;
+        block.channel_count = box_.channel_count;
+        block.voxel_size_m = box_.voxel_size_m;
+        for (const auto& b : blocks_) {
+            block.nx = b.n[0];
+            block.ny = b.n[1];
+            block.nz = b.n[2];
+            block.world_origin = box_.world_origin + Vec3(b.lo[0], b.lo[1], b.lo[2]) * box_.voxel_size_m;
+            const std::size_t n = std::size_t(b.n[0]) * std::size_t(b.n[1]) * std::size_t(b.n[2]) *
+                                  std::size_t(box_.channel_count);
+            if (block.data.size() != n) block.data.resize(n);  // uninitialised, zeroed next
+            std::fill(block.data.begin(), block.data.end(), 0.0f);
+            fill_channels(source_, block_frame(b), grids_, recipe, block);
+            builder_.add_block(b, block.data.data());
+        }
+        return std::make_shared<const detail::SparseLattice>(builder_.finish());
+    }
+
+private:
+    // The block's voxels as a placement in the reference grid's index space.
+    detail::LatticePlacement block_frame(const detail::SparseLatticeBuilder::Block& b) const {
+        detail::LatticePlacement f = extent_.frame;
+        for (int a = 0; a < 3; ++a) {
+            f.box.min[a] = extent_.frame.box.min[a] + b.lo[a];
+            f.box.max[a] = f.box.min[a] + b.n[a] - 1;
+        }
+        f.world_origin = extent_.frame.world_origin + Vec3(b.lo[0], b.lo[1], b.lo[2]) * extent_.frame.voxel_size_m;
+        return f;
+    }
+
+    const detail::MediumSource& source_;
+    const GridChoice& grids_;
+    const LatticeExtent& extent_;
+    const DenseLattice& box_;
+    detail::SparseLatticeBuilder builder_;
+    std::vector<detail::SparseLatticeBuilder::Block> blocks_;
+    std::uint64_t bricks_ = 0;  // at most this many stored
+    bool too_large_ = false;
+};
+
+// Whether the sparse layout can hold a box of n voxels a side (node keys: 2²⁸).
+bool sparse_can_hold(const LatticeExtent& extent) {
+    for (int a = 0; a < 3; ++a)
+        if (extent.n[a] > (std::int64_t(1) << 28) - 2 * detail::SparseLattice::brick_voxels) return false;
+    return true;
+}
+
 }  // namespace
 
 GridMedium GridMedium::from_source(const detail::MediumSource& source, const MediumOptions& options) {
@@ -450,14 +588,18 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     medium.domain_box_ = read_domain_box(source);
     const double voxel_offset = voxel_centre_offset(source);
 
-    // The lattice, its memory checked before it is allocated.
+    // The box, then its voxels in the layout chosen, the memory checked before either
+    // is allocated.
     const LatticeExtent extent = lattice_extent(source, grids.read());
     DenseLattice& L = medium.lattice_;
     L.channel_count = static_cast<int>(medium.channel_names_.size());
     const std::string lattice = path + ": the medium's " + std::to_string(extent.n[0]) + "x" +
                                 std::to_string(extent.n[1]) + "x" + std::to_string(extent.n[2]) + " lattice of " +
                                 std::to_string(L.channel_count) + " channels";
-    medium.load_peak_bytes_ = check_load_memory(source, grids, extent, L.channel_count, options, lattice);
+    const std::uint64_t max_int = std::uint64_t(std::numeric_limits<int>::max());
+    if (std::uint64_t(extent.n[0]) > max_int || std::uint64_t(extent.n[1]) > max_int ||
+        std::uint64_t(extent.n[2]) > max_int)
+        throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
     L.nx = int(extent.n[0]);
     L.ny = int(extent.n[1]);
     L.nz = int(extent.n[2]);
@@ -465,32 +607,40 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     // Blender's convention puts voxel i's centre half a voxel up from OpenVDB's; the
     // grids are filled in their own index spaces, so this moves only the placement.
     L.world_origin = extent.frame.world_origin + Vec3(1, 1, 1) * (voxel_offset * extent.frame.voxel_size_m);
-    allocate_zeroed(L.data, static_cast<std::size_t>(extent.voxels()) * static_cast<std::size_t>(L.channel_count));
 
-    LatticeFill fill(source, extent.frame, L);
-    medium.has_density_ = !grids.density.empty();
-    if (medium.has_density_) fill.absorption(grids.density, medium.sigma_a_per_density_);
-    if (!grids.emission.empty()) fill.emission(grids.emission);
-    LatticeData core_rgb;
-    if (!grids.core.empty()) core_rgb = fill.core(grids.core);
-    if (!grids.core.empty() && !grids.emission.empty()) fill.add_core_to_emission(core_rgb);
-    for (std::size_t b = 0; b < grids.band_grids.size(); ++b) fill.band(grids.band_grids[b], b);
+    ChannelRecipe recipe;
+    recipe.sigma_a_per_density = medium.sigma_a_per_density_;
+    recipe.bands = medium.bands_;
     if (!grids.temperature.empty()) {
-        const double scale =
+        recipe.spectral_scale =
             options.spectral_emission_scale
                 ? *options.spectral_emission_scale
                 : detail::numeric_value(source.metadata("", "pyre:emission_scale")).value_or(1.0);
         // Kelvin per grid unit (Blender's 0–1 = 0–1000 K grids carry 1000).
-        const float kelvin_per_unit = static_cast<float>(
+        recipe.kelvin_per_unit = static_cast<float>(
             detail::numeric_value(source.metadata("", "pyre:temperature_scale")).value_or(1.0));
-        fill.emission_from_temperature(grids.temperature, kelvin_per_unit, scale, medium.bands_, grids.core, core_rgb);
     }
+    medium.has_density_ = !grids.density.empty();
+
+    if (options.layout != MediumLayout::Dense && sparse_can_hold(extent)) {
+        SparseLoad sparse(source, grids, extent, L);
+        const double dense_bytes = extent.voxels() * L.channel_count * sizeof(float);
+        if (options.layout == MediumLayout::Sparse || dense_bytes > 2.0 * sparse.brick_bytes_bound()) {
+            medium.load_peak_bytes_ = sparse.check_memory(options, lattice);
+            medium.sparse_ = sparse.build(recipe);
+            medium.finish();
+            return medium;
+        }
+    }
+    medium.load_peak_bytes_ = check_load_memory(source, grids, extent, L.channel_count, options, lattice);
+    allocate_zeroed(L.data, static_cast<std::size_t>(extent.voxels()) * static_cast<std::size_t>(L.channel_count));
+    fill_channels(source, extent.frame, grids, recipe, L);
     medium.finish();
     return medium;
 }
 
 GridMedium GridMedium::from_lattice(DenseLattice lattice, std::vector<std::string> channel_names,
-                                    std::string colour_space) {
+                                    std::string colour_space, MediumLayout layout) {
     if (lattice.nx < 1 || lattice.ny < 1 || lattice.nz < 1 || lattice.channel_count < 2 ||
         !(lattice.voxel_size_m > 0.0) ||
         lattice.data.size() != static_cast<std::size_t>(lattice.nx) * lattice.ny * lattice.nz *
@@ -504,6 +654,29 @@ GridMedium GridMedium::from_lattice(DenseLattice lattice, std::vector<std::strin
     medium.colour_space_ = std::move(colour_space);
     medium.has_density_ = true;
     if (medium.mode_ == MediumMode::Spectral) medium.bands_.count = medium.lattice_.channel_count - 1;
+    if (layout == MediumLayout::Sparse) {
+        DenseLattice& L = medium.lattice_;
+        detail::SparseLatticeBuilder builder(L.nx, L.ny, L.nz, L.channel_count, L.voxel_size_m, L.world_origin,
+                                             {0, 0, 0});
+        detail::VdbIndexBox all;
+        all.min = {0, 0, 0};
+        all.max = {L.nx - 1, L.ny - 1, L.nz - 1};
+        std::vector<float> block;
+        for (const auto& b : builder.blocks_covering({all})) {
+            block.resize(std::size_t(b.n[0]) * b.n[1] * b.n[2] * std::size_t(L.channel_count));
+            float* out = block.data();
+            for (int z = 0; z < b.n[2]; ++z)
+                for (int y = 0; y < b.n[1]; ++y) {
+                    const float* row = L.voxel(b.lo[0], b.lo[1] + y, b.lo[2] + z);
+                    const std::size_t floats = std::size_t(b.n[0]) * std::size_t(L.channel_count);
+                    std::copy(row, row + floats, out);
+                    out += floats;
+                }
+            builder.add_block(b, block.data());
+        }
+        medium.sparse_ = std::make_shared<const detail::SparseLattice>(builder.finish());
+        LatticeData().swap(L.data);
+    }
     medium.finish();
     return medium;
 }
@@ -513,6 +686,7 @@ void GridMedium::finish() {
     const double h = L.voxel_size_m;
     bounds_.lo = L.world_origin - Vec3(0.5 * h, 0.5 * h, 0.5 * h);
     bounds_.hi = L.world_origin + Vec3((L.nx - 0.5) * h, (L.ny - 0.5) * h, (L.nz - 0.5) * h);
+    if (sparse_) return;  // its bricks carry their maxima
     constexpr int B = BrickMap::brick_voxels;
     BrickMap& M = bricks_;
     M.bx = (L.nx + B - 1) / B;
@@ -589,12 +763,33 @@ void GridMedium::sample(const Vec3& p, float* out) const {
         for (int c = 0; c < nc; ++c) out[c] = 0.0f;
         return;
     }
-    const detail::LatticeFrame f(lattice_);
     const double inv_h = 1.0 / lattice_.voxel_size_m;
-    detail::trilinear_index<0>(lattice_.data.data(), f, nc,
-                               static_cast<float>((p.x - lattice_.world_origin.x) * inv_h),
-                               static_cast<float>((p.y - lattice_.world_origin.y) * inv_h),
-                               static_cast<float>((p.z - lattice_.world_origin.z) * inv_h), out);
+    const auto qx = static_cast<float>((p.x - lattice_.world_origin.x) * inv_h);
+    const auto qy = static_cast<float>((p.y - lattice_.world_origin.y) * inv_h);
+    const auto qz = static_cast<float>((p.z - lattice_.world_origin.z) * inv_h);
+    if (sparse_) {
+        detail::SparseCorners corners(*sparse_);
+        detail::trilinear_from<0>(corners(qx, qy, qz), nc, out);
+    } else {
+        detail::trilinear_from<0>(detail::DenseCorners(lattice_)(qx, qy, qz), nc, out);
+    }
+}
+
+void GridMedium::for_each_voxel(const std::function<void(int, int, int, const float*)>& visit) const {
+    if (sparse_) {
+        detail::for_each_stored_voxel(*sparse_, visit);
+        return;
+    }
+    const DenseLattice& L = lattice_;
+    for (int z = 0; z < L.nz; ++z)
+        for (int y = 0; y < L.ny; ++y)
+            for (int x = 0; x < L.nx; ++x) visit(x, y, z, L.voxel(x, y, z));
+}
+
+std::uint64_t GridMedium::stored_bytes() const {
+    if (sparse_) return sparse_->bytes();
+    return lattice_.data.capacity() * sizeof(float) + bricks_.max_sigma_a.capacity() * sizeof(float) +
+           bricks_.emits.capacity();
 }
 
 void GridMedium::value_range(int channel, const Vec3& lo, const Vec3& hi, float* vmin,
@@ -621,7 +816,7 @@ void GridMedium::value_range(int channel, const Vec3& lo, const Vec3& hi, float*
         for (int z = a[2]; z <= b[2]; ++z)
             for (int y = a[1]; y <= b[1]; ++y)
                 for (int x = a[0]; x <= b[0]; ++x) {
-                    const float v = L.voxel(x, y, z)[channel];
+                    const float v = (sparse_ ? sparse_->voxel(x, y, z) : L.voxel(x, y, z))[channel];
                     mn = std::min(mn, v);
                     mx = std::max(mx, v);
                 }
@@ -629,61 +824,124 @@ void GridMedium::value_range(int channel, const Vec3& lo, const Vec3& hi, float*
     *vmax = mx;
 }
 
-void GridMedium::ray_extents(const Ray& ray, double t_min, double t_max,
-                             std::vector<RayExtent>& out) const {
-    out.clear();
-    const BoxHit hit = intersect(ray, bounds_, t_min, t_max);
-    if (!hit.hit) return;
-    const DenseLattice& L = lattice_;
-    const BrickMap& M = bricks_;
-    constexpr int B = BrickMap::brick_voxels;
-    // Brick space: g = (p − lo)/(B·h), brick k covers [k, k + 1) per axis.
-    const double scale = 1.0 / (B * L.voxel_size_m);
-    const int nb[3] = {M.bx, M.by, M.bz};
+namespace {
+
+// The cells of a grid along `ray` over [ta, tb] (3D DDA, Amanatides & Woo 1987): cell c
+// covers [lo_m + c·cell_m, lo_m + (c + 1)·cell_m) per axis, clamped to [first, last].
+// With `open_edges` the outermost cells reach on past their bounds (the sparse
+// layout's bricks, whose first and last hold the box's outer half voxel: a ray leaving
+// them outwards stays in them until tb); without, the walk ends there (the dense brick
+// map's cells tile the box exactly). visit(cell, t0, t1) for each, in order.
+template <class Visit>
+void walk_cells(const Ray& ray, double ta, double tb, const Vec3& lo_m, double cell_m, const int (&first)[3],
+                const int (&last)[3], bool open_edges, Visit&& visit) {
+    const double scale = 1.0 / cell_m;
     int cell[3], step[3];
     double t_next[3], t_delta[3];
-    const double t_mid_start = hit.t_enter;
     for (int a = 0; a < 3; ++a) {
         const double d = ray.direction[a] * scale;
-        // Position slightly inside the chord to pick the first brick robustly.
-        const double g = (ray.origin[a] + ray.direction[a] * t_mid_start - bounds_.lo[a]) * scale;
+        // Position slightly inside the chord to pick the first cell robustly.
+        const double g = (ray.origin[a] + ray.direction[a] * ta - lo_m[a]) * scale;
         int c = static_cast<int>(std::floor(g));
         if (d < 0.0 && g == std::floor(g)) c -= 1;  // on a boundary, moving down
-        cell[a] = std::clamp(c, 0, nb[a] - 1);
+        cell[a] = std::clamp(c, first[a], last[a]);
         if (d > 0.0) {
             step[a] = 1;
             t_delta[a] = 1.0 / d;
-            t_next[a] = t_mid_start + (cell[a] + 1 - g) / d;
+            t_next[a] = ta + (cell[a] + 1 - g) / d;
         } else if (d < 0.0) {
             step[a] = -1;
             t_delta[a] = -1.0 / d;
-            t_next[a] = t_mid_start + (cell[a] - g) / d;
+            t_next[a] = ta + (cell[a] - g) / d;
         } else {
             step[a] = 0;
             t_delta[a] = std::numeric_limits<double>::infinity();
             t_next[a] = std::numeric_limits<double>::infinity();
         }
     }
-    double t = hit.t_enter;
-    while (t < hit.t_exit) {
+    double t = ta;
+    while (t < tb) {
         int axis = 0;
         if (t_next[1] < t_next[axis]) axis = 1;
         if (t_next[2] < t_next[axis]) axis = 2;
-        const double t_end = std::min(t_next[axis], hit.t_exit);
-        const std::size_t b = M.index(cell[0], cell[1], cell[2]);
-        if (!M.empty(b) && t_end > t) {
-            if (!out.empty() && out.back().t1 >= t) {
-                out.back().t1 = t_end;
-                out.back().max_sigma_a = std::max(out.back().max_sigma_a, M.max_sigma_a[b]);
-            } else {
-                out.push_back({t, t_end, M.max_sigma_a[b]});
-            }
-        }
+        const double t_end = std::min(t_next[axis], tb);
+        if (t_end > t) visit(cell, t, t_end);
         t = std::max(t, t_end);
-        cell[axis] += step[axis];
-        if (cell[axis] < 0 || cell[axis] >= nb[axis]) break;
+        const int next = cell[axis] + step[axis];
+        if (next < first[axis] || next > last[axis]) {
+            if (!open_edges) break;
+            t_next[axis] = std::numeric_limits<double>::infinity();
+            continue;
+        }
+        cell[axis] = next;
         t_next[axis] += t_delta[axis];
     }
+}
+
+// Adds [t0, t1] with majorant `max_sigma_a` to `out`, merged with the last extent when
+// they touch.
+void add_extent(std::vector<RayExtent>& out, double t0, double t1, float max_sigma_a) {
+    if (!out.empty() && out.back().t1 >= t0) {
+        out.back().t1 = t1;
+        out.back().max_sigma_a = std::max(out.back().max_sigma_a, max_sigma_a);
+    } else {
+        out.push_back({t0, t1, max_sigma_a});
+    }
+}
+
+}  // namespace
+
+void GridMedium::ray_extents(const Ray& ray, double t_min, double t_max,
+                             std::vector<RayExtent>& out) const {
+    out.clear();
+    const BoxHit hit = intersect(ray, bounds_, t_min, t_max);
+    if (!hit.hit) return;
+    const DenseLattice& L = lattice_;
+    const double h = L.voxel_size_m;
+    if (!sparse_) {
+        const BrickMap& M = bricks_;
+        const int first[3] = {0, 0, 0}, last[3] = {M.bx - 1, M.by - 1, M.bz - 1};
+        walk_cells(ray, hit.t_enter, hit.t_exit, bounds_.lo, BrickMap::brick_voxels * h, first, last, false,
+                   [&](const int (&cell)[3], double t0, double t1) {
+                       const std::size_t b = M.index(cell[0], cell[1], cell[2]);
+                       if (!M.empty(b)) add_extent(out, t0, t1, M.max_sigma_a[b]);
+                   });
+        return;
+    }
+    // Sparse: nodes, then the bricks of each non-empty node. Cell 0 of either level
+    // starts at brick coordinate 0, lattice voxel −align.
+    const detail::SparseLattice& S = *sparse_;
+    using SL = detail::SparseLattice;
+    const Vec3 lo_m = L.world_origin - Vec3(S.align[0], S.align[1], S.align[2]) * h;
+    const int n[3] = {L.nx, L.ny, L.nz};
+    int last_brick[3], last_node[3];
+    for (int a = 0; a < 3; ++a) {
+        last_brick[a] = (n[a] - 1 + S.align[a]) >> SL::log2_brick;
+        last_node[a] = last_brick[a] >> SL::log2_node;
+    }
+    const int origin[3] = {0, 0, 0};
+    walk_cells(ray, hit.t_enter, hit.t_exit, lo_m, SL::node_bricks * SL::brick_voxels * h, origin, last_node, true,
+               [&](const int (&node)[3], double t0, double t1) {
+                   const auto found = S.node_of.find(SL::node_key(node[0], node[1], node[2]));
+                   if (found == S.node_of.end()) return;
+                   const SL::Node& N = S.nodes[found->second];
+                   if (N.max_sigma_a == 0.0f && !N.emits) return;
+                   int first[3], last[3];
+                   for (int a = 0; a < 3; ++a) {
+                       first[a] = node[a] << SL::log2_node;
+                       last[a] = std::min(last_brick[a], first[a] + SL::node_bricks - 1);
+                   }
+                   walk_cells(ray, t0, t1, lo_m, SL::brick_voxels * h, first, last, true,
+                              [&](const int (&brick)[3], double b0, double b1) {
+                                  constexpr int m = SL::node_bricks - 1;
+                                  const std::uint32_t b = N.bricks[std::size_t(
+                                      (((brick[2] & m) << SL::log2_node) | (brick[1] & m)) << SL::log2_node |
+                                      (brick[0] & m))];
+                                  if (b == SL::zero_brick) return;
+                                  if (S.brick_max_sigma_a[b] == 0.0f && !S.brick_emits[b]) return;
+                                  add_extent(out, b0, b1, S.brick_max_sigma_a[b]);
+                              });
+               });
 }
 
 }  // namespace pyre

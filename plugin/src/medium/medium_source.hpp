@@ -41,6 +41,13 @@ class MediumSource {
     // the reference's.
     virtual void fill(const std::string& grid, const LatticePlacement& frame, float* dst,
                       std::size_t stride, std::size_t offset, float scale) const = 0;
+    // Index boxes, in the reference grid's index space (as frame.box), outside which
+    // fill(grid, …) writes zero: the grid's leaves and tiles where it lies on the
+    // reference lattice and its background is zero; else the whole box of `frame`.
+    virtual std::vector<VdbIndexBox> node_boxes(const std::string& grid, const LatticePlacement& frame) const {
+        (void)grid;
+        return {frame.box};
+    }
     // The memory fill(grid, frame) allocates while it runs (a resampled grid's values
     // decoded over the box its samples read); 0 when it writes straight into dst.
     virtual std::uint64_t fill_scratch_bytes(const std::string& grid, const LatticePlacement& frame) const {

@@ -82,6 +82,14 @@ class NativeMediumSource final : public detail::MediumSource {
                               L.origin_m[2] + lo[2] * L.h_m[2]);
         return f;
     }
+    std::vector<detail::VdbIndexBox> node_boxes(const std::string& name,
+                                                const detail::LatticePlacement& frame) const override {
+        const detail::VdbGridInfo& g = info(name);
+        const detail::AxisLattice L = detail::lattice_for(info(frame.reference_grid));
+        const auto bg = decoder_.background(g);
+        if (!detail::on_lattice(g, L) || bg[0] != 0.0f || bg[1] != 0.0f || bg[2] != 0.0f) return {frame.box};
+        return decoder_.node_boxes(g);
+    }
     std::uint64_t fill_scratch_bytes(const std::string& name, const detail::LatticePlacement& frame) const override {
         const detail::VdbGridInfo& g = info(name);
         const detail::AxisLattice L = detail::lattice_for(info(frame.reference_grid));

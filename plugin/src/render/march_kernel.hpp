@@ -14,7 +14,9 @@
 //   sum(c)               the sums, as doubles
 // ScalarChannels<NC> serves every channel count; Sse4Channels (σa, r, g, b in one
 // register, the emission sums two at a time in doubles) does the same products and
-// sums in the same order, so both give the same bits.
+// sums in the same order, so both give the same bits. Both take the medium's layout as
+// a corner finder (medium/trilinear.hpp: DenseCorners, SparseCorners), so the march is
+// written once for both layouts.
 #include "medium/trilinear.hpp"
 
 #include <algorithm>
@@ -80,17 +82,17 @@ PYRE_MARCH_INLINE StepTransfer step_transfer(float sigma_a, float ell, bool exac
 
 // Any channel count: NC at compile time (fixed arrays the compiler can keep in
 // registers), or 0 and the lattice's count at run time.
-template <int NC>
+template <int NC, class Corners = DenseCorners>
 class ScalarChannels {
 public:
-    ScalarChannels(const float* data, const LatticeFrame& frame, int channel_count)
-        : data_(data), frame_(frame), nc_(NC > 0 ? NC : channel_count), ne_(nc_ - 1) {}
+    ScalarChannels(const Corners& corners, int channel_count)
+        : corners_(corners), nc_(NC > 0 ? NC : channel_count), ne_(nc_ - 1) {}
     int emission_channels() const { return ne_; }
     PYRE_MARCH_INLINE void start(const float* L_wall) {
         for (int c = 0; c < ne_; ++c) L_[c] = L_wall ? double(L_wall[c]) : 0.0;
     }
     PYRE_MARCH_INLINE float fetch(float qx, float qy, float qz) {
-        trilinear_index<NC>(data_, frame_, nc_, qx, qy, qz, v_);
+        trilinear_from<NC>(corners_(qx, qy, qz), nc_, v_);
         return v_[0];
     }
     PYRE_MARCH_INLINE void add_front(double tw) {
@@ -104,8 +106,7 @@ public:
 
 private:
     static constexpr int kSize = NC > 0 ? NC : kMaxMarchChannels;
-    const float* data_;
-    const LatticeFrame& frame_;
+    Corners corners_;
     int nc_, ne_;
     float v_[kSize];
     double L_[kSize];  // accumulators in double: thousands of steps stay accurate to ~1e-12
@@ -113,9 +114,10 @@ private:
 
 #if defined(__SSE2__)
 // Four channels (σa, r, g, b): one register from the fetch to the sums.
+template <class Corners = DenseCorners>
 class Sse4Channels {
 public:
-    Sse4Channels(const float* data, const LatticeFrame& frame, int) : data_(data), frame_(frame) {}
+    Sse4Channels(const Corners& corners, int) : corners_(corners) {}
     int emission_channels() const { return 3; }
     PYRE_MARCH_INLINE void start(const float* L_wall) {
         for (int c = 0; c < 3; ++c) L_[c] = L_wall ? double(L_wall[c]) : 0.0;
@@ -123,7 +125,7 @@ public:
         L_b_ = _mm_setzero_pd();
     }
     PYRE_MARCH_INLINE float fetch(float qx, float qy, float qz) {
-        v4_ = trilinear4(trilinear_corners(data_, frame_, 4, qx, qy, qz));
+        v4_ = trilinear4(corners_(qx, qy, qz));
         return _mm_cvtss_f32(v4_);
     }
     PYRE_MARCH_INLINE void add_front(double tw) {
@@ -146,8 +148,7 @@ public:
     PYRE_MARCH_INLINE double& sum(int c) { return L_[c]; }
 
 private:
-    const float* data_;
-    const LatticeFrame& frame_;
+    Corners corners_;
     __m128 v4_ = _mm_setzero_ps();
     __m128d L_rg_ = _mm_setzero_pd(), L_b_ = _mm_setzero_pd();  // (L[0], L[1]), (L[2], –)
     double L_[3] = {0.0, 0.0, 0.0};
@@ -156,11 +157,11 @@ private:
 
 // The kernel the march uses for NC channels.
 #if defined(__SSE2__)
-template <int NC>
-using ChannelKernel = std::conditional_t<NC == 4, Sse4Channels, ScalarChannels<NC>>;
+template <int NC, class Corners = DenseCorners>
+using ChannelKernel = std::conditional_t<NC == 4, Sse4Channels<Corners>, ScalarChannels<NC, Corners>>;
 #else
-template <int NC>
-using ChannelKernel = ScalarChannels<NC>;
+template <int NC, class Corners = DenseCorners>
+using ChannelKernel = ScalarChannels<NC, Corners>;
 #endif
 
 }  // namespace pyre::detail

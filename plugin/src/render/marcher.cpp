@@ -103,13 +103,14 @@ PYRE_MARCH_INLINE void march_back_to_front(Kernel& kernel, const std::vector<Ray
 #define PYRE_MARCH_LAMBDA_INLINE
 #endif
 
-template <int NC>
+// The march, written once for both layouts of the medium (Corners: detail::DenseCorners
+// or detail::SparseCorners).
+template <int NC, class Corners>
 PYRE_MARCH_CLONES
-MarchResult march(const GridMedium& medium, const MarchSettings& s, const WallLighting* walls,
-                  const Ray& ray, double t0, double t1, float* L_out, double jitter) {
-    const DenseLattice& lat = medium.lattice();
-    const detail::LatticeFrame frame(lat);
-    detail::ChannelKernel<NC> kernel(lat.data.data(), frame, lat.channel_count);
+MarchResult march(const GridMedium& medium, const Corners& corners, const MarchSettings& s,
+                  const WallLighting* walls, const Ray& ray, double t0, double t1, float* L_out, double jitter) {
+    const DenseLattice& lat = medium.lattice();  // the box (both layouts)
+    detail::ChannelKernel<NC, Corners> kernel(corners, lat.channel_count);
     const int ne = kernel.emission_channels();
     MarchResult result;
     for (int c = 0; c < ne; ++c) L_out[c] = 0.0f;
@@ -213,11 +214,15 @@ Marcher::Marcher(const GridMedium& medium, const MarchSettings& settings,
 MarchResult Marcher::integrate(const Ray& ray, double t0, double t1, float* L_out,
                                double jitter) const {
     if (!(jitter > 0.0 && jitter <= 1.0)) jitter = 1.0;
-    switch (medium_.channel_count()) {
-        case 4: return march<4>(medium_, settings_, walls_, ray, t0, t1, L_out, jitter);
-        case 17: return march<17>(medium_, settings_, walls_, ray, t0, t1, L_out, jitter);
-        default: return march<0>(medium_, settings_, walls_, ray, t0, t1, L_out, jitter);
-    }
+    const auto with = [&](const auto& corners) {
+        switch (medium_.channel_count()) {
+            case 4: return march<4>(medium_, corners, settings_, walls_, ray, t0, t1, L_out, jitter);
+            case 17: return march<17>(medium_, corners, settings_, walls_, ray, t0, t1, L_out, jitter);
+            default: return march<0>(medium_, corners, settings_, walls_, ray, t0, t1, L_out, jitter);
+        }
+    };
+    if (const detail::SparseLattice* sparse = medium_.sparse_lattice()) return with(detail::SparseCorners(*sparse));
+    return with(detail::DenseCorners(medium_.lattice()));
 }
 
 }  // namespace pyre

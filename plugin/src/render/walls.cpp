@@ -218,19 +218,15 @@ WallLighting::WallLighting(const GridMedium& medium, const WallSettings& setting
     const DenseLattice& L = medium.lattice();
     m.ne = medium.emission_channel_count();
     const double volume = L.voxel_size_m * L.voxel_size_m * L.voxel_size_m;
-    for (int zi = 0; zi < L.nz; ++zi)
-        for (int yi = 0; yi < L.ny; ++yi)
-            for (int xi = 0; xi < L.nx; ++xi) {
-                const float* v = L.voxel(xi, yi, zi);
-                bool emits = false;
-                for (int c = 0; c < m.ne; ++c) emits = emits || v[1 + c] > 0.0f;
-                if (!emits) continue;
-                m.x.push_back(static_cast<float>(L.world_origin.x + xi * L.voxel_size_m));
-                m.y.push_back(static_cast<float>(L.world_origin.y + yi * L.voxel_size_m));
-                m.z.push_back(static_cast<float>(L.world_origin.z + zi * L.voxel_size_m));
-                for (int c = 0; c < m.ne; ++c)
-                    m.I.push_back(static_cast<float>(double(std::max(0.0f, v[1 + c])) * volume));
-            }
+    medium.for_each_voxel([&](int xi, int yi, int zi, const float* v) {
+        bool emits = false;
+        for (int c = 0; c < m.ne; ++c) emits = emits || v[1 + c] > 0.0f;
+        if (!emits) return;
+        m.x.push_back(static_cast<float>(L.world_origin.x + xi * L.voxel_size_m));
+        m.y.push_back(static_cast<float>(L.world_origin.y + yi * L.voxel_size_m));
+        m.z.push_back(static_cast<float>(L.world_origin.z + zi * L.voxel_size_m));
+        for (int c = 0; c < m.ne; ++c) m.I.push_back(static_cast<float>(double(std::max(0.0f, v[1 + c])) * volume));
+    });
     const int count = static_cast<int>(m.x.size());
     m.total.assign(m.ne, 0.0);
     m.cx.assign(m.ne, 0.0);

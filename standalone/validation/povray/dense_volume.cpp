@@ -29,17 +29,15 @@ DenseVolume dense_volume_from(const GridMedium& medium) {
     const double h = lat.voxel_size_m;
     DenseVolume v(lat.nx, lat.ny, lat.nz, lat.world_origin - Vec3(0.5, 0.5, 0.5) * h, h);
     v.sigma_a_per_density = medium.sigma_a_per_density();
-    const int c = lat.channel_count;
-    const std::ptrdiff_t n = std::ptrdiff_t(v.voxel_count());
-    // Both layouts are x fastest, then y, then z: voxel offsets coincide.
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-        const float* src = lat.data.data() + i * c;
+    // Both layouts are x fastest, then y, then z; voxels a sparse medium does not store
+    // are zero.
+    medium.for_each_voxel([&](int x, int y, int z, const float* src) {
+        const std::size_t i = (std::size_t(z) * std::size_t(v.ny) + std::size_t(y)) * std::size_t(v.nx) + std::size_t(x);
         v.sigma_a[i] = src[s];
         v.Le_r[i] = src[r];
         v.Le_g[i] = src[g];
         v.Le_b[i] = src[b];
-    }
+    });
     return v;
 }
 

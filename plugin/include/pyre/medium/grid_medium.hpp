@@ -3,9 +3,12 @@
 // integrator estimates). It answers σa and the emission coefficient at world points:
 // the active bounding box of the grids it reads, widened by ½ voxel (OpenVDB voxel
 // centres sit at index × voxel size), sampled trilinearly with clamp-to-edge inside
-// the box and zero outside. For speed the active region is cached densely, all
+// the box and zero outside. The values are held in one of two layouts, the same
+// voxels either way (tested to give the same bits): densely over the whole box, all
 // channels of a voxel side by side, with a brick map of per-brick maxima for
-// empty-space skipping and majorants.
+// empty-space skipping and majorants; or sparsely, in bricks of 8³ voxels stored only
+// where a sample can be non-zero, with maxima per brick and per node of 16³ bricks
+// (memory that follows the active voxels, not the box). MediumOptions::layout chooses.
 #include "pyre/core/enum_names.hpp"
 #include "pyre/core/memory_limit.hpp"
 #include "pyre/core/page_memory.hpp"
@@ -15,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <new>
 #include <optional>
@@ -26,6 +30,7 @@ namespace pyre {
 
 namespace detail {
 class MediumSource;
+struct SparseLattice;
 }
 
 enum class MediumMode {
@@ -34,8 +39,18 @@ enum class MediumMode {
 };
 inline constexpr EnumName<MediumMode> kMediumModeNames[] = {{MediumMode::Rgb, "rgb"}, {MediumMode::Spectral, "spectral"}};
 
+// How the medium holds its voxels (docs/render.md, "Layouts").
+enum class MediumLayout {
+    Auto,    // dense when the dense lattice needs at most twice the sparse bricks' memory
+    Dense,   // the whole box (the POV-Ray export needs it)
+    Sparse,  // bricks where a sample can be non-zero
+};
+inline constexpr EnumName<MediumLayout> kMediumLayoutNames[] = {
+    {MediumLayout::Auto, "auto"}, {MediumLayout::Dense, "dense"}, {MediumLayout::Sparse, "sparse"}};
+
 // Which grids to read and how to interpret them.
 struct MediumOptions {
+    MediumLayout layout = MediumLayout::Auto;
     MediumMode mode = MediumMode::Rgb;
     std::string emission_grid = "emission";
     std::string density_grid = "density";
@@ -105,7 +120,8 @@ using LatticeData = std::vector<float, UninitialisedAllocator<float>>;
 // The dense cache: channel c of voxel (x, y, z) at
 // data[((z·ny + y)·nx + x)·channel_count + c]; channel 0 is σa (1/m), channels
 // 1.. are emission (radiance per metre, one per RGB primary or wavelength).
-// Voxel (x, y, z) is centred at world_origin + (x, y, z)·voxel_size_m.
+// Voxel (x, y, z) is centred at world_origin + (x, y, z)·voxel_size_m. In a sparse
+// medium it holds the box alone (data empty).
 struct DenseLattice {
     int nx = 0, ny = 0, nz = 0;
     int channel_count = 0;
@@ -163,10 +179,17 @@ public:
     static std::vector<std::string> grids_needed(const MediumOptions& options,
                                                  const std::vector<std::string>& names_in_file);
     // A medium from an already filled lattice (tests, procedural volumes).
+    // `layout` Sparse cuts it into bricks (Auto as for a file).
     static GridMedium from_lattice(DenseLattice lattice, std::vector<std::string> channel_names,
-                                   std::string colour_space = "");
+                                   std::string colour_space = "", MediumLayout layout = MediumLayout::Dense);
 
     MediumMode mode() const { return mode_; }
+    // Dense or Sparse (never Auto).
+    MediumLayout layout() const { return sparse_ ? MediumLayout::Sparse : MediumLayout::Dense; }
+    // The sparse layout's bricks; nullptr for a dense medium.
+    const detail::SparseLattice* sparse_lattice() const { return sparse_.get(); }
+    // The memory that holds the voxels and their maxima.
+    std::uint64_t stored_bytes() const;
     // World-space box of the medium: active voxels widened by ½ voxel.
     const Box& bounds() const { return bounds_; }
     double voxel_size_m() const { return lattice_.voxel_size_m; }
@@ -200,6 +223,13 @@ public:
     // merged, each with its majorant. Outside them every sample is exactly zero.
     void ray_extents(const Ray& ray, double t_min, double t_max, std::vector<RayExtent>& out) const;
 
+    // Every voxel the medium stores (dense: the whole box, z, y, x order; sparse: the
+    // stored bricks' voxels, brick by brick; elsewhere every channel is zero), with its
+    // channel_count() values.
+    void for_each_voxel(const std::function<void(int x, int y, int z, const float* values)>& visit) const;
+
+    // The box (nx, ny, nz, voxel size, origin, channel count) in both layouts; its data
+    // only in the dense one.
     const DenseLattice& lattice() const { return lattice_; }
     const BrickMap& bricks() const { return bricks_; }
     // The memory the load held at its peak: the lattice and the temporaries it was
@@ -222,6 +252,7 @@ private:
     double adapting_white_K_ = 0.0;
     std::optional<Box> domain_box_;
     std::uint64_t load_peak_bytes_ = 0;
+    std::shared_ptr<const detail::SparseLattice> sparse_;  // set in the sparse layout
 };
 
 // File metadata key of where a grid's voxels lie: absent or "centre" (OpenVDB's
