@@ -9,6 +9,14 @@ add_executable(bench_bake bench_bake.cpp)
 target_link_libraries(bench_bake PRIVATE pyre_bake TBB::tbb pyre_warnings)
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE pyre_render pyre_bake pyre_cli_support pyre_procedural pyre_warnings)
+# NanoVDB's sampler against a dense array (scripts/bench.sh nanovdb), when the headers
+# are there (libnanovdb-dev: scripts/install-deps.sh --bench).
+find_path(NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h)
+if(NANOVDB_INCLUDE_DIR)
+  add_executable(bench_nanovdb bench_nanovdb_sampling.cpp)
+  target_include_directories(bench_nanovdb SYSTEM PRIVATE ${NANOVDB_INCLUDE_DIR})
+  target_link_libraries(bench_nanovdb PRIVATE OpenMP::OpenMP_CXX Threads::Threads)
+endif()
 
 # `ctest -L bench` runs every benchmark through scripts/bench.sh, one at a time (they
 # time themselves against their peers). They are not tests: scripts/pyre.sh test and CI

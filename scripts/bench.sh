@@ -10,7 +10,11 @@
 #                                    wall time, sub-steps per frame, fastest hot and cold gas
 #                                    (--before BINARY compares another build, --plot PNG)
 #   scripts/bench.sh render [ARGS]   ray marcher: samples/s (rgb, spectral-16), 1->2 threads, the
-#                                    procedural fire at 512x512 vs vdb_render, wall methods
+#                                    procedural fire at 512x512 vs vdb_render, wall methods; the
+#                                    sparse layout: its rate, memory against box and active voxels,
+#                                    a 1024x2048x1024 sparse volume at 1920x1080 vs vdb_render
+#   scripts/bench.sh nanovdb [ARGS]  NanoVDB's trilinear sampler against a dense array (the
+#                                    measurement behind the sparse layout's own bricks)
 #   scripts/bench.sh blender [ARGS]  the Blender add-on's pyre engine vs pyre render at 1920x1080
 #                                    (render() <= 1.3x load + march), and Cycles at <= 2 % error
 # Environment: BUILD_DIR (default build). Builds the benchmark first.
@@ -37,6 +41,10 @@ case "${1:-}" in
     cmake --build "$build" --target pyre >/dev/null
     exec /usr/bin/python3 "$root/bench/bench_figures.py" --pyre-binary "$build/standalone/pyre" \
       --work "$build/bench-figures" "$@" ;;
+  nanovdb)
+    shift
+    cmake --build "$build" --target bench_nanovdb >/dev/null
+    exec "$build/bench/bench_nanovdb" "$@" ;;
   render)
     shift
     cmake --build "$build" --target bench_render >/dev/null
@@ -47,5 +55,5 @@ case "${1:-}" in
     exec /usr/bin/python3 "$root/bench/bench_blender.py" --pyre-binary "$build/standalone/pyre" \
       --library "$build/plugin/libpyre.so" --work "$build/bench-blender" "$@" ;;
   *)
-    echo "usage: scripts/bench.sh povray|bake|simulate|figures|render|blender [ARGS]" >&2; exit 2 ;;
+    echo "usage: scripts/bench.sh povray|bake|simulate|figures|render|nanovdb|blender [ARGS]" >&2; exit 2 ;;
 esac

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs pyre's build, test and validation dependencies from Debian 12's apt.
-# Usage: scripts/install-deps.sh [--bench|--sanitize]   (--bench adds hyperfine and the plots'
-# matplotlib; --sanitize the clang-14 toolchain of scripts/sanitize.sh). Blender is always
+# Usage: scripts/install-deps.sh [--bench|--sanitize]   (--bench adds hyperfine, the plots'
+# matplotlib and NanoVDB's headers for scripts/bench.sh nanovdb; --sanitize the clang-14 toolchain of scripts/sanitize.sh). Blender is always
 # installed: the add-on's tests (label blender) render with it, and it is the simulate
 # benchmark's peer (Mantaflow). Slurm and munge: the farm test (label slurm) starts a
 # one-node cluster of its own on loopback.
@@ -19,7 +19,7 @@ packages=(
   povray blender
   slurm-wlm munge
 )
-[[ "${1:-}" == "--bench" ]] && packages+=(hyperfine python3-matplotlib)
+[[ "${1:-}" == "--bench" ]] && packages+=(hyperfine python3-matplotlib libnanovdb-dev)
 # The sanitizer build (scripts/sanitize.sh): clang-14, its sanitizer and libFuzzer
 # runtimes (libclang-rt-14-dev is only a recommended package of clang-14: named here),
 # its OpenMP runtime.

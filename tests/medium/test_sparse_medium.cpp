@@ -164,7 +164,7 @@ TEST_CASE("the march gives the same image from either layout", "[medium][sparse]
         const MarchResult rs = ms.integrate({o, d}, 0.0, 100.0, c, jitter);
         REQUIRE(same_bits(a, c, 3));
         REQUIRE(rd.transmittance == rs.transmittance);
-        sum += a[0];
+        sum += double(a[0]);
     }
     CHECK(sum > 0.0);
 }
@@ -329,7 +329,7 @@ TEST_CASE("a medium whose box would need a terabyte dense renders each part as i
         for (int c = 0; c < 3; ++c)
             REQUIRE(double(L_far[c]) == Approx(double(L_near[c])).epsilon(1e-4).margin(1e-9));
         CHECK(double(rf.transmittance) == Approx(double(rn.transmittance)).epsilon(1e-4).margin(1e-9));
-        total += L_near[0];
+        total += double(L_near[0]);
     }
     CHECK(total > 0.0);
 }

@@ -533,7 +533,11 @@ public:
             const std::size_t n = std::size_t(b.n[0]) * std::size_t(b.n[1]) * std::size_t(b.n[2]) *
                                   std::size_t(box_.channel_count);
             if (block.data.size() != n) block.data.resize(n);  // uninitialised, zeroed next
-            std::fill(block.data.begin(), block.data.end(), 0.0f);
+            float* p = block.data.data();
+            const long rows = long(b.n[1]) * b.n[2];
+            const std::size_t row = std::size_t(b.n[0]) * std::size_t(box_.channel_count);
+#pragma omp parallel for schedule(static)
+            for (long r = 0; r < rows; ++r) std::memset(p + std::size_t(r) * row, 0, row * sizeof(float));
             fill_channels(source_, block_frame(b), grids_, recipe, block);
             builder_.add_block(b, block.data.data());
         }

@@ -76,7 +76,7 @@ SparseLattice::Node& SparseLatticeBuilder::node_for(int bx, int by, int bz) {
 std::vector<SparseLatticeBuilder::Block> SparseLatticeBuilder::blocks_covering(
     const std::vector<VdbIndexBox>& boxes) const {
     constexpr int brick_shift = SparseLattice::log2_brick;
-    constexpr int block_shift = 3;  // 8 bricks a block
+    constexpr int block_shift = log2_block_bricks;
     const int n[3] = {L_.nx, L_.ny, L_.nz};
     // Brick coordinates of the box's last voxel, per axis.
     int last_brick[3];
@@ -168,11 +168,20 @@ void SparseLatticeBuilder::add_block(const Block& block, const float* values) {
         count[a] = (std::min(own_last, g_end) >> SparseLattice::log2_brick) - k0[a] + 1;
     }
     const long bricks = long(count[0]) * count[1] * count[2];
-    const std::size_t sx = std::size_t(nc), sy = sx * std::size_t(block.n[0]), sz = sy * std::size_t(block.n[1]);
-    // The block-local voxel of brick-local (x, y, z) of brick (kx, ky, kz), or -1 outside.
-    const auto local = [&](int a, int k, int i) {
-        const int v = ((k << SparseLattice::log2_brick) + i) - L_.align[a] - block.lo[a];
-        return v >= 0 && v < block.n[a] ? v : -1;
+    const std::size_t sy = std::size_t(nc) * std::size_t(block.n[0]), sz = sy * std::size_t(block.n[1]);
+    // Brick k's voxels along axis a, in block-local coordinates: [v0, v0 + 9), of which
+    // [i0, i1) lie in the block (the rest are outside the box: zero).
+    struct Span {
+        int v0, i0, i1;
+    };
+    const auto span = [&](int a, int k) {
+        const int v0 = (k << SparseLattice::log2_brick) - L_.align[a] - block.lo[a];
+        return Span{v0, std::max(0, -v0), std::min(S, block.n[a] - v0)};
+    };
+    const auto brick_of = [&](long i, int& kx, int& ky, int& kz) {
+        kx = k0[0] + int(i % count[0]);
+        ky = k0[1] + int((i / count[0]) % count[1]);
+        kz = k0[2] + int(i / (long(count[0]) * count[1]));
     };
     struct Summary {
         float max_sigma_a;
@@ -181,26 +190,21 @@ void SparseLatticeBuilder::add_block(const Block& block, const float* values) {
     std::vector<Summary> summary(static_cast<std::size_t>(bricks));
 #pragma omp parallel for schedule(dynamic, 8)
     for (long i = 0; i < bricks; ++i) {
-        const int kx = k0[0] + int(i % count[0]), ky = k0[1] + int((i / count[0]) % count[1]),
-                  kz = k0[2] + int(i / (long(count[0]) * count[1]));
+        int kx, ky, kz;
+        brick_of(i, kx, ky, kz);
+        const Span X = span(0, kx), Y = span(1, ky), Z = span(2, kz);
         float smax = 0.0f;
         unsigned emits = 0, nonzero = 0;
-        for (int z = 0; z < S; ++z) {
-            const int lz = local(2, kz, z);
-            if (lz < 0) continue;
-            for (int y = 0; y < S; ++y) {
-                const int ly = local(1, ky, y);
-                if (ly < 0) continue;
-                for (int x = 0; x < S; ++x) {
-                    const int lx = local(0, kx, x);
-                    if (lx < 0) continue;
-                    const float* v = values + std::size_t(lz) * sz + std::size_t(ly) * sy + std::size_t(lx) * sx;
+        for (int z = Z.i0; z < Z.i1; ++z)
+            for (int y = Y.i0; y < Y.i1; ++y) {
+                const float* row = values + std::size_t(Z.v0 + z) * sz + std::size_t(Y.v0 + y) * sy;
+                for (int x = X.i0; x < X.i1; ++x) {
+                    const float* v = row + std::size_t(X.v0 + x) * std::size_t(nc);
                     smax = std::max(smax, std::fabs(v[0]));
                     nonzero |= v[0] != 0.0f ? 1u : 0u;
                     for (int c = 1; c < nc; ++c) emits |= v[c] != 0.0f ? 1u : 0u;
                 }
             }
-        }
         summary[std::size_t(i)] = {smax, std::uint8_t(emits), std::uint8_t(nonzero | emits)};
     }
     // Storage for the non-empty bricks, in order, then their values copied in parallel.
@@ -208,8 +212,8 @@ void SparseLatticeBuilder::add_block(const Block& block, const float* values) {
     for (long i = 0; i < bricks; ++i) {
         const Summary& s = summary[std::size_t(i)];
         if (!s.nonzero) continue;
-        const int kx = k0[0] + int(i % count[0]), ky = k0[1] + int((i / count[0]) % count[1]),
-                  kz = k0[2] + int(i / (long(count[0]) * count[1]));
+        int kx, ky, kz;
+        brick_of(i, kx, ky, kz);
         const std::uint32_t b = new_brick();
         stored[std::size_t(i)] = b;
         L_.brick_max_sigma_a[b] = s.max_sigma_a;
@@ -225,24 +229,24 @@ void SparseLatticeBuilder::add_block(const Block& block, const float* values) {
     for (long i = 0; i < bricks; ++i) {
         const std::uint32_t b = stored[std::size_t(i)];
         if (b == SparseLattice::zero_brick) continue;
-        const int kx = k0[0] + int(i % count[0]), ky = k0[1] + int((i / count[0]) % count[1]),
-                  kz = k0[2] + int(i / (long(count[0]) * count[1]));
+        int kx, ky, kz;
+        brick_of(i, kx, ky, kz);
+        const Span X = span(0, kx), Y = span(1, ky), Z = span(2, kz);
         float* out = const_cast<float*>(L_.brick_data(b));
-        for (int z = 0; z < S; ++z) {
-            const int lz = local(2, kz, z);
-            for (int y = 0; y < S; ++y) {
-                const int ly = local(1, ky, y);
-                for (int x = 0; x < S; ++x, out += nc) {
-                    const int lx = local(0, kx, x);
-                    if (lz < 0 || ly < 0 || lx < 0) {
-                        std::fill_n(out, nc, 0.0f);
-                        continue;
-                    }
-                    std::memcpy(out, values + std::size_t(lz) * sz + std::size_t(ly) * sy + std::size_t(lx) * sx,
-                                sizeof(float) * std::size_t(nc));
+        const std::size_t row_floats = std::size_t(S) * std::size_t(nc);
+        for (int z = 0; z < S; ++z)
+            for (int y = 0; y < S; ++y, out += row_floats) {
+                if (z < Z.i0 || z >= Z.i1 || y < Y.i0 || y >= Y.i1 || X.i0 >= X.i1) {
+                    std::fill_n(out, row_floats, 0.0f);
+                    continue;
                 }
+                const float* row = values + std::size_t(Z.v0 + z) * sz + std::size_t(Y.v0 + y) * sy +
+                                   std::size_t(X.v0 + X.i0) * std::size_t(nc);
+                std::fill_n(out, std::size_t(X.i0) * std::size_t(nc), 0.0f);
+                std::memcpy(out + std::size_t(X.i0) * std::size_t(nc), row,
+                            sizeof(float) * std::size_t(X.i1 - X.i0) * std::size_t(nc));
+                std::fill(out + std::size_t(X.i1) * std::size_t(nc), out + row_floats, 0.0f);
             }
-        }
     }
 }
 

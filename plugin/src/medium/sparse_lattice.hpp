@@ -98,7 +98,8 @@ public:
     // The dense block a builder fills next: the voxels [lo, lo + n) of the box. Blocks
     // are the box cut at the multiples of block_voxels of the brick coordinates, each
     // with one extra layer on its +x, +y and +z sides (inside the box).
-    static constexpr int block_voxels = 64;  // 8 bricks a side
+    static constexpr int log2_block_bricks = 3;
+    static constexpr int block_voxels = SparseLattice::brick_voxels << log2_block_bricks;  // 64: 8 bricks a side
     struct Block {
         std::array<int, 3> lo{0, 0, 0};
         std::array<int, 3> n{0, 0, 0};
