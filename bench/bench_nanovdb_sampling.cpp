@@ -108,16 +108,30 @@ static Result march(const Cfg& c, MakeSampler makeSampler)
 }
 
 // ---------------------------------------------------------------- dense trilinear
+// The clamped corners and weights of index-space q in an N³ array.
+struct DenseCorners {
+    int x0, x1, y0, y1, z0, z1;
+    float ux, uy, uz;
+    DenseCorners(const float q[3], int N)
+    {
+        const float fx = std::floor(q[0]), fy = std::floor(q[1]), fz = std::floor(q[2]);
+        ux = q[0] - fx;
+        uy = q[1] - fy;
+        uz = q[2] - fz;
+        x0 = std::min(std::max(int(fx), 0), N - 1), x1 = std::min(x0 + 1, N - 1);
+        y0 = std::min(std::max(int(fy), 0), N - 1), y1 = std::min(y0 + 1, N - 1);
+        z0 = std::min(std::max(int(fz), 0), N - 1), z1 = std::min(z0 + 1, N - 1);
+    }
+};
+
 struct DenseSampler4 {
     const float* d;
     int N;
     void operator()(const float q[3], float out[4]) const
     {
-        const float fx = std::floor(q[0]), fy = std::floor(q[1]), fz = std::floor(q[2]);
-        const float ux = q[0] - fx, uy = q[1] - fy, uz = q[2] - fz;
-        const int x0 = std::min(std::max(int(fx), 0), N - 1), x1 = std::min(x0 + 1, N - 1);
-        const int y0 = std::min(std::max(int(fy), 0), N - 1), y1 = std::min(y0 + 1, N - 1);
-        const int z0 = std::min(std::max(int(fz), 0), N - 1), z1 = std::min(z0 + 1, N - 1);
+        const DenseCorners k(q, N);
+        const int x0 = k.x0, x1 = k.x1, y0 = k.y0, y1 = k.y1, z0 = k.z0, z1 = k.z1;
+        const float ux = k.ux, uy = k.uy, uz = k.uz;
         const size_t sN = size_t(N);
         auto idx = [&](int x, int y, int z) { return 4 * (size_t(x) + sN * (size_t(y) + sN * size_t(z))); };
         const float* p000 = d + idx(x0, y0, z0); const float* p100 = d + idx(x1, y0, z0);
@@ -141,11 +155,9 @@ struct DenseSampler1 {
     int N;
     void operator()(const float q[3], float out[4]) const
     {
-        const float fx = std::floor(q[0]), fy = std::floor(q[1]), fz = std::floor(q[2]);
-        const float ux = q[0] - fx, uy = q[1] - fy, uz = q[2] - fz;
-        const int x0 = std::min(std::max(int(fx), 0), N - 1), x1 = std::min(x0 + 1, N - 1);
-        const int y0 = std::min(std::max(int(fy), 0), N - 1), y1 = std::min(y0 + 1, N - 1);
-        const int z0 = std::min(std::max(int(fz), 0), N - 1), z1 = std::min(z0 + 1, N - 1);
+        const DenseCorners k(q, N);
+        const int x0 = k.x0, x1 = k.x1, y0 = k.y0, y1 = k.y1, z0 = k.z0, z1 = k.z1;
+        const float ux = k.ux, uy = k.uy, uz = k.uz;
         const size_t sN = size_t(N);
         auto at = [&](int x, int y, int z) { return d[size_t(x) + sN * (size_t(y) + sN * size_t(z))]; };
         const float a00 = at(x0, y0, z0) + ux * (at(x1, y0, z0) - at(x0, y0, z0));

@@ -6,6 +6,7 @@
 #include "pyre/openvdb/grid_io.hpp"
 #include "pyre/render/marcher.hpp"
 #include "medium/sparse_lattice.hpp"
+#include "support/render_fixtures.hpp"
 #include "support/scratch_dir.hpp"
 
 #include <catch2/catch.hpp>
@@ -21,33 +22,23 @@ using namespace pyre;
 
 namespace {
 
-// A lattice of nx × ny × nz voxels, 4 channels, holding `blobs` balls of smooth values
-// and zero elsewhere.
+// A lattice of nx × ny × nz voxels, 4 channels, holding balls {x, y, z, r} (voxels) of
+// smooth values and zero elsewhere.
 DenseLattice blob_lattice(int nx, int ny, int nz, const std::vector<std::array<double, 4>>& blobs, double h = 0.01,
                           Vec3 origin = Vec3(0.3, -0.2, 0.1)) {
-    DenseLattice L;
-    L.nx = nx;
-    L.ny = ny;
-    L.nz = nz;
-    L.channel_count = 4;
-    L.voxel_size_m = h;
-    L.world_origin = origin;
-    L.data.assign(std::size_t(nx) * ny * nz * 4, 0.0f);
-    for (int z = 0; z < nz; ++z)
-        for (int y = 0; y < ny; ++y)
-            for (int x = 0; x < nx; ++x) {
-                float* v = L.data.data() + L.voxel_index(x, y, z) * 4;
-                for (const auto& b : blobs) {
-                    const double r2 = (x - b[0]) * (x - b[0]) + (y - b[1]) * (y - b[1]) + (z - b[2]) * (z - b[2]);
-                    if (r2 > b[3] * b[3]) continue;
-                    const double w = 1.0 - r2 / (b[3] * b[3]);
-                    v[0] += float(40.0 * w);
-                    v[1] += float(3.0 * w * w);
-                    v[2] += float(2.0 * w);
-                    v[3] += float(0.5 + 0.5 * std::sin(0.3 * x + 0.2 * y));
-                }
-            }
-    return L;
+    return test::make_lattice(nx, ny, nz, h, origin, [&](int x, int y, int z) {
+        test::Voxel v{0.0f, 0.0f, 0.0f, 0.0f};
+        for (const auto& b : blobs) {
+            const double r2 = (x - b[0]) * (x - b[0]) + (y - b[1]) * (y - b[1]) + (z - b[2]) * (z - b[2]);
+            if (r2 > b[3] * b[3]) continue;
+            const double w = 1.0 - r2 / (b[3] * b[3]);
+            v.sigma_a += float(40.0 * w);
+            v.r += float(3.0 * w * w);
+            v.g += float(2.0 * w);
+            v.b += float(0.5 + 0.5 * std::sin(0.3 * x + 0.2 * y));
+        }
+        return v;
+    });
 }
 
 std::vector<std::string> rgb_names() { return {"sigma_a", "emission.r", "emission.g", "emission.b"}; }
