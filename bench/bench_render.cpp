@@ -190,11 +190,15 @@ Measured measure_in_child(const std::string& self, const std::string& file, int 
 }
 
 // A sparse volume of balls (density and baked-looking emission, smooth inside each
-// ball, zero outside), h = 1/256 m. Returns the active voxel count.
+// ball, zero outside), h = 1/256 m. Returns its active voxels, and the leaves and
+// memory of the two grids' OpenVDB trees (what a renderer holding the trees holds).
 struct Puff {
     int x, y, z, r;
 };
-std::uint64_t write_puffs(const std::string& path, const std::vector<Puff>& puffs, bool fill_box = false,
+struct Written {
+    std::uint64_t active = 0, leaves = 0, tree_bytes = 0;
+};
+Written write_puffs(const std::string& path, const std::vector<Puff>& puffs, bool fill_box = false,
                           int box = 0) {
     auto density = openvdb::FloatGrid::create(0.0f);
     density->setName("density");
@@ -242,7 +246,8 @@ std::uint64_t write_puffs(const std::string& path, const std::vector<Puff>& puff
     openvdb::MetaMap meta;
     meta.insertMeta("pyre:sigma_a_per_density", openvdb::FloatMetadata(1.0f));
     write_vdb_atomic(path, {density, emission}, meta);
-    return density->activeVoxelCount();
+    return {density->activeVoxelCount(), density->tree().leafCount(),
+            density->memUsage() + emission->memUsage()};
 }
 
 // Puffs of radius r on a jittered lattice over an nx × ny × nz box until about
@@ -424,27 +429,27 @@ int main(int argc, char** argv) {
     const int msize = 256;
     std::printf("\nsparse scale curve (%dx%d, default camera; peak RSS = the process's VmHWM, median of 3):\n", msize,
                 msize);
-    std::printf("%-34s %12s %9s %9s %10s %11s %11s %8s\n", "case", "active vox", "load s", "render s", "M samp/s",
-                "peak MiB", "stored MiB", "layout");
-    const auto row = [&](const std::string& name, std::uint64_t active, const Measured& m) {
-        std::printf("%-34s %12llu %9.3f %9.3f %10.1f %11.1f %11.1f %8s\n", name.c_str(),
-                    static_cast<unsigned long long>(active), m.load_s, m.render_s, m.samples / m.render_s / 1e6,
-                    m.peak_bytes / 1048576.0, m.stored_bytes / 1048576.0, m.layout.c_str());
+    std::printf("%-34s %12s %9s %9s %10s %11s %11s %11s %8s\n", "case", "active vox", "load s", "render s",
+                "M samp/s", "peak MiB", "stored MiB", "VDB trees", "layout");
+    const auto row = [&](const std::string& name, const Written& w, const Measured& m) {
+        std::printf("%-34s %12llu %9.3f %9.3f %10.1f %11.1f %11.1f %11.1f %8s\n", name.c_str(),
+                    static_cast<unsigned long long>(w.active), m.load_s, m.render_s, m.samples / m.render_s / 1e6,
+                    m.peak_bytes / 1048576.0, m.stored_bytes / 1048576.0, w.tree_bytes / 1048576.0, m.layout.c_str());
     };
     std::vector<Measured> boxes;
     for (const int side : {256, 1024, 4096}) {
         const std::string file = (work / ("two_blobs_" + std::to_string(side) + ".vdb")).string();
-        const std::uint64_t active = write_puffs(file, {{16, 16, 16, 16}, {side - 17, side - 17, side - 17, 16}});
+        const Written active = write_puffs(file, {{16, 16, 16, 16}, {side - 17, side - 17, side - 17, 16}});
         boxes.push_back(measure_in_child(self, file, msize, msize, "auto", 3));
         row("two blobs, box " + std::to_string(side) + "^3", active, boxes.back());
     }
     std::printf("  peak memory 1024^3 / 256^3: %.2fx, 4096^3 / 256^3: %.2fx (flat: within 1.2x)\n",
                 boxes[1].peak_bytes / boxes[0].peak_bytes, boxes[2].peak_bytes / boxes[0].peak_bytes);
-    std::vector<std::pair<std::uint64_t, Measured>> fractions;
+    std::vector<std::pair<Written, Measured>> fractions;
     const int nb = fraction_box;
     for (const double f : {0.01, 0.10, 1.0}) {
         const std::string file = (work / ("fraction_" + std::to_string(int(100 * f)) + ".vdb")).string();
-        const std::uint64_t active =
+        const Written active =
             f < 1.0 ? write_puffs(file, puffs_filling(nb, nb, nb, f, 12, 7)) : write_puffs(file, {}, true, nb);
         fractions.push_back({active, measure_in_child(self, file, msize, msize, "sparse", 3)});
         char name[64];
@@ -454,10 +459,11 @@ int main(int argc, char** argv) {
     {
         const auto& a = fractions[1];
         const auto& b = fractions[2];
-        const double active_ratio = double(b.first) / double(a.first);
-        std::printf("  10 %% -> 100 %%: active voxels x%.2f, stored memory x%.2f, peak memory x%.2f, load time x%.2f "
-                    "(proportional: within +-30 %% of the active ratio)\n",
-                    active_ratio, b.second.stored_bytes / a.second.stored_bytes,
+        const double active_ratio = double(b.first.active) / double(a.first.active);
+        std::printf("  10 %% -> 100 %%: active voxels x%.2f, leaves x%.2f, OpenVDB trees x%.2f; pyre: stored memory "
+                    "x%.2f, peak memory x%.2f, load time x%.2f (proportional: within +-30 %% of the active ratio)\n",
+                    active_ratio, double(b.first.leaves) / double(a.first.leaves),
+                    double(b.first.tree_bytes) / double(a.first.tree_bytes), b.second.stored_bytes / a.second.stored_bytes,
                     b.second.peak_bytes / a.second.peak_bytes, b.second.load_s / a.second.load_s);
     }
 
@@ -466,10 +472,10 @@ int main(int argc, char** argv) {
         const int px = production[0], py = production[1], pz = production[2];
         const std::string file = (work / "production.vdb").string();
         const double tw = now_s();
-        const std::uint64_t active = write_puffs(file, puffs_filling(px, py, pz, 0.03, 24, 11));
+        const Written active = write_puffs(file, puffs_filling(px, py, pz, 0.03, 24, 11));
         std::printf("\nproduction-sized volume: %dx%dx%d voxels, %llu active (%.1f %%), written in %.0f s\n", px, py,
-                    pz, static_cast<unsigned long long>(active), 100.0 * double(active) / (double(px) * py * pz),
-                    now_s() - tw);
+                    pz, static_cast<unsigned long long>(active.active),
+                    100.0 * double(active.active) / (double(px) * py * pz), now_s() - tw);
         const Measured m = measure_in_child(self, file, 1920, 1080, "auto", 1);
         row("pyre render 1920x1080", active, m);
         // vdb_render with the same camera (its own default framing differs).

@@ -169,8 +169,11 @@ struct Ball {
     openvdb::Coord c;
     int r;
 };
+// With `tiles`: also a constant tile one level above the leaves (16³ at (64, 0, 0)) in
+// density and emission, and an inactive leaf value inside the first ball (the samplers
+// read inactive values too).
 std::string write_balls(const std::string& dir, const std::string& name, const std::vector<Ball>& balls,
-                        double h = 0.01) {
+                        double h = 0.01, bool tiles = false) {
     auto density = openvdb::FloatGrid::create(0.0f);
     density->setName("density");
     auto temperature = openvdb::FloatGrid::create(300.0f);
@@ -194,6 +197,13 @@ std::string write_balls(const std::string& dir, const std::string& name, const s
                     t.setValue(p, float(900.0 + 1100.0 * w));
                     e.setValue(p, openvdb::Vec3s(float(4.0 * w * w), float(2.0 * w), float(0.3 + 0.2 * std::cos(0.3 * y))));
                 }
+    if (tiles) {
+        const openvdb::CoordBBox tile(openvdb::Coord(64, 0, 0), openvdb::Coord(79, 15, 15));
+        density->tree().fill(tile, 0.75f);
+        emission->tree().fill(tile, openvdb::Vec3s(0.125f, 0.25f, 0.5f));
+        temperature->tree().fill(tile, 1200.0f);
+        d.setValueOff(balls.front().c.offsetBy(1, 2, 0), 7.0f);
+    }
     const std::string path = dir + "/" + name + ".vdb";
     write_vdb_atomic(path, {density, temperature, emission}, openvdb::MetaMap());
     return path;
@@ -211,10 +221,14 @@ MediumOptions with_layout(MediumLayout layout, MediumMode mode = MediumMode::Rgb
 TEST_CASE("a file read into either layout holds the same voxels and samples", "[medium][sparse]") {
     initialize_vdb();
     const std::string dir = test::scratch_dir("sparse_same").string();
-    // Balls across leaf, brick-block (64) and node (128) boundaries, at negative indices.
-    const std::string path = write_balls(dir, "balls", {{{-70, 3, -9}, 11}, {{60, 40, 120}, 9}, {{127, -64, 5}, 6}});
+    // Balls across leaf, brick-block (64) and node (128) boundaries, at negative indices;
+    // then the same with a tile and an inactive value.
+    const std::string plain = write_balls(dir, "balls", {{{-70, 3, -9}, 11}, {{60, 40, 120}, 9}, {{127, -64, 5}, 6}});
+    const std::string tiled =
+        write_balls(dir, "tiled", {{{-70, 3, -9}, 11}, {{60, 40, 120}, 9}, {{127, -64, 5}, 6}}, 0.01, true);
+    for (const std::string& path : {plain, tiled})
     for (const MediumMode mode : {MediumMode::Rgb, MediumMode::Spectral}) {
-        INFO((mode == MediumMode::Rgb ? "rgb" : "spectral from temperature"));
+        INFO(path << ", " << (mode == MediumMode::Rgb ? "rgb" : "spectral from temperature"));
         const GridMedium dense = GridMedium::load(path, with_layout(MediumLayout::Dense, mode));
         const GridMedium sparse = GridMedium::load(path, with_layout(MediumLayout::Sparse, mode));
         REQUIRE(sparse.layout() == MediumLayout::Sparse);
@@ -323,4 +337,47 @@ TEST_CASE("a medium whose box would need a terabyte dense renders each part as i
         total += double(L_near[0]);
     }
     CHECK(total > 0.0);
+}
+
+TEST_CASE("a file with a grid on another lattice is read sparse through dense blocks, the same voxels",
+          "[medium][sparse]") {
+    initialize_vdb();
+    const std::string dir = test::scratch_dir("sparse_resampled").string();
+    // Emission (the reference) on 1 cm voxels, density on 2 cm voxels offset by a
+    // quarter voxel: the density is resampled, so the load fills dense blocks.
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    emission->setTransform(openvdb::math::Transform::createLinearTransform(0.01));
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    auto xf = openvdb::math::Transform::createLinearTransform(0.02);
+    xf->postTranslate(openvdb::Vec3d(0.005, 0.0, -0.005));
+    density->setTransform(xf);
+    auto e = emission->getAccessor();
+    auto d = density->getAccessor();
+    for (const openvdb::Coord c : {openvdb::Coord(0, 0, 0), openvdb::Coord(150, 20, 90)})
+        for (int z = -10; z <= 10; ++z)
+            for (int y = -10; y <= 10; ++y)
+                for (int x = -10; x <= 10; ++x) {
+                    const double w = 1.0 - (x * x + y * y + z * z) / 100.0;
+                    if (w <= 0.0) continue;
+                    e.setValue(c.offsetBy(x, y, z), openvdb::Vec3s(float(w), float(0.5 * w), 0.25f));
+                    d.setValue(openvdb::Coord((c.x() + x) / 2, (c.y() + y) / 2, (c.z() + z) / 2), float(3.0 * w));
+                }
+    const std::string path = dir + "/resampled.vdb";
+    write_vdb_atomic(path, {emission, density}, openvdb::MetaMap());
+    const GridMedium dense = GridMedium::load(path, with_layout(MediumLayout::Dense));
+    const GridMedium sparse = GridMedium::load(path, with_layout(MediumLayout::Sparse));
+    REQUIRE(sparse.layout() == MediumLayout::Sparse);
+    long nonzero = 0;
+    dense.for_each_voxel([&](int x, int y, int z, const float* v) {
+        if (v[0] == 0.0f && v[1] == 0.0f && v[2] == 0.0f && v[3] == 0.0f) return;
+        ++nonzero;
+        if (!same_bits(v, sparse.sparse_lattice()->voxel(x, y, z), 4))
+            REQUIRE(same_bits(v, sparse.sparse_lattice()->voxel(x, y, z), 4));
+    });
+    CHECK(nonzero > 4000);
+    sparse.for_each_voxel([&](int x, int y, int z, const float* v) {
+        if (!same_bits(v, dense.lattice().voxel(x, y, z), 4)) REQUIRE(same_bits(v, dense.lattice().voxel(x, y, z), 4));
+    });
 }

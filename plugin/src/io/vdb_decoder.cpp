@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 
 namespace pyre::detail {
 
@@ -343,6 +344,128 @@ void fill_tree(const VdbTree& tree, const LeafIndex& index, const DenseTarget& t
     if (!error.empty()) throw std::runtime_error(error);
 }
 
+// The windows of VdbDecoder::fill_windows: cubes of `side` index points at `origins`
+// (multiples of 8), each clipped to `clip`; window w's points at
+// dst[(w·side³ + (z·side + y)·side + x)·stride + offset].
+struct WindowTargets {
+    const std::vector<std::array<int, 3>>& origins;
+    int side;
+    VdbIndexBox clip;
+    float* dst;
+    std::size_t stride, offset;
+    float scale;
+    std::vector<std::pair<std::array<int, 3>, std::uint32_t>> by_origin;  // (z, y, x) order
+
+    WindowTargets(const std::vector<std::array<int, 3>>& o, int side_, const VdbIndexBox& clip_, float* dst_,
+                  std::size_t stride_, std::size_t offset_, float scale_)
+        : origins(o), side(side_), clip(clip_), dst(dst_), stride(stride_), offset(offset_), scale(scale_) {
+        by_origin.reserve(o.size());
+        for (std::size_t i = 0; i < o.size(); ++i) by_origin.push_back({{o[i][2], o[i][1], o[i][0]}, std::uint32_t(i)});
+        std::sort(by_origin.begin(), by_origin.end());
+    }
+    long find(const std::array<int, 3>& origin) const {
+        const std::array<int, 3> key{origin[2], origin[1], origin[0]};
+        const auto it = std::lower_bound(by_origin.begin(), by_origin.end(), key,
+                                         [](const auto& e, const std::array<int, 3>& k) { return e.first < k; });
+        return it != by_origin.end() && it->first == key ? long(it->second) : -1;
+    }
+    // Window w as a dense target whose box is the window clipped to `clip` (false when
+    // they do not meet); the points outside stay unwritten.
+    bool target(std::size_t w, DenseTarget& t) const {
+        const std::size_t cube = std::size_t(side) * side * side;
+        t = DenseTarget{origins[w], {side, side, side}, dst + w * cube * stride, stride, offset, scale};
+        for (int a = 0; a < 3; ++a)
+            if (std::int64_t(origins[w][a]) + side - 1 < clip.min[a] || origins[w][a] > clip.max[a]) return false;
+        return true;
+    }
+    // The part of the cube [origin, origin + dim) inside window w and the clip box, in
+    // window-local coordinates.
+    bool clip_cube(const DenseTarget& t, const std::array<int, 3>& origin, std::int64_t dim,
+                   std::array<std::int64_t, 3>& b0, std::array<std::int64_t, 3>& b1) const {
+        for (int k = 0; k < 3; ++k) {
+            const std::int64_t lo = std::max<std::int64_t>({origin[k], t.lo[k], clip.min[k]});
+            const std::int64_t hi =
+                std::min<std::int64_t>({std::int64_t(origin[k]) + dim, std::int64_t(t.lo[k]) + t.n[k],
+                                        std::int64_t(clip.max[k]) + 1});
+            b0[k] = lo - t.lo[k];
+            b1[k] = hi - t.lo[k];
+            if (b0[k] >= b1[k]) return false;
+        }
+        return true;
+    }
+};
+
+template <int NC>
+void fill_windows_tree(const VdbTree& tree, const LeafIndex& index, const WindowTargets& w, const std::string& grid,
+                       int fd) {
+    std::array<std::int64_t, 3> b0{}, b1{};
+    const auto& bg = tree.coding.background;
+    const auto is_background = [&](const std::array<float, 3>& v) {
+        return std::memcmp(v.data(), bg.data(), sizeof(float) * NC) == 0;
+    };
+    const long windows = long(w.origins.size());
+    DenseTarget t{};
+    // As fill_tree: the background, then the tiles, then the leaves.
+    if (!is_background({0.0f, 0.0f, 0.0f}))
+        for (long i = 0; i < windows; ++i)
+            if (w.target(std::size_t(i), t) && w.clip_cube(t, t.lo, w.side, b0, b1)) fill_box<NC>(t, b0, b1, bg);
+    for (const VdbTile& tile : tree.tiles) {
+        if (is_background(tile.value)) continue;
+        for (long i = 0; i < windows; ++i)
+            if (w.target(std::size_t(i), t) && w.clip_cube(t, tile.origin, std::int64_t(1) << tile.log2_dim, b0, b1))
+                fill_box<NC>(t, b0, b1, tile.value);
+    }
+    // The leaves meeting a window: a window at o (a multiple of 8, side 9) meets the
+    // leaves at o + {0, 8} per axis.
+    std::vector<std::uint32_t> hits;
+    for (const auto& o : w.origins)
+        for (int k = 0; k < 8; ++k) {
+            const long leaf = index.find({o[0] + ((k & 1) ? 8 : 0), o[1] + ((k & 2) ? 8 : 0), o[2] + ((k & 4) ? 8 : 0)});
+            if (leaf >= 0) hits.push_back(std::uint32_t(leaf));
+        }
+    std::sort(hits.begin(), hits.end());
+    hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
+    const std::string where = "grid '" + grid + "' leaf buffers";
+    std::string error;
+    constexpr std::size_t leaves_per_task = 16;
+    const long tasks = static_cast<long>((hits.size() + leaves_per_task - 1) / leaves_per_task);
+#pragma omp parallel
+    {
+        FileWindow file(fd, 0);
+        VdbScratch scratch;
+        std::vector<float> values(512 * NC);
+        std::array<std::int64_t, 3> c0{}, c1{};
+        DenseTarget target{};
+#pragma omp for schedule(dynamic, 1)
+        for (long k = 0; k < tasks; ++k) {
+            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
+            const std::size_t i1 = std::min(hits.size(), i0 + leaves_per_task);
+            const VdbLeaf& last = tree.leaves[hits[i1 - 1]];
+            file.set_limit(last.buffer_pos + last.buffer_size);
+            try {
+                for (std::size_t i = i0; i < i1; ++i) {
+                    const VdbLeaf& leaf = tree.leaves[hits[i]];
+                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size, tree.coding,
+                                    leaf, values.data(), scratch, where);
+                    // Each window point lies in one leaf: no two leaves write the same point.
+                    for (int n = 0; n < 8; ++n) {
+                        const long win = w.find({leaf.origin[0] - ((n & 1) ? 8 : 0), leaf.origin[1] - ((n & 2) ? 8 : 0),
+                                                 leaf.origin[2] - ((n & 4) ? 8 : 0)});
+                        if (win < 0 || !w.target(std::size_t(win), target) ||
+                            !w.clip_cube(target, leaf.origin, 8, c0, c1))
+                            continue;
+                        write_leaf<NC>(target, leaf, values.data(), c0, c1);
+                    }
+                }
+            } catch (const std::exception& e) {
+#pragma omp critical(pyre_vdb_fill_error)
+                if (error.empty()) error = e.what();
+            }
+        }
+    }
+    if (!error.empty()) throw std::runtime_error(error);
+}
+
 }  // namespace
 
 // A grid's tree: its topology parsed, its leaf buffers located. Positions are the
@@ -609,6 +732,21 @@ void VdbDecoder::fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array
         fill_tree<1>(parsed.tree, *parsed.leaf_index, t, grid.name, impl_->file.fd());
     else
         fill_tree<3>(parsed.tree, *parsed.leaf_index, t, grid.name, impl_->file.fd());
+}
+
+void VdbDecoder::fill_windows(const VdbGridInfo& grid, const std::vector<std::array<int, 3>>& origins, int side,
+                              const VdbIndexBox& clip, float* dst, std::size_t stride, std::size_t offset,
+                              float scale) const {
+    for (const auto& o : origins)
+        if ((o[0] & 7) || (o[1] & 7) || (o[2] & 7))
+            throw std::invalid_argument("fill_windows: window origins must be multiples of 8");
+    if (side != 9) throw std::invalid_argument("fill_windows: windows are 9 index points a side");
+    const ParsedGrid& parsed = impl_->tree(grid);
+    const WindowTargets w(origins, side, clip, dst, stride, offset, scale);
+    if (parsed.tree.coding.components == 1)
+        fill_windows_tree<1>(parsed.tree, *parsed.leaf_index, w, grid.name, impl_->file.fd());
+    else
+        fill_windows_tree<3>(parsed.tree, *parsed.leaf_index, w, grid.name, impl_->file.fd());
 }
 
 std::array<float, 3> VdbDecoder::background(const VdbGridInfo& grid) const {

@@ -114,6 +114,15 @@ class VdbDecoder {
     void fill(const VdbGridInfo& grid, std::array<int, 3> lo, std::array<int, 3> n, float* dst,
               std::size_t stride, std::size_t offset, float scale) const;
 
+    // The values fill writes, at the index points o + (x, y, z), 0 <= x, y, z < side, of
+    // each window origin o in `origins` (multiples of 8; side 9: a brick and the first
+    // layer of its +x, +y, +z neighbours), written as
+    // dst[((w·side + z)·side + y)·side + x)·stride + offset + c] for window w; points
+    // outside `clip` are not written, nor (where the background is +0) points outside
+    // every node. Decodes each leaf the windows meet once, in parallel.
+    void fill_windows(const VdbGridInfo& grid, const std::vector<std::array<int, 3>>& origins, int side,
+                      const VdbIndexBox& clip, float* dst, std::size_t stride, std::size_t offset, float scale) const;
+
     // Index boxes outside which the tree holds its background: each leaf's 8³ and each
     // tile whose value is not the background. Parses the topology on first use, and
     // throws as active_box does.

@@ -162,10 +162,9 @@ std::string require_grid(const detail::MediumSource& source, const std::string& 
 // Throws Error(Numerical) naming the file, the grid, how many voxels hold a non-finite
 // (or, when `non_negative`, negative) value among channels [offset, offset + width) and
 // where the first one lies, so that a bad value is never rendered as a NaN pixel.
-void require_valid_values(const std::string& path, const std::string& grid, const DenseLattice& L,
-                          const float* values, std::size_t stride, std::size_t offset, int width,
-                          bool non_negative) {
-    const long n = long(L.nx) * long(L.ny) * long(L.nz);
+void require_valid_values(const std::string& path, const std::string& grid, long n,
+                          const std::function<Vec3(long)>& position, const float* values, std::size_t stride,
+                          std::size_t offset, int width, bool non_negative) {
     long bad = 0, first = n;
 #pragma omp parallel for schedule(static) reduction(+ : bad) reduction(min : first)
     for (long v = 0; v < n; ++v) {
@@ -178,8 +177,7 @@ void require_valid_values(const std::string& path, const std::string& grid, cons
         }
     }
     if (bad == 0) return;
-    const long i = first % L.nx, j = (first / L.nx) % L.ny, k = first / (long(L.nx) * L.ny);
-    const Vec3 at = L.world_origin + Vec3{double(i), double(j), double(k)} * L.voxel_size_m;
+    const Vec3 at = position(first);
     char where[160];
     std::snprintf(where, sizeof where, "first at (%.6g, %.6g, %.6g) m", at.x, at.y, at.z);
     throw Error(ErrorKind::Numerical, path + ": grid '" + grid + "' holds " + std::to_string(bad) + " " +
@@ -344,10 +342,31 @@ std::uint64_t check_load_memory(const detail::MediumSource& source, const GridCh
 
 // The fills of the lattice's channels (channel 0 sigma_a, then emission RGB or the
 // bands), each grid checked as it lands.
+// Where a LatticeFill's voxels come from: a grid's values into the voxels
+// (MediumSource::fill over a box, or fill_windows over bricks), and each voxel's world
+// position (for the messages).
+struct FillTarget {
+    std::function<void(const std::string& grid, float* dst, std::size_t stride, std::size_t offset, float scale)> fill;
+    std::function<Vec3(long voxel)> position;
+};
+
+// The target of a dense box of L's shape placed at `frame`.
+FillTarget box_target(const detail::MediumSource& source, const detail::LatticePlacement& frame, const DenseLattice& L) {
+    return {[&source, &frame](const std::string& grid, float* dst, std::size_t stride, std::size_t offset, float scale) {
+                source.fill(grid, frame, dst, stride, offset, scale);
+            },
+            [&L](long v) {
+                const long i = v % L.nx, j = (v / L.nx) % L.ny, k = v / (long(L.nx) * L.ny);
+                return L.world_origin + Vec3{double(i), double(j), double(k)} * L.voxel_size_m;
+            }};
+}
+
 class LatticeFill {
 public:
-    LatticeFill(const detail::MediumSource& source, const detail::LatticePlacement& frame, DenseLattice& L)
-        : source_(source), frame_(frame), L_(L), nc_(static_cast<std::size_t>(L.channel_count)),
+    // L's voxels (channel_count floats each) are the target's; only their count matters
+    // (nx·ny·nz).
+    LatticeFill(const detail::MediumSource& source, FillTarget target, DenseLattice& L)
+        : source_(source), target_(std::move(target)), L_(L), nc_(static_cast<std::size_t>(L.channel_count)),
           n_(long(L.nx) * long(L.ny) * long(L.nz)) {}
 
     // sigma_a = density x k into channel 0. The density is checked before k scales it:
@@ -355,7 +374,7 @@ public:
     // a negative sigma_a.
     void absorption(const std::string& density, double sigma_a_per_density) {
         float* data = L_.data.data();
-        source_.fill(density, frame_, data, nc_, 0, 1.0f);
+        target_.fill(density, data, nc_, 0, 1.0f);
         check(density, data, nc_, 0, 1, /*non_negative=*/true);
         const float k = static_cast<float>(sigma_a_per_density);
         const long n = n_;
@@ -376,14 +395,14 @@ public:
     }
     // Emission RGB into channels 1-3 (wide-gamut RGB may be < 0).
     void emission(const std::string& grid) {
-        source_.fill(grid, frame_, L_.data.data(), nc_, 1, 1.0f);
+        target_.fill(grid, L_.data.data(), nc_, 1, 1.0f);
         check(grid, L_.data.data(), nc_, 1, 3, /*non_negative=*/false);
     }
     // The chemiluminescence resampled onto the lattice, three floats per voxel.
     LatticeData core(const std::string& grid) {
         LatticeData rgb;
         allocate_zeroed(rgb, static_cast<std::size_t>(n_) * 3);
-        source_.fill(grid, frame_, rgb.data(), 3, 0, 1.0f);
+        target_.fill(grid, rgb.data(), 3, 0, 1.0f);
         check(grid, rgb.data(), 3, 0, 3, /*non_negative=*/false);
         return rgb;
     }
@@ -399,7 +418,7 @@ public:
     }
     // Band grid b into channel 1 + b.
     void band(const std::string& grid, std::size_t b) {
-        source_.fill(grid, frame_, L_.data.data(), nc_, 1 + b, 1.0f);
+        target_.fill(grid, L_.data.data(), nc_, 1 + b, 1.0f);
         check(grid, L_.data.data(), nc_, 1 + b, 1, /*non_negative=*/true);
     }
     // Spectral mode from temperature: Kirchhoff's sigma_a B_lambda(T) per band x `scale`,
@@ -409,7 +428,7 @@ public:
                                    const SpectralBands& bands, const std::string& core, const LatticeData& core_rgb) {
         LatticeData T;
         allocate_zeroed(T, static_cast<std::size_t>(n_));
-        source_.fill(grid, frame_, T.data(), 1, 0, kelvin_per_unit);
+        target_.fill(grid, T.data(), 1, 0, kelvin_per_unit);
         check(grid, T.data(), 1, 0, 1, /*non_negative=*/true);
         detail::emission_from_temperature(band_table(bands), T.data(), n_, static_cast<float>(scale), bands.count,
                                           L_.data.data(), nc_);
@@ -424,10 +443,10 @@ public:
 private:
     void check(const std::string& grid, const float* values, std::size_t stride, std::size_t offset, int width,
                bool non_negative) const {
-        require_valid_values(source_.path(), grid, L_, values, stride, offset, width, non_negative);
+        require_valid_values(source_.path(), grid, n_, target_.position, values, stride, offset, width, non_negative);
     }
     const detail::MediumSource& source_;
-    const detail::LatticePlacement& frame_;
+    FillTarget target_;
     DenseLattice& L_;
     std::size_t nc_;
     long n_;
@@ -444,9 +463,9 @@ struct ChannelRecipe {
 // The channels of the voxels of `frame` (the whole box, or one block of it) into `L`
 // (zeroed, the frame's size): σa from the density, then the emission (rgb, with the
 // chemiluminescence added), the band grids, or the emission from temperature.
-void fill_channels(const detail::MediumSource& source, const detail::LatticePlacement& frame, const GridChoice& grids,
+void fill_channels(const detail::MediumSource& source, FillTarget target, const GridChoice& grids,
                    const ChannelRecipe& recipe, DenseLattice& L) {
-    LatticeFill fill(source, frame, L);
+    LatticeFill fill(source, std::move(target), L);
     if (!grids.density.empty()) fill.absorption(grids.density, recipe.sigma_a_per_density);
     if (!grids.emission.empty()) fill.emission(grids.emission);
     LatticeData core_rgb;
@@ -458,8 +477,11 @@ void fill_channels(const detail::MediumSource& source, const detail::LatticePlac
                                        grids.core, core_rgb);
 }
 
-// The sparse layout's load: the blocks of the box that can hold a non-zero voxel (from
-// the grids' nodes), each filled densely by fill_channels and cut into bricks.
+// The sparse layout's load. Every brick the grids' nodes can reach is a candidate;
+// where every grid lies on the reference lattice the candidates' windows (9³ voxels
+// each) are filled straight from the decoded leaves, a batch at a time, by the same
+// channel fills as the dense lattice; else the box's 64³ blocks that hold candidates
+// are filled densely and cut. Either way a brick is kept when a voxel is non-zero.
 class SparseLoad {
 public:
     SparseLoad(const detail::MediumSource& source, const GridChoice& grids, const LatticeExtent& extent,
@@ -469,8 +491,8 @@ public:
                    extent.frame.box.min) {
         // Emission from temperature is zero wherever σa is: the temperature's nodes do not
         // place bricks.
-        std::vector<detail::VdbIndexBox> boxes;
         for (const std::string& grid : grids.read()) {
+            windows_ = windows_ && source.fills_windows(grid, extent.frame);
             if (grid == grids.temperature) continue;
             for (detail::VdbIndexBox b : source.node_boxes(grid, extent.frame)) {
                 for (int a = 0; a < 3; ++a) {
@@ -478,38 +500,41 @@ public:
                     b.max[a] = int(std::min<std::int64_t>(std::int64_t(b.max[a]) - extent.frame.box.min[a],
                                                           extent.n[a] - 1));
                 }
-                boxes.push_back(b);
+                boxes_.push_back(b);
             }
         }
         try {
-            blocks_ = builder_.blocks_covering(boxes);
-            bricks_ = builder_.brick_bound(boxes);
+            // 2²⁶ bricks (780 GB in rgb): beyond any machine, refused by the memory check.
+            bricks_ = builder_.candidate_bricks(boxes_, std::uint64_t(1) << 26);
+            if (!windows_) blocks_ = builder_.blocks_covering(boxes_);
         } catch (const std::length_error&) {
             too_large_ = true;
         }
     }
 
-    // The most the bricks can take (every brick of every block stored).
+    // The most the bricks can take (every candidate stored, and the zero brick).
     double brick_bytes_bound() const {
         if (too_large_) return 1.0e30;
-        return double(bricks_) * detail::SparseLattice::stored_voxels *
-               box_.channel_count * sizeof(float);
+        return double(bricks_.size() + 1) * detail::SparseLattice::stored_voxels * box_.channel_count * sizeof(float);
     }
 
-    // The load's peak: the bricks' bound, one block's channels and temporaries (the
-    // chemiluminescence's RGB, a temperature grid) and the largest decoded block of a
-    // resampled grid. Throws InputFile naming `lattice` when it exceeds the limit.
+    // The load's peak: the bricks' bound, one batch (or block) of channels and
+    // temporaries (the chemiluminescence's RGB, a temperature grid), the largest decoded
+    // block of a resampled grid, the candidates and the nodes. Throws InputFile naming
+    // `lattice` when it exceeds the limit.
     std::uint64_t check_memory(const MediumOptions& options, const std::string& lattice) const {
-        const double block_voxels = std::pow(double(detail::SparseLatticeBuilder::block_voxels + 1), 3);
         const double floats_per_voxel =
             box_.channel_count + (grids_.core.empty() ? 0 : 3) + (grids_.temperature.empty() ? 0 : 1);
-        const double nodes = double(blocks_.size()) * sizeof(detail::SparseLattice::Node);
+        const double batch_voxels = windows_ ? double(batch_bricks()) * detail::SparseLattice::stored_voxels
+                                             : std::pow(double(detail::SparseLatticeBuilder::block_voxels + 1), 3);
+        const double nodes = double(bricks_.size()) / detail::SparseLattice::node_slots * 8.0 *
+                                 sizeof(detail::SparseLattice::Node) + sizeof(detail::SparseLattice::Node);
         std::uint64_t scratch_bytes = 0;
         if (!blocks_.empty())
             for (const auto& grid : grids_.read())
                 scratch_bytes = std::max(scratch_bytes, source_.fill_scratch_bytes(grid, block_frame(blocks_.front())));
-        const double bytes = brick_bytes_bound() + nodes + block_voxels * floats_per_voxel * sizeof(float) +
-                             double(scratch_bytes);
+        const double bytes = brick_bytes_bound() + nodes + batch_voxels * floats_per_voxel * sizeof(float) +
+                             double(bricks_.size()) * 2 * sizeof(bricks_[0]) + double(scratch_bytes);
         if (bytes > 1.0e18) throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
         const auto peak = static_cast<std::uint64_t>(bytes);
         const MemoryLimit limit = options.memory_limit ? *options.memory_limit : MemoryLimit::of_this_process();
@@ -522,6 +547,57 @@ public:
     }
 
     std::shared_ptr<const detail::SparseLattice> build(const ChannelRecipe& recipe) {
+        if (windows_)
+            build_from_windows(recipe);
+        else
+            build_from_blocks(recipe);
+        return std::make_shared<const detail::SparseLattice>(builder_.finish());
+    }
+
+private:
+    // Candidates per batch: about 32 MiB of channels.
+    std::size_t batch_bricks() const {
+        const std::size_t per = std::size_t(detail::SparseLattice::stored_voxels) * std::size_t(box_.channel_count) *
+                                sizeof(float);
+        return std::max<std::size_t>(64, (std::size_t(32) << 20) / per);
+    }
+
+    void build_from_windows(const ChannelRecipe& recipe) {
+        constexpr int S = detail::SparseLattice::stored_side;
+        DenseLattice batch;
+        batch.channel_count = box_.channel_count;
+        batch.voxel_size_m = box_.voxel_size_m;
+        batch.ny = batch.nz = 1;
+        std::vector<std::array<int, 3>> bricks, origins, first_voxels;
+        const double h = box_.voxel_size_m;
+        for (std::size_t start = 0; start < bricks_.size(); start += batch_bricks()) {
+            const std::size_t end = std::min(bricks_.size(), start + batch_bricks());
+            bricks.assign(bricks_.begin() + long(start), bricks_.begin() + long(end));
+            origins.clear();
+            first_voxels.clear();
+            for (const auto& b : bricks) {
+                const std::array<int, 3> v = builder_.brick_first_voxel(b);
+                first_voxels.push_back(v);
+                origins.push_back({extent_.frame.box.min[0] + v[0], extent_.frame.box.min[1] + v[1],
+                                   extent_.frame.box.min[2] + v[2]});
+            }
+            batch.nx = int(bricks.size()) * detail::SparseLattice::stored_voxels;
+            zero(batch, std::size_t(batch.nx) * std::size_t(batch.channel_count));
+            FillTarget target{
+                [&](const std::string& grid, float* dst, std::size_t stride, std::size_t offset, float scale) {
+                    source_.fill_windows(grid, extent_.frame, origins, dst, stride, offset, scale);
+                },
+                [&](long v) {
+                    const auto& f = first_voxels[std::size_t(v / detail::SparseLattice::stored_voxels)];
+                    const long p = v % detail::SparseLattice::stored_voxels;
+                    return box_.world_origin + Vec3(f[0] + p % S, f[1] + (p / S) % S, f[2] + p / (S * S)) * h;
+                }};
+            fill_channels(source_, std::move(target), grids_, recipe, batch);
+            builder_.add_windows(bricks, batch.data.data());
+        }
+    }
+
+    void build_from_blocks(const ChannelRecipe& recipe) {
         DenseLattice block;
         block.channel_count = box_.channel_count;
         block.voxel_size_m = box_.voxel_size_m;
@@ -530,21 +606,25 @@ public:
             block.ny = b.n[1];
             block.nz = b.n[2];
             block.world_origin = box_.world_origin + Vec3(b.lo[0], b.lo[1], b.lo[2]) * box_.voxel_size_m;
-            const std::size_t n = std::size_t(b.n[0]) * std::size_t(b.n[1]) * std::size_t(b.n[2]) *
-                                  std::size_t(box_.channel_count);
-            if (block.data.size() != n) block.data.resize(n);  // uninitialised, zeroed next
-            float* p = block.data.data();
-            const long rows = long(b.n[1]) * b.n[2];
-            const std::size_t row = std::size_t(b.n[0]) * std::size_t(box_.channel_count);
-#pragma omp parallel for schedule(static)
-            for (long r = 0; r < rows; ++r) std::memset(p + std::size_t(r) * row, 0, row * sizeof(float));
-            fill_channels(source_, block_frame(b), grids_, recipe, block);
+            zero(block, std::size_t(b.n[0]) * std::size_t(b.n[1]) * std::size_t(b.n[2]) *
+                            std::size_t(box_.channel_count));
+            const detail::LatticePlacement frame = block_frame(b);
+            fill_channels(source_, box_target(source_, frame, block), grids_, recipe, block);
             builder_.add_block(b, block.data.data());
         }
-        return std::make_shared<const detail::SparseLattice>(builder_.finish());
     }
 
-private:
+    // L's data as n zeros (reused from batch to batch), zeroed on all cores.
+    static void zero(DenseLattice& L, std::size_t n) {
+        if (L.data.size() != n) L.data.resize(n);  // uninitialised
+        float* p = L.data.data();
+        constexpr long chunk = 1L << 16;
+        const long chunks = (long(n) + chunk - 1) / chunk;
+#pragma omp parallel for schedule(static)
+        for (long c = 0; c < chunks; ++c)
+            std::memset(p + c * chunk, 0, std::size_t(std::min(long(n), (c + 1) * chunk) - c * chunk) * sizeof(float));
+    }
+
     // The block's voxels as a placement in the reference grid's index space.
     detail::LatticePlacement block_frame(const detail::SparseLatticeBuilder::Block& b) const {
         detail::LatticePlacement f = extent_.frame;
@@ -561,8 +641,10 @@ private:
     const LatticeExtent& extent_;
     const DenseLattice& box_;
     detail::SparseLatticeBuilder builder_;
+    std::vector<detail::VdbIndexBox> boxes_;
+    std::vector<std::array<int, 3>> bricks_;  // the candidates
     std::vector<detail::SparseLatticeBuilder::Block> blocks_;
-    std::uint64_t bricks_ = 0;  // at most this many stored
+    bool windows_ = true;
     bool too_large_ = false;
 };
 
@@ -638,7 +720,7 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     }
     medium.load_peak_bytes_ = check_load_memory(source, grids, extent, L.channel_count, options, lattice);
     allocate_zeroed(L.data, static_cast<std::size_t>(extent.voxels()) * static_cast<std::size_t>(L.channel_count));
-    fill_channels(source, extent.frame, grids, recipe, L);
+    fill_channels(source, box_target(source, extent.frame, L), grids, recipe, L);
     medium.finish();
     return medium;
 }

@@ -5,6 +5,7 @@
 #include "pyre/core/vec3.hpp"
 #include "io/vdb_decoder.hpp"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -47,6 +48,20 @@ class MediumSource {
     virtual std::vector<VdbIndexBox> node_boxes(const std::string& grid, const LatticePlacement& frame) const {
         (void)grid;
         return {frame.box};
+    }
+    // The sparse build's fill: the values fill(grid, frame) would write at the index
+    // points o + [0, 9)³ of each origin o in `origins` (multiples of 8, in the reference
+    // grid's index space), window after window, z, y, x (x fastest), each point's values
+    // at dst[point·stride + offset]; points outside frame.box are left as they are.
+    // Only where fills_windows(grid, frame); else the caller fills dense blocks.
+    virtual bool fills_windows(const std::string& grid, const LatticePlacement& frame) const {
+        (void)grid, (void)frame;
+        return false;
+    }
+    virtual void fill_windows(const std::string& grid, const LatticePlacement& frame,
+                              const std::vector<std::array<int, 3>>& origins, float* dst, std::size_t stride,
+                              std::size_t offset, float scale) const {
+        (void)grid, (void)frame, (void)origins, (void)dst, (void)stride, (void)offset, (void)scale;
     }
     // The memory fill(grid, frame) allocates while it runs (a resampled grid's values
     // decoded over the box its samples read); 0 when it writes straight into dst.

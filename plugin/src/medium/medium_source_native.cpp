@@ -90,6 +90,14 @@ class NativeMediumSource final : public detail::MediumSource {
         if (!detail::on_lattice(g, L) || bg[0] != 0.0f || bg[1] != 0.0f || bg[2] != 0.0f) return {frame.box};
         return decoder_.node_boxes(g);
     }
+    bool fills_windows(const std::string& name, const detail::LatticePlacement& frame) const override {
+        return detail::on_lattice(info(name), detail::lattice_for(info(frame.reference_grid)));
+    }
+    void fill_windows(const std::string& name, const detail::LatticePlacement& frame,
+                      const std::vector<std::array<int, 3>>& origins, float* dst, std::size_t stride,
+                      std::size_t offset, float scale) const override {
+        decoder_.fill_windows(info(name), origins, 9, frame.box, dst, stride, offset, scale);
+    }
     std::uint64_t fill_scratch_bytes(const std::string& name, const detail::LatticePlacement& frame) const override {
         const detail::VdbGridInfo& g = info(name);
         const detail::AxisLattice L = detail::lattice_for(info(frame.reference_grid));

@@ -43,6 +43,7 @@ SparseLatticeBuilder::SparseLatticeBuilder(int nx, int ny, int nz, int channel_c
     L_.voxel_size_m = voxel_size_m;
     L_.world_origin = world_origin;
     for (int a = 0; a < 3; ++a) L_.align[a] = index_min[a] - floor_shift(index_min[a], SparseLattice::log2_brick) * B;
+    L_.bricks_per_slab = std::max<std::size_t>(16, SparseLattice::slab_bytes / (L_.brick_floats() * sizeof(float)));
     const std::uint32_t zero = new_brick();  // SparseLattice::zero_brick
     std::fill_n(L_.slabs.back().data(), L_.brick_floats(), 0.0f);
     L_.brick_max_sigma_a[zero] = 0.0f;
@@ -51,9 +52,9 @@ SparseLatticeBuilder::SparseLatticeBuilder(int nx, int ny, int nz, int channel_c
 
 std::uint32_t SparseLatticeBuilder::new_brick() {
     const std::size_t b = L_.brick_count++;
-    if (b % SparseLattice::bricks_per_slab == 0) {
+    if (b % L_.bricks_per_slab == 0) {
         L_.slabs.emplace_back();
-        L_.slabs.back().resize(std::size_t(SparseLattice::bricks_per_slab) * L_.brick_floats());  // uninitialised
+        L_.slabs.back().resize(L_.bricks_per_slab * L_.brick_floats());  // uninitialised
     }
     L_.brick_max_sigma_a.push_back(0.0f);
     L_.brick_emits.push_back(0);
@@ -121,11 +122,12 @@ std::vector<SparseLatticeBuilder::Block> SparseLatticeBuilder::blocks_covering(
     return blocks;
 }
 
-std::uint64_t SparseLatticeBuilder::brick_bound(const std::vector<VdbIndexBox>& boxes) const {
+std::vector<std::array<int, 3>> SparseLatticeBuilder::candidate_bricks(const std::vector<VdbIndexBox>& boxes,
+                                                                       std::uint64_t max_count) const {
     const int n[3] = {L_.nx, L_.ny, L_.nz};
     constexpr int shift = SparseLattice::log2_brick;
-    // Per box, the bricks whose 9³ voxels meet it; distinct ones counted when they are
-    // few enough to list (2²² of them), else the sum (bricks shared by boxes twice).
+    // Per box, the bricks whose 9³ voxels meet it: a voxel at brick coordinate g is in
+    // brick g >> 3 and in the +1 layer of brick (g − 1) >> 3.
     std::vector<std::array<int, 6>> ranges;
     double total = 0.0;
     for (const VdbIndexBox& box : boxes) {
@@ -139,114 +141,110 @@ std::uint64_t SparseLatticeBuilder::brick_bound(const std::vector<VdbIndexBox>& 
         }
         if (!inside) continue;
         total += double(r[3] - r[0] + 1) * double(r[4] - r[1] + 1) * double(r[5] - r[2] + 1);
+        if (total > double(max_count)) throw std::length_error("more than " + std::to_string(max_count) + " bricks");
         ranges.push_back(r);
     }
-    if (total > double(1 << 22)) return 1 + static_cast<std::uint64_t>(std::min(total, 1e18));
-    std::vector<std::array<int, 3>> bricks;
+    std::vector<std::array<int, 3>> bricks;  // (z, y, x) while sorting
     bricks.reserve(static_cast<std::size_t>(total));
     for (const auto& r : ranges)
         for (int z = r[2]; z <= r[5]; ++z)
             for (int y = r[1]; y <= r[4]; ++y)
                 for (int x = r[0]; x <= r[3]; ++x) bricks.push_back({z, y, x});
     std::sort(bricks.begin(), bricks.end());
-    return 1 + std::uint64_t(std::unique(bricks.begin(), bricks.end()) - bricks.begin());
+    bricks.erase(std::unique(bricks.begin(), bricks.end()), bricks.end());
+    for (auto& b : bricks) std::swap(b[0], b[2]);  // (x, y, z)
+    return bricks;
+}
+
+std::array<int, 3> SparseLatticeBuilder::brick_first_voxel(const std::array<int, 3>& brick) const {
+    return {brick[0] * B - L_.align[0], brick[1] * B - L_.align[1], brick[2] * B - L_.align[2]};
 }
 
 void SparseLatticeBuilder::add_block(const Block& block, const float* values) {
     const int nc = L_.channel_count;
-    // The bricks whose lower corner lies in the block: brick coordinates of its first
-    // voxel's brick, up to 8 a side, within the box.
-    int k0[3], count[3];
+    // The bricks whose lower corner lies in the block (not in its extra layers), each
+    // window gathered from the block (0 outside it: outside the box), then stored.
+    int k0[3], k1[3];
     for (int a = 0; a < 3; ++a) {
-        const int g_lo = block.lo[a] + L_.align[a];
-        k0[a] = g_lo >> SparseLattice::log2_brick;
         const int n_axis = a == 0 ? L_.nx : (a == 1 ? L_.ny : L_.nz);
-        // Bricks starting at or after the block's first voxel, up to its own last voxel
-        // (not its +1 layer), and no further than the box.
+        k0[a] = (block.lo[a] + L_.align[a]) >> SparseLattice::log2_brick;
         const int own_last = std::min(block.lo[a] + block.n[a] - 1, n_axis - 1) + L_.align[a];
         const int g_end = ((k0[a] + block_voxels / B) << SparseLattice::log2_brick) - 1;
-        count[a] = (std::min(own_last, g_end) >> SparseLattice::log2_brick) - k0[a] + 1;
+        k1[a] = std::min(own_last, g_end) >> SparseLattice::log2_brick;
     }
-    const long bricks = long(count[0]) * count[1] * count[2];
+    std::vector<std::array<int, 3>> bricks;
+    for (int z = k0[2]; z <= k1[2]; ++z)
+        for (int y = k0[1]; y <= k1[1]; ++y)
+            for (int x = k0[0]; x <= k1[0]; ++x) bricks.push_back({x, y, z});
     const std::size_t sy = std::size_t(nc) * std::size_t(block.n[0]), sz = sy * std::size_t(block.n[1]);
-    // Brick k's voxels along axis a, in block-local coordinates: [v0, v0 + 9), of which
-    // [i0, i1) lie in the block (the rest are outside the box: zero).
-    struct Span {
-        int v0, i0, i1;
-    };
-    const auto span = [&](int a, int k) {
-        const int v0 = (k << SparseLattice::log2_brick) - L_.align[a] - block.lo[a];
-        return Span{v0, std::max(0, -v0), std::min(S, block.n[a] - v0)};
-    };
-    const auto brick_of = [&](long i, int& kx, int& ky, int& kz) {
-        kx = k0[0] + int(i % count[0]);
-        ky = k0[1] + int((i / count[0]) % count[1]);
-        kz = k0[2] + int(i / (long(count[0]) * count[1]));
-    };
+    const std::size_t window = std::size_t(SparseLattice::stored_voxels) * std::size_t(nc);
+    std::vector<float> windows(bricks.size() * window, 0.0f);
+    const long count = long(bricks.size());
+#pragma omp parallel for schedule(dynamic, 8)
+    for (long i = 0; i < count; ++i) {
+        const std::array<int, 3> v0 = brick_first_voxel(bricks[std::size_t(i)]);
+        int lo[3], hi[3];  // the window's voxels inside the block, window-local [lo, hi)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max(0, block.lo[a] - v0[a]);
+            hi[a] = std::min(S, block.lo[a] + block.n[a] - v0[a]);
+        }
+        float* out = windows.data() + std::size_t(i) * window;
+        for (int z = lo[2]; z < hi[2]; ++z)
+            for (int y = lo[1]; y < hi[1]; ++y) {
+                if (lo[0] >= hi[0]) continue;
+                const float* row = values + std::size_t(v0[2] + z - block.lo[2]) * sz +
+                                   std::size_t(v0[1] + y - block.lo[1]) * sy +
+                                   std::size_t(v0[0] + lo[0] - block.lo[0]) * std::size_t(nc);
+                std::memcpy(out + (std::size_t(z * S + y) * S + std::size_t(lo[0])) * std::size_t(nc), row,
+                            sizeof(float) * std::size_t(hi[0] - lo[0]) * std::size_t(nc));
+            }
+    }
+    add_windows(bricks, windows.data());
+}
+
+void SparseLatticeBuilder::add_windows(const std::vector<std::array<int, 3>>& bricks, const float* windows) {
+    const int nc = L_.channel_count;
+    const std::size_t window = std::size_t(SparseLattice::stored_voxels) * std::size_t(nc);
+    const long count = long(bricks.size());
     struct Summary {
         float max_sigma_a;
         std::uint8_t emits, nonzero;
     };
-    std::vector<Summary> summary(static_cast<std::size_t>(bricks));
-#pragma omp parallel for schedule(dynamic, 8)
-    for (long i = 0; i < bricks; ++i) {
-        int kx, ky, kz;
-        brick_of(i, kx, ky, kz);
-        const Span X = span(0, kx), Y = span(1, ky), Z = span(2, kz);
+    std::vector<Summary> summary(static_cast<std::size_t>(count));
+#pragma omp parallel for schedule(dynamic, 64)
+    for (long i = 0; i < count; ++i) {
+        const float* v = windows + std::size_t(i) * window;
         float smax = 0.0f;
         unsigned emits = 0, nonzero = 0;
-        for (int z = Z.i0; z < Z.i1; ++z)
-            for (int y = Y.i0; y < Y.i1; ++y) {
-                const float* row = values + std::size_t(Z.v0 + z) * sz + std::size_t(Y.v0 + y) * sy;
-                for (int x = X.i0; x < X.i1; ++x) {
-                    const float* v = row + std::size_t(X.v0 + x) * std::size_t(nc);
-                    smax = std::max(smax, std::fabs(v[0]));
-                    nonzero |= v[0] != 0.0f ? 1u : 0u;
-                    for (int c = 1; c < nc; ++c) emits |= v[c] != 0.0f ? 1u : 0u;
-                }
-            }
+        for (int p = 0; p < SparseLattice::stored_voxels; ++p, v += nc) {
+            smax = std::max(smax, std::fabs(v[0]));
+            nonzero |= v[0] != 0.0f ? 1u : 0u;
+            for (int c = 1; c < nc; ++c) emits |= v[c] != 0.0f ? 1u : 0u;
+        }
         summary[std::size_t(i)] = {smax, std::uint8_t(emits), std::uint8_t(nonzero | emits)};
     }
     // Storage for the non-empty bricks, in order, then their values copied in parallel.
-    std::vector<std::uint32_t> stored(static_cast<std::size_t>(bricks), SparseLattice::zero_brick);
-    for (long i = 0; i < bricks; ++i) {
+    std::vector<std::uint32_t> stored(static_cast<std::size_t>(count), SparseLattice::zero_brick);
+    for (long i = 0; i < count; ++i) {
         const Summary& s = summary[std::size_t(i)];
         if (!s.nonzero) continue;
-        int kx, ky, kz;
-        brick_of(i, kx, ky, kz);
+        const auto& k = bricks[std::size_t(i)];
         const std::uint32_t b = new_brick();
         stored[std::size_t(i)] = b;
         L_.brick_max_sigma_a[b] = s.max_sigma_a;
         L_.brick_emits[b] = s.emits;
-        SparseLattice::Node& node = node_for(kx, ky, kz);
+        SparseLattice::Node& node = node_for(k[0], k[1], k[2]);
         constexpr int m = SparseLattice::node_bricks - 1;
-        node.bricks[std::size_t((((kz & m) << SparseLattice::log2_node) | (ky & m)) << SparseLattice::log2_node |
-                                (kx & m))] = b;
+        node.bricks[std::size_t((((k[2] & m) << SparseLattice::log2_node) | (k[1] & m)) << SparseLattice::log2_node |
+                                (k[0] & m))] = b;
         node.max_sigma_a = std::max(node.max_sigma_a, s.max_sigma_a);
         node.emits = node.emits || s.emits;
     }
-#pragma omp parallel for schedule(dynamic, 8)
-    for (long i = 0; i < bricks; ++i) {
+#pragma omp parallel for schedule(dynamic, 64)
+    for (long i = 0; i < count; ++i) {
         const std::uint32_t b = stored[std::size_t(i)];
         if (b == SparseLattice::zero_brick) continue;
-        int kx, ky, kz;
-        brick_of(i, kx, ky, kz);
-        const Span X = span(0, kx), Y = span(1, ky), Z = span(2, kz);
-        float* out = const_cast<float*>(L_.brick_data(b));
-        const std::size_t row_floats = std::size_t(S) * std::size_t(nc);
-        for (int z = 0; z < S; ++z)
-            for (int y = 0; y < S; ++y, out += row_floats) {
-                if (z < Z.i0 || z >= Z.i1 || y < Y.i0 || y >= Y.i1 || X.i0 >= X.i1) {
-                    std::fill_n(out, row_floats, 0.0f);
-                    continue;
-                }
-                const float* row = values + std::size_t(Z.v0 + z) * sz + std::size_t(Y.v0 + y) * sy +
-                                   std::size_t(X.v0 + X.i0) * std::size_t(nc);
-                std::fill_n(out, std::size_t(X.i0) * std::size_t(nc), 0.0f);
-                std::memcpy(out + std::size_t(X.i0) * std::size_t(nc), row,
-                            sizeof(float) * std::size_t(X.i1 - X.i0) * std::size_t(nc));
-                std::fill(out + std::size_t(X.i1) * std::size_t(nc), out + row_floats, 0.0f);
-            }
+        std::memcpy(const_cast<float*>(L_.brick_data(b)), windows + std::size_t(i) * window, sizeof(float) * window);
     }
 }
 

@@ -37,7 +37,9 @@ struct SparseLattice {
     static constexpr int log2_node = 4;                        // 16 bricks a side
     static constexpr int node_bricks = 1 << log2_node;
     static constexpr int node_slots = node_bricks * node_bricks * node_bricks;  // 4096
-    static constexpr int bricks_per_slab = 64;  // bricks allocated together
+    // Bricks are allocated a slab at a time: about 768 KiB (64 bricks of 4 channels), at
+    // least 16 bricks. (Slabs of 8 MiB on whole huge pages loaded no faster here.)
+    static constexpr std::size_t slab_bytes = std::size_t(768) << 10;
     static constexpr std::uint32_t zero_brick = 0;  // brick 0 holds zeros: every absent brick
 
     int nx = 0, ny = 0, nz = 0;
@@ -58,10 +60,11 @@ struct SparseLattice {
     std::vector<float> brick_max_sigma_a;  // per brick: max |σa| over its 9³ voxels
     std::vector<std::uint8_t> brick_emits;  // per brick: any emission channel non-zero there
     std::size_t brick_count = 0;            // stored bricks, the zero brick included
+    std::size_t bricks_per_slab = 16;       // slab_bytes / a brick's bytes
 
     std::size_t brick_floats() const { return std::size_t(stored_voxels) * std::size_t(channel_count); }
     const float* brick_data(std::uint32_t b) const {
-        return slabs[b / bricks_per_slab].data() + std::size_t(b % bricks_per_slab) * brick_floats();
+        return slabs[b / bricks_per_slab].data() + (b % bricks_per_slab) * brick_floats();
     }
     // Node coordinates (brick coordinates >> log2_node, each < 2²¹) packed into one key.
     static std::uint64_t node_key(int nx_, int ny_, int nz_) {
@@ -110,12 +113,21 @@ public:
     // machine's memory).
     static constexpr std::uint64_t max_blocks = std::uint64_t(1) << 24;
     std::vector<Block> blocks_covering(const std::vector<VdbIndexBox>& boxes) const;
-    // An upper bound on the bricks stored from such boxes (the zero brick included).
-    std::uint64_t brick_bound(const std::vector<VdbIndexBox>& boxes) const;
+    // The bricks (brick coordinates x, y, z; sorted by z, y, x) whose 9³ voxels meet
+    // such boxes: every brick that can be stored. Throws std::length_error past
+    // max_count (counted with repeats).
+    std::vector<std::array<int, 3>> candidate_bricks(const std::vector<VdbIndexBox>& boxes,
+                                                     std::uint64_t max_count) const;
+    // The box voxel of a brick's own first voxel (may lie below 0: the box starts inside
+    // the brick).
+    std::array<int, 3> brick_first_voxel(const std::array<int, 3>& brick) const;
 
     // Cuts `block` (the values of its voxels, DenseLattice's layout over block.n) into
     // bricks: those whose lower corner lies in the block (not in its extra layers).
     void add_block(const Block& block, const float* values);
+    // Stores each of `bricks` whose window (9³ voxels, z, y, x, channel_count floats
+    // each, one after another in `windows`) holds a non-zero value.
+    void add_windows(const std::vector<std::array<int, 3>>& bricks, const float* windows);
 
     SparseLattice finish();
 
