@@ -1,6 +1,7 @@
 #include "medium/sparse_lattice.hpp"
 
 #include "pyre/core/error.hpp"
+#include "pyre/core/page_memory.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,7 +24,7 @@ int floor_shift(int v, int shift) { return v >= 0 ? v >> shift : -((-v - 1) >> s
 std::uint64_t SparseLattice::bytes() const {
     std::uint64_t b = 0;
     for (const LatticeData& slab : slabs) b += slab.capacity() * sizeof(float);
-    b += brick_max_sigma_a.capacity() * sizeof(float) + brick_emits.capacity();
+    b += brick_max_sigma_a.capacity() * sizeof(float) + brick_emits.capacity() + brick_ptr.capacity() * sizeof(float*);
     b += nodes.capacity() * sizeof(Node);
     b += node_of.size() * (sizeof(std::uint64_t) + sizeof(std::uint32_t) + 2 * sizeof(void*)) +
          node_of.bucket_count() * sizeof(void*);
@@ -43,19 +44,27 @@ SparseLatticeBuilder::SparseLatticeBuilder(int nx, int ny, int nz, int channel_c
     L_.voxel_size_m = voxel_size_m;
     L_.world_origin = world_origin;
     for (int a = 0; a < 3; ++a) L_.align[a] = index_min[a] - floor_shift(index_min[a], SparseLattice::log2_brick) * B;
-    L_.bricks_per_slab = std::max<std::size_t>(16, SparseLattice::slab_bytes / (L_.brick_floats() * sizeof(float)));
     const std::uint32_t zero = new_brick();  // SparseLattice::zero_brick
-    std::fill_n(L_.slabs.back().data(), L_.brick_floats(), 0.0f);
+    std::fill_n(L_.brick_ptr[zero], L_.brick_floats(), 0.0f);
     L_.brick_max_sigma_a[zero] = 0.0f;
     L_.brick_emits[zero] = 0;
 }
 
 std::uint32_t SparseLatticeBuilder::new_brick() {
     const std::size_t b = L_.brick_count++;
-    if (b % L_.bricks_per_slab == 0) {
+    if (slab_free_ == 0) {
+        const std::size_t brick_bytes = L_.brick_floats() * sizeof(float);
+        const std::size_t bricks = std::clamp<std::size_t>(b, SparseLattice::first_slab_bricks,
+                                                           std::max<std::size_t>(1, SparseLattice::max_slab_bytes / brick_bytes));
         L_.slabs.emplace_back();
-        L_.slabs.back().resize(L_.bricks_per_slab * L_.brick_floats());  // uninitialised
+        L_.slabs.back().resize(bricks * L_.brick_floats());  // uninitialised
+        prefault_huge_pages(L_.slabs.back().data(), bricks * brick_bytes);
+        slab_next_ = L_.slabs.back().data();
+        slab_free_ = bricks;
     }
+    L_.brick_ptr.push_back(slab_next_);
+    slab_next_ += L_.brick_floats();
+    --slab_free_;
     L_.brick_max_sigma_a.push_back(0.0f);
     L_.brick_emits.push_back(0);
     return static_cast<std::uint32_t>(b);
@@ -244,7 +253,7 @@ void SparseLatticeBuilder::add_windows(const std::vector<std::array<int, 3>>& br
     for (long i = 0; i < count; ++i) {
         const std::uint32_t b = stored[std::size_t(i)];
         if (b == SparseLattice::zero_brick) continue;
-        std::memcpy(const_cast<float*>(L_.brick_data(b)), windows + std::size_t(i) * window, sizeof(float) * window);
+        std::memcpy(L_.brick_ptr[b], windows + std::size_t(i) * window, sizeof(float) * window);
     }
 }
 

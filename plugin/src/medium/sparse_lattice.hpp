@@ -30,6 +30,11 @@
 namespace pyre::detail {
 
 struct SparseLattice {
+    SparseLattice() = default;
+    SparseLattice(SparseLattice&&) = default;  // brick_ptr stays valid: the slabs' buffers move
+    SparseLattice& operator=(SparseLattice&&) = default;
+    SparseLattice(const SparseLattice&) = delete;  // would point into the other's slabs
+    SparseLattice& operator=(const SparseLattice&) = delete;
     static constexpr int log2_brick = 3;
     static constexpr int brick_voxels = 1 << log2_brick;      // 8 voxels a side
     static constexpr int stored_side = brick_voxels + 1;       // 9: the +1 layer
@@ -37,9 +42,11 @@ struct SparseLattice {
     static constexpr int log2_node = 4;                        // 16 bricks a side
     static constexpr int node_bricks = 1 << log2_node;
     static constexpr int node_slots = node_bricks * node_bricks * node_bricks;  // 4096
-    // Bricks are allocated a slab at a time: about 768 KiB (64 bricks of 4 channels), at
-    // least 16 bricks. (Slabs of 8 MiB on whole huge pages loaded no faster here.)
-    static constexpr std::size_t slab_bytes = std::size_t(768) << 10;
+    // Bricks are allocated a slab at a time, each slab as large as the bricks stored
+    // before it (so at most about half the last slab is unused), from 64 bricks up to
+    // 32 MiB; slabs of 8 MiB or more are faulted in at once, on all cores.
+    static constexpr std::size_t first_slab_bricks = 64;
+    static constexpr std::size_t max_slab_bytes = std::size_t(32) << 20;
     static constexpr std::uint32_t zero_brick = 0;  // brick 0 holds zeros: every absent brick
 
     int nx = 0, ny = 0, nz = 0;
@@ -56,16 +63,14 @@ struct SparseLattice {
     };
     std::vector<Node> nodes;
     std::unordered_map<std::uint64_t, std::uint32_t> node_of;  // key(node coordinates) → index
-    std::vector<LatticeData> slabs;  // brick b at slabs[b / per slab] + (b % per slab)·brick_floats()
+    std::vector<LatticeData> slabs;  // the bricks' storage (brick_ptr points into it)
     std::vector<float> brick_max_sigma_a;  // per brick: max |σa| over its 9³ voxels
     std::vector<std::uint8_t> brick_emits;  // per brick: any emission channel non-zero there
     std::size_t brick_count = 0;            // stored bricks, the zero brick included
-    std::size_t bricks_per_slab = 16;       // slab_bytes / a brick's bytes
+    std::vector<float*> brick_ptr;          // brick b's 9³ voxels
 
     std::size_t brick_floats() const { return std::size_t(stored_voxels) * std::size_t(channel_count); }
-    const float* brick_data(std::uint32_t b) const {
-        return slabs[b / bricks_per_slab].data() + (b % bricks_per_slab) * brick_floats();
-    }
+    const float* brick_data(std::uint32_t b) const { return brick_ptr[b]; }
     // Node coordinates (brick coordinates >> log2_node, each < 2²¹) packed into one key.
     static std::uint64_t node_key(int nx_, int ny_, int nz_) {
         return std::uint64_t(nx_) | (std::uint64_t(ny_) << 21) | (std::uint64_t(nz_) << 42);
@@ -135,6 +140,8 @@ private:
     std::uint32_t new_brick();
     SparseLattice::Node& node_for(int bx, int by, int bz);
     SparseLattice L_;
+    float* slab_next_ = nullptr;  // the next brick's place in the last slab
+    std::size_t slab_free_ = 0;   // bricks left there
 };
 
 // Every voxel of the box that a stored brick holds (its own 8³ part inside the box),
