@@ -5,7 +5,7 @@
 // intervals (16 up, the same ratios), then samples per interval.
 // Wall times include process start, loading the volume and writing the image; both
 // are started alike (fork and exec, no shell): POV-Ray as `povray` on the exported
-// scene, pyre as `pyre render IN.vdb -o OUT.exr --step S --half` (its default camera,
+// scene, pyre as `pyre render IN.vdb -o OUT.exr --step S --half --medium M` (its default camera,
 // which the exported scene reproduces; both write half-float EXR, POV-Ray's kind).
 // Prints medians over --repeats runs and the ratio POV-Ray / pyre.
 #include "validation/povray/dense_volume.hpp"
@@ -41,6 +41,7 @@ struct Args {
     double target_error_percent = 0.05;
     std::string work = "bench-povray";
     std::string pyre = PYRE_BINARY;  // the `pyre` command timed
+    std::string medium = "auto";     // pyre render --medium (the sparse layout: "sparse")
 };
 
 double median(std::vector<double> v) {
@@ -98,12 +99,13 @@ int main(int argc, char** argv) {
         else if (k == "--height") a.height = std::stoi(next());
         else if (k == "--repeats") a.repeats = std::max(1, std::stoi(next()));
         else if (k == "--target-error") a.target_error_percent = std::stod(next());
+        else if (k == "--medium") a.medium = next();
         else if (k == "--work") a.work = next();
         else if (k == "--pyre") a.pyre = next();
         else {
             std::fprintf(stderr,
                          "usage: bench_povray [--size N] [--width W] [--height H] [--repeats R] "
-                         "[--target-error PCT] [--work DIR] [--pyre PATH]\n");
+                         "[--target-error PCT] [--work DIR] [--pyre PATH] [--medium auto|dense|sparse]\n");
             return 2;
         }
     }
@@ -135,7 +137,8 @@ int main(int argc, char** argv) {
             std::snprintf(step_m, sizeof step_m, "%.17g", step_voxels * medium.voxel_size_m());
             return std::vector<std::string>{a.pyre, "-q", "render", vdb, "-o", out, "--width",
                                             std::to_string(a.width), "--height",
-                                            std::to_string(a.height), "--step", step_m, "--half"};
+                                            std::to_string(a.height), "--step", step_m, "--half",
+                                            "--medium", a.medium};
         };
         double pyre_step = 0.0;
         ErrorMetrics pyre_m;

@@ -1008,9 +1008,9 @@ void GridMedium::ray_extents(const Ray& ray, double t_min, double t_max,
     const int origin[3] = {0, 0, 0};
     walk_cells(ray, hit.t_enter, hit.t_exit, lo_m, SL::node_bricks * SL::brick_voxels * h, origin, last_node, true,
                [&](const int (&node)[3], double t0, double t1) {
-                   const auto found = S.node_of.find(SL::node_key(node[0], node[1], node[2]));
-                   if (found == S.node_of.end()) return;
-                   const SL::Node& N = S.nodes[found->second];
+                   const std::uint32_t found = S.node_at(node[0], node[1], node[2]);
+                   if (found == SL::no_node) return;
+                   const SL::Node& N = S.nodes[found];
                    if (N.max_sigma_a == 0.0f && !N.emits) return;
                    int first[3], last[3];
                    for (int a = 0; a < 3; ++a) {

@@ -25,7 +25,7 @@ std::uint64_t SparseLattice::bytes() const {
     std::uint64_t b = 0;
     for (const LatticeData& slab : slabs) b += slab.capacity() * sizeof(float);
     b += brick_max_sigma_a.capacity() * sizeof(float) + brick_emits.capacity() + brick_ptr.capacity() * sizeof(float*);
-    b += nodes.capacity() * sizeof(Node);
+    b += nodes.capacity() * sizeof(Node) + node_table.capacity() * sizeof(std::uint32_t);
     b += node_of.size() * (sizeof(std::uint64_t) + sizeof(std::uint32_t) + 2 * sizeof(void*)) +
          node_of.bucket_count() * sizeof(void*);
     return b;
@@ -257,6 +257,24 @@ void SparseLatticeBuilder::add_windows(const std::vector<std::array<int, 3>>& br
     }
 }
 
-SparseLattice SparseLatticeBuilder::finish() { return std::move(L_); }
+SparseLattice SparseLatticeBuilder::finish() {
+    const int shift = SparseLattice::log2_brick + SparseLattice::log2_node;
+    const int n[3] = {L_.nx, L_.ny, L_.nz};
+    double places = 1.0;
+    for (int a = 0; a < 3; ++a) {
+        L_.node_dims[a] = ((n[a] - 1 + L_.align[a]) >> shift) + 1;
+        places *= L_.node_dims[a];
+    }
+    if (places <= double(SparseLattice::max_node_table)) {
+        L_.node_table.assign(static_cast<std::size_t>(places), SparseLattice::no_node);
+        for (std::size_t i = 0; i < L_.nodes.size(); ++i) {
+            const auto& c = L_.nodes[i].coords;
+            L_.node_table[(std::size_t(c[2]) * std::size_t(L_.node_dims[1]) + std::size_t(c[1])) *
+                              std::size_t(L_.node_dims[0]) +
+                          std::size_t(c[0])] = std::uint32_t(i);
+        }
+    }
+    return std::move(L_);
+}
 
 }  // namespace pyre::detail

@@ -75,12 +75,29 @@ struct SparseLattice {
     static std::uint64_t node_key(int nx_, int ny_, int nz_) {
         return std::uint64_t(nx_) | (std::uint64_t(ny_) << 21) | (std::uint64_t(nz_) << 42);
     }
+    // Where the box's node grid has at most 2²² places (boxes up to 2048 × 2048 × 2048
+    // voxels, and many more elongated ones): node_table[(z·dy + y)·dx + x] is the node
+    // at (x, y, z) or no_node, so that a look-up is two loads, not a hash; else empty.
+    static constexpr std::uint32_t no_node = 0xFFFFFFFFu;
+    static constexpr std::size_t max_node_table = std::size_t(1) << 22;
+    std::vector<std::uint32_t> node_table;
+    std::array<int, 3> node_dims{0, 0, 0};
+    // The node at node coordinates (x, y, z), or no_node.
+    std::uint32_t node_at(int x, int y, int z) const {
+        if (!node_table.empty()) {
+            if (x >= node_dims[0] || y >= node_dims[1] || z >= node_dims[2]) return no_node;
+            return node_table[(std::size_t(z) * std::size_t(node_dims[1]) + std::size_t(y)) * std::size_t(node_dims[0]) +
+                              std::size_t(x)];
+        }
+        const auto it = node_of.find(node_key(x, y, z));
+        return it == node_of.end() ? no_node : it->second;
+    }
     // The brick at brick coordinates (bx, by, bz) (each >= 0), or zero_brick.
     std::uint32_t brick_at(int bx, int by, int bz) const {
-        const auto it = node_of.find(node_key(bx >> log2_node, by >> log2_node, bz >> log2_node));
-        if (it == node_of.end()) return zero_brick;
+        const std::uint32_t n = node_at(bx >> log2_node, by >> log2_node, bz >> log2_node);
+        if (n == no_node) return zero_brick;
         constexpr int m = node_bricks - 1;
-        return nodes[it->second].bricks[std::size_t((((bz & m) << log2_node) | (by & m)) << log2_node | (bx & m))];
+        return nodes[n].bricks[std::size_t((((bz & m) << log2_node) | (by & m)) << log2_node | (bx & m))];
     }
     // Voxel (x, y, z) of the box (inside it): channel_count floats, zeros where no
     // brick is stored.
