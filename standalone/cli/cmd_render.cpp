@@ -406,6 +406,7 @@ class SequenceRender {
         Image image;
         RenderStats stats;
         double load_s;
+        std::string layout;                // the medium's: "dense" or "sparse", and its memory
         ImageMetadata meta;                // all but the exposure's
         std::optional<std::string> walls;  // the room lit, when there are walls
     };
@@ -456,7 +457,9 @@ class SequenceRender {
             walls = describe_wall_room(room) + (room.from_domain ? "" : " (the file records no simulation domain)");
         ImageMetadata meta = frame_metadata(frame, medium, room, stats);
         if (!plan_.todo.keys[i].empty()) meta.emplace_back(kOutputKeyName, plan_.todo.keys[i]);
-        return Rendered{&frame, std::move(image), stats, load_s, std::move(meta), std::move(walls)};
+        std::string layout = std::string(name_of(kMediumLayoutNames, medium.layout())) + " " +
+                             format_bytes(medium.stored_bytes());
+        return Rendered{&frame, std::move(image), stats, load_s, std::move(layout), std::move(meta), std::move(walls)};
     }
 
     // What the image records of how it was made (all but the exposure, set at writing).
@@ -502,10 +505,10 @@ class SequenceRender {
                               r.meta);
         if (!g_.quiet)
             std::fprintf(stderr,
-                         "pyre render: %s (%dx%d, %s, step %.4g m, %.3g M samples; load %.3f s, "
+                         "pyre render: %s (%dx%d, %s, %s, step %.4g m, %.3g M samples; load %.3f s, "
                          "march %.3f s, write %.3f s)\n",
                          r.frame->output.c_str(), r.image.width, r.image.height, name_of(kMediumModeNames, o_.mode),
-                         r.stats.step_m, double(r.stats.samples) / 1e6, r.load_s, r.stats.seconds,
+                         r.layout.c_str(), r.stats.step_m, double(r.stats.samples) / 1e6, r.load_s, r.stats.seconds,
                          seconds_since(write_start));
         if (!g_.quiet && r.walls)
             std::fprintf(stderr, "pyre render: walls (%s) on the %s\n", name_of(kWallMethodNames, o_.walls),

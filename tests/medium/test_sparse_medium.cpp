@@ -381,3 +381,45 @@ TEST_CASE("a file with a grid on another lattice is read sparse through dense bl
         if (!same_bits(v, dense.lattice().voxel(x, y, z), 4)) REQUIRE(same_bits(v, dense.lattice().voxel(x, y, z), 4));
     });
 }
+
+TEST_CASE("a rotated file's sparse bricks follow its nodes, not its box, and hold the dense voxels",
+          "[medium][sparse]") {
+    initialize_vdb();
+    const std::string dir = test::scratch_dir("sparse_rotated").string();
+    // Two balls 120 voxels apart on a map rotated 0.6 rad about y and scaled 1 × 1.3 × 1:
+    // the reference grid's voxels are not cubes, so every grid is resampled.
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    auto xf = openvdb::math::Transform::createLinearTransform(0.01);
+    xf->preScale(openvdb::Vec3d(1.0, 1.3, 1.0));
+    xf->preRotate(0.6, openvdb::math::Y_AXIS);
+    emission->setTransform(xf);
+    density->setTransform(xf->copy());
+    auto e = emission->getAccessor();
+    auto d = density->getAccessor();
+    for (const openvdb::Coord c : {openvdb::Coord(0, 0, 0), openvdb::Coord(120, 60, -90)})
+        for (int z = -8; z <= 8; ++z)
+            for (int y = -8; y <= 8; ++y)
+                for (int x = -8; x <= 8; ++x) {
+                    const double w = 1.0 - (x * x + y * y + z * z) / 64.0;
+                    if (w <= 0.0) continue;
+                    e.setValue(c.offsetBy(x, y, z), openvdb::Vec3s(float(w), float(0.5 * w), 0.25f));
+                    d.setValue(c.offsetBy(x, y, z), float(3.0 * w));
+                }
+    const std::string path = dir + "/rotated.vdb";
+    write_vdb_atomic(path, {emission, density}, openvdb::MetaMap());
+    const GridMedium dense = GridMedium::load(path, with_layout(MediumLayout::Dense));
+    const GridMedium chosen = GridMedium::load(path, MediumOptions());
+    REQUIRE(chosen.layout() == MediumLayout::Sparse);
+    CHECK(chosen.stored_bytes() * 4 < dense.stored_bytes());
+    long nonzero = 0;
+    dense.for_each_voxel([&](int x, int y, int z, const float* v) {
+        if (v[0] == 0.0f && v[1] == 0.0f && v[2] == 0.0f && v[3] == 0.0f) return;
+        ++nonzero;
+        if (!same_bits(v, chosen.sparse_lattice()->voxel(x, y, z), 4))
+            REQUIRE(same_bits(v, chosen.sparse_lattice()->voxel(x, y, z), 4));
+    });
+    CHECK(nonzero > 2000);
+}

@@ -508,14 +508,14 @@ public:
             bricks_ = builder_.candidate_bricks(boxes_, std::uint64_t(1) << 26);
             if (!windows_) blocks_ = builder_.blocks_covering(boxes_);
         } catch (const std::length_error&) {
-            too_large_ = true;
+            too_large_ = true;  // refused by check_memory, with the bound below
         }
     }
 
     // The most the bricks can take (every candidate stored, and the zero brick).
     double brick_bytes_bound() const {
-        if (too_large_) return 1.0e30;
-        return double(bricks_.size() + 1) * detail::SparseLattice::stored_voxels * box_.channel_count * sizeof(float);
+        const double bricks = too_large_ ? builder_.candidate_count(boxes_) : double(bricks_.size());
+        return (bricks + 1.0) * detail::SparseLattice::stored_voxels * box_.channel_count * sizeof(float);
     }
 
     // The load's peak: the bricks' bound, one batch (or block) of channels and
@@ -547,6 +547,9 @@ public:
     }
 
     std::shared_ptr<const detail::SparseLattice> build(const ChannelRecipe& recipe) {
+        if (too_large_)
+            throw Error(ErrorKind::InputFile, source_.path() + ": the medium would need more than 2^26 sparse bricks (" +
+                                                  format_bytes(std::uint64_t(brick_bytes_bound())) + ")");
         if (windows_)
             build_from_windows(recipe);
         else
@@ -559,7 +562,7 @@ private:
     std::size_t batch_bricks() const {
         const std::size_t per = std::size_t(detail::SparseLattice::stored_voxels) * std::size_t(box_.channel_count) *
                                 sizeof(float);
-        return std::max<std::size_t>(64, (std::size_t(32) << 20) / per);
+        return std::max<std::size_t>(1, std::min(bricks_.size(), std::max<std::size_t>(64, (std::size_t(32) << 20) / per)));
     }
 
     void build_from_windows(const ChannelRecipe& recipe) {

@@ -8,6 +8,7 @@
 
 #include <new>
 #include <algorithm>
+#include <climits>
 #include <cstdint>
 #include <exception>
 #include <memory>
@@ -87,8 +88,21 @@ class NativeMediumSource final : public detail::MediumSource {
         const detail::VdbGridInfo& g = info(name);
         const detail::AxisLattice L = detail::lattice_for(info(frame.reference_grid));
         const auto bg = decoder_.background(g);
-        if (!detail::on_lattice(g, L) || bg[0] != 0.0f || bg[1] != 0.0f || bg[2] != 0.0f) return {frame.box};
-        return decoder_.node_boxes(g);
+        if (bg[0] != 0.0f || bg[1] != 0.0f || bg[2] != 0.0f) return {frame.box};
+        std::vector<detail::VdbIndexBox> boxes = decoder_.node_boxes(g);
+        if (detail::on_lattice(g, L)) return boxes;
+        // Resampled: a lattice voxel's value is non-zero only within one of the grid's
+        // voxels of a node, so each node box widened by one voxel, placed on the lattice
+        // (box_on_lattice rounds half a voxel in), and widened by one lattice voxel.
+        const auto widen = [](detail::VdbIndexBox b) {
+            for (int a = 0; a < 3; ++a) {
+                b.min[a] = b.min[a] > INT32_MIN ? b.min[a] - 1 : b.min[a];
+                b.max[a] = b.max[a] < INT32_MAX ? b.max[a] + 1 : b.max[a];
+            }
+            return b;
+        };
+        for (detail::VdbIndexBox& b : boxes) b = widen(detail::box_on_lattice(g, widen(b), L));
+        return boxes;
     }
     bool fills_windows(const std::string& name, const detail::LatticePlacement& frame) const override {
         return detail::on_lattice(info(name), detail::lattice_for(info(frame.reference_grid)));

@@ -131,24 +131,36 @@ std::vector<SparseLatticeBuilder::Block> SparseLatticeBuilder::blocks_covering(
     return blocks;
 }
 
-std::vector<std::array<int, 3>> SparseLatticeBuilder::candidate_bricks(const std::vector<VdbIndexBox>& boxes,
-                                                                       std::uint64_t max_count) const {
+bool SparseLatticeBuilder::brick_range(const VdbIndexBox& box, std::array<int, 6>& r) const {
     const int n[3] = {L_.nx, L_.ny, L_.nz};
     constexpr int shift = SparseLattice::log2_brick;
-    // Per box, the bricks whose 9³ voxels meet it: a voxel at brick coordinate g is in
-    // brick g >> 3 and in the +1 layer of brick (g − 1) >> 3.
+    for (int a = 0; a < 3; ++a) {
+        const int lo = std::max(box.min[a], 0), hi = std::min(box.max[a], n[a] - 1);
+        if (lo > hi) return false;
+        r[a] = std::max(0, (lo + L_.align[a] - 1) >> shift);
+        r[3 + a] = (hi + L_.align[a]) >> shift;
+    }
+    return true;
+}
+
+double SparseLatticeBuilder::candidate_count(const std::vector<VdbIndexBox>& boxes) const {
+    double total = 0.0, box_bricks = 1.0;
+    for (int a = 0; a < 3; ++a) box_bricks *= double(((a == 0 ? L_.nx : a == 1 ? L_.ny : L_.nz) - 1 + L_.align[a]) / B + 1);
+    for (const VdbIndexBox& box : boxes) {
+        std::array<int, 6> r{};
+        if (brick_range(box, r)) total += double(r[3] - r[0] + 1) * double(r[4] - r[1] + 1) * double(r[5] - r[2] + 1);
+    }
+    return std::min(total, box_bricks);
+}
+
+std::vector<std::array<int, 3>> SparseLatticeBuilder::candidate_bricks(const std::vector<VdbIndexBox>& boxes,
+                                                                       std::uint64_t max_count) const {
+    // Per box, the bricks whose 9³ voxels meet it (brick_range).
     std::vector<std::array<int, 6>> ranges;
     double total = 0.0;
     for (const VdbIndexBox& box : boxes) {
         std::array<int, 6> r{};
-        bool inside = true;
-        for (int a = 0; a < 3; ++a) {
-            const int lo = std::max(box.min[a], 0), hi = std::min(box.max[a], n[a] - 1);
-            if (lo > hi) inside = false;
-            r[a] = std::max(0, (lo + L_.align[a] - 1) >> shift);
-            r[3 + a] = (hi + L_.align[a]) >> shift;
-        }
-        if (!inside) continue;
+        if (!brick_range(box, r)) continue;
         total += double(r[3] - r[0] + 1) * double(r[4] - r[1] + 1) * double(r[5] - r[2] + 1);
         if (total > double(max_count)) throw std::length_error("more than " + std::to_string(max_count) + " bricks");
         ranges.push_back(r);

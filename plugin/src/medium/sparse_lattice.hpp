@@ -140,6 +140,9 @@ public:
     // max_count (counted with repeats).
     std::vector<std::array<int, 3>> candidate_bricks(const std::vector<VdbIndexBox>& boxes,
                                                      std::uint64_t max_count) const;
+    // An upper bound on their number without listing them: the sum over the boxes, at
+    // most every brick of the box.
+    double candidate_count(const std::vector<VdbIndexBox>& boxes) const;
     // The box voxel of a brick's own first voxel (may lie below 0: the box starts inside
     // the brick).
     std::array<int, 3> brick_first_voxel(const std::array<int, 3>& brick) const;
@@ -154,6 +157,10 @@ public:
     SparseLattice finish();
 
 private:
+    // The bricks whose 9³ voxels meet `box` (a voxel at brick coordinate g is in brick
+    // g >> 3 and in the +1 layer of brick (g − 1) >> 3): r = {x0, y0, z0, x1, y1, z1},
+    // inclusive; false when the box misses the lattice.
+    bool brick_range(const VdbIndexBox& box, std::array<int, 6>& r) const;
     std::uint32_t new_brick();
     SparseLattice::Node& node_for(int bx, int by, int bz);
     SparseLattice L_;
