@@ -283,6 +283,16 @@ std::optional<double> bake_adapting_white_K(const std::vector<FramePaths>& plan,
         const FrameInput in = read_frame(plan[i].input, o, limit, frames_at_once(plan.size()));
         const TemperatureSurvey s = survey_temperature(*in.temperature, in.density.get(),
                                                        o.temperature_scale, in.sigma_a_per_density);
+        // As the bake would: a bad density is named, not the sums it spoils.
+        if (s.invalid_density_count > 0) {
+            const auto& v = *s.first_invalid_density;
+            throw Error(ErrorKind::Numerical,
+                        fmt::format("{}: grid '{}' holds {} non-finite or negative densities of {} active voxels "
+                                    "(first at voxel ({}, {}, {}))",
+                                    plan[i].input, o.density_grid.empty() ? "density" : o.density_grid,
+                                    s.invalid_density_count, s.active_voxels, v[0],
+                                    v[1], v[2]));
+        }
         if (s.invalid_count() > 0 && settings.invalid_temperatures == InvalidTemperaturePolicy::Error)
             throw Error(ErrorKind::Numerical,
                         fmt::format("{}: grid '{}' has invalid temperatures ({}, {}); use "

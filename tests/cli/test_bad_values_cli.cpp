@@ -79,12 +79,17 @@ TEST_CASE("NaN, Inf and negative voxels are exit 5 naming file, grid, count and 
     for (const Case& c : {Case{"density", nan}, Case{"density", inf}, Case{"density", -1.0f}}) {
         INFO(c.grid << " = " << c.value);
         write_volume(dir / "in.vdb", c.grid, c.value);
-        const Run bake = run_pyre(dir, "bake in.vdb -o out.vdb --adapt none");
-        INFO("bake: " << bake.err);
-        CHECK(bake.code == 5);
-        CHECK_THAT(bake.err, Catch::Contains("in.vdb") && Catch::Contains("grid 'density' holds 1 non-finite or negative") &&
-                                 Catch::Contains("first at voxel (3, 4, 5)"));
-        CHECK(!fs::exists(dir / "out.vdb"));
+        // The auto adapting white's survey names the density too (it blamed its own
+        // overflowing sums).
+        for (const char* adapt : {"none", "auto"}) {
+            const Run bake = run_pyre(dir, std::string("bake in.vdb -o out.vdb --adapt ") + adapt);
+            INFO("bake --adapt " << adapt << ": " << bake.err);
+            CHECK(bake.code == 5);
+            CHECK_THAT(bake.err, Catch::Contains("in.vdb") &&
+                                     Catch::Contains("grid 'density' holds 1 non-finite or negative") &&
+                                     Catch::Contains("first at voxel (3, 4, 5)"));
+            CHECK(!fs::exists(dir / "out.vdb"));
+        }
         const Run render = run_pyre(dir, "render in.vdb -o out.png --width 16 --height 16");
         INFO("render: " << render.err);
         CHECK(render.code == 5);
@@ -224,6 +229,10 @@ TEST_CASE("the library's parameters reach the command line as its flags", "[cli]
     const Case cases[] = {
         {"render in.vdb -o o.exr --up 0,0,0", "pyre: error: --up: zero or parallel to the view direction"},
         {"render in.vdb -o o.exr --eye 0.2,0.2,0.2 --look-at 0.2,0.2,0.2", "pyre: error: --eye and --look-at: coincide"},
+        // A distance whose square overflows was "--up: zero or parallel".
+        {"render in.vdb -o o.exr --eye 1e308,0,0", "pyre: error: --eye and --look-at: lie too far apart"},
+        // The field of view as written (it was printed with all 309 digits).
+        {"export povray in.vdb -o e --fov 1e308", "pyre: error: --fov: 1e+308: the horizontal field of view"},
         {"render in.vdb -o o.exr --step 1e-9", "pyre: error: --step: 1e-09 m: more than 10000 steps per voxel"},
         {"bake in.vdb -o o.vdb --exposure 100", "pyre: error: --exposure: must lie in -64..64 EV"},
         {"bake in.vdb -o o.vdb --adapt warm", "pyre: error: --adapt: 'warm' is not 'auto', 'none'"},

@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <sstream>
 
@@ -330,6 +331,22 @@ TEST_CASE("blue core: pyre bake writes emission_core from a file's fuel level se
     CHECK(!read_vdb(out0).find("emission_core"));
     // A named fuel grid that is missing is an input error naming it.
     CHECK(run_pyre("bake '" + in + "' -o '" + (dir / "x.vdb").string() + "' --fuel-grid nope 2>/dev/null") == 3);
+    // An overflowing emission_core names its cause: a fuel that is no signed distance
+    // (it blamed the sheet radiance), or a sheet radiance too large for floats.
+    const std::string err = (dir / "err.txt").string();
+    const auto message = [&] {
+        std::ifstream f(err);
+        return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    };
+    auto steep = s.fuel->deepCopy();
+    auto acc = steep->getAccessor();
+    for (int i = 0; i < 25; ++i) acc.setValue(openvdb::Coord(i, 12, 12), i % 2 ? 3e38f : -3e38f);
+    const std::string in_steep = (dir / "steep.vdb").string();
+    write_vdb_atomic(in_steep, {s.temperature, s.density, steep}, openvdb::MetaMap());
+    CHECK(run_pyre("bake '" + in_steep + "' -o '" + (dir / "y.vdb").string() + "' 2>'" + err + "'") == 5);
+    CHECK_THAT(message(), Catch::Contains("grid 'fuel'") && Catch::Contains("not a signed distance"));
+    CHECK(run_pyre("bake '" + in + "' -o '" + (dir / "z.vdb").string() + "' --core-radiance 1e37 2>'" + err + "'") == 5);
+    CHECK_THAT(message(), Catch::Contains("the sheet radiance 1e+37 W/m^2/sr x the exposure scale is too large"));
 }
 
 namespace {

@@ -79,6 +79,8 @@ TemperatureSurvey& TemperatureSurvey::operator+=(const TemperatureSurvey& o) {
     weight_sum += o.weight_sum;
     weighted_temperature_sum += o.weighted_temperature_sum;
     if (!first_invalid_voxel) first_invalid_voxel = o.first_invalid_voxel;
+    invalid_density_count += o.invalid_density_count;
+    if (!first_invalid_density) first_invalid_density = o.first_invalid_density;
     return *this;
 }
 
@@ -187,14 +189,14 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
     const long n = static_cast<long>(leaves.leafCount());
     // The first invalid voxel, as (leaf, offset): the least over threads, so the same
     // voxel whatever the thread count.
-    std::pair<long, openvdb::Index> first_invalid{n, 0};
+    std::pair<long, openvdb::Index> first_invalid{n, 0}, first_bad_density{n, 0};
     // The weights summed per leaf, then over the leaves in their order: the same sums
     // whatever the thread count and schedule (a bake of one file is reproducible).
     std::vector<double> leaf_w(static_cast<std::size_t>(n), 0.0), leaf_wt(static_cast<std::size_t>(n), 0.0);
 #pragma omp parallel
     {
         TemperatureSurvey local = empty_survey();
-        std::pair<long, openvdb::Index> local_first_invalid{n, 0};
+        std::pair<long, openvdb::Index> local_first_invalid{n, 0}, local_first_bad_density{n, 0};
         std::unique_ptr<FloatGrid::ConstAccessor> dacc;
         std::unique_ptr<DensitySampler> sampler;
         if (density) {
@@ -218,6 +220,10 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
                 float rho = d.values ? d.values[k] : d.constant;
                 if (density && std::isnan(rho) && !source.aligned())
                     rho = source.sample(leaf.offsetToGlobalCoord(k), *sampler);
+                if (!(std::isfinite(rho) && rho >= 0.0f)) {
+                    ++local.invalid_density_count;
+                    if (i < local_first_bad_density.first) local_first_bad_density = {i, k};
+                }
                 float xyz[3];
                 table.lookup(T, xyz);
                 const double w = double(rho) * sigma_per_density * double(xyz[1]);
@@ -231,6 +237,7 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
         {
             total += local;
             first_invalid = std::min(first_invalid, local_first_invalid);
+            first_bad_density = std::min(first_bad_density, local_first_bad_density);
         }
     }
     for (std::size_t i = 0; i < leaf_w.size(); ++i) {
@@ -240,6 +247,11 @@ TemperatureSurvey survey_temperature(const FloatGrid& temperature, const FloatGr
     if (first_invalid.first < n) {
         const Coord c = leaves.leaf(static_cast<size_t>(first_invalid.first)).offsetToGlobalCoord(first_invalid.second);
         total.first_invalid_voxel = std::array<int, 3>{c.x(), c.y(), c.z()};
+    }
+    if (first_bad_density.first < n) {
+        const Coord c =
+            leaves.leaf(static_cast<size_t>(first_bad_density.first)).offsetToGlobalCoord(first_bad_density.second);
+        total.first_invalid_density = std::array<int, 3>{c.x(), c.y(), c.z()};
     }
     finish_survey(total);
     return total;
@@ -629,7 +641,9 @@ SheetEmission sheet_emission(const FloatGrid& fuel, const openvdb::MaskTree& can
     openvdb::tree::LeafManager<Vec3STree> leaves(*core_tree);
     const long n = static_cast<long>(leaves.leafCount());
     long overflow = 0;  // voxels where w, its colour or its band share is not a finite float
-    Coord an_overflow;  // one of them
+    long steep = 0;     // of them, where φ is far from a distance (|∇φ| > 1000, or not finite)
+    Coord an_overflow;  // one of them (a steep one where there is one)
+    double an_overflow_grad = 0.0;
 #pragma omp parallel
     {
         auto facc = fuel.getConstAccessor();
@@ -639,7 +653,7 @@ SheetEmission sheet_emission(const FloatGrid& fuel, const openvdb::MaskTree& can
             if (aligned) return facc.getValue(ijk);
             return sampler.wsSample(xf.indexToWorld(ijk));
         };
-#pragma omp for schedule(dynamic, 16) reduction(+ : overflow)
+#pragma omp for schedule(dynamic, 16) reduction(+ : overflow, steep)
         for (long i = 0; i < n; ++i) {
             Vec3SLeaf& leaf = leaves.leaf(static_cast<size_t>(i));
             FloatLeaf* wleaf = wacc.probeLeaf(leaf.origin());
@@ -660,9 +674,15 @@ SheetEmission sheet_emission(const FloatGrid& fuel, const openvdb::MaskTree& can
                 const openvdb::Vec3s rgb(w * c_rgb[0], w * c_rgb[1], w * c_rgb[2]);
                 if (!std::isfinite(rgb[0]) || !std::isfinite(rgb[1]) || !std::isfinite(rgb[2]) ||
                     !std::isfinite(static_cast<float>(double(w) * band_k_max))) {
-                    if (overflow++ == 0) {
+                    // A signed distance has |∇φ| = 1: far beyond it, the fuel is to blame.
+                    const bool is_steep = !(grad <= 1000.0);
+                    const bool first = overflow++ == 0, first_steep = is_steep && steep++ == 0;
+                    if (first || first_steep) {
 #pragma omp critical(pyre_core_overflow)
-                        an_overflow = ijk;
+                        if (first_steep || an_overflow_grad <= 1000.0) {
+                            an_overflow = ijk;
+                            an_overflow_grad = grad;
+                        }
                     }
                 }
                 it.setValue(rgb);
@@ -671,13 +691,20 @@ SheetEmission sheet_emission(const FloatGrid& fuel, const openvdb::MaskTree& can
         }
     }
     if (overflow > 0) {
-        char radiance[32];
-        std::snprintf(radiance, sizeof radiance, "%g", S);
-        throw Error(ErrorKind::Numerical,
-                    where + ": the baked emission_core overflows 32-bit floats in " + std::to_string(overflow) +
-                        " voxels (one at voxel (" + std::to_string(an_overflow.x()) + ", " +
-                        std::to_string(an_overflow.y()) + ", " + std::to_string(an_overflow.z()) +
-                        ")): the sheet radiance " + radiance + " W/m^2/sr x the exposure scale is too large");
+        const std::string at = " voxels (one at voxel (" + std::to_string(an_overflow.x()) + ", " +
+                               std::to_string(an_overflow.y()) + ", " + std::to_string(an_overflow.z()) + "))";
+        char text[64];
+        if (steep > 0) {
+            std::snprintf(text, sizeof text, "%.3g", an_overflow_grad);
+            throw Error(ErrorKind::Numerical,
+                        where + ": the baked emission_core overflows 32-bit floats in " + std::to_string(overflow) + at +
+                            ", where the fuel level set is not a signed distance: |grad phi| = " + text +
+                            " (about 1 for a level set in metres)");
+        }
+        std::snprintf(text, sizeof text, "%g", S);
+        throw Error(ErrorKind::Numerical, where + ": the baked emission_core overflows 32-bit floats in " +
+                                              std::to_string(overflow) + at + ": the sheet radiance " + text +
+                                              " W/m^2/sr x the exposure scale is too large");
     }
     openvdb::tools::pruneInactive(*core_tree);
     openvdb::tools::pruneInactive(*weight_tree);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace pyre {
@@ -26,14 +27,19 @@ Camera::Camera(const Vec3& eye, const Vec3& look_at, const Vec3& up, double hfov
                         ": width and height must be positive");
     if (!finite(eye) || !finite(look_at) || !finite(up))
         throw Error(ErrorKind::InvalidArgument, "camera: eye, look-at and up must be finite");
-    if (!(hfov_deg > 0.0 && hfov_deg < 180.0))
+    if (!(hfov_deg > 0.0 && hfov_deg < 180.0)) {
+        char fov[32];
+        std::snprintf(fov, sizeof fov, "%g", hfov_deg);
         throw InvalidParameter("Camera::hfov_deg",
-                               std::to_string(hfov_deg) +
-                        ": the horizontal field of view must lie in (0, 180) degrees");
+                               std::string(fov) + ": the horizontal field of view must lie in (0, 180) degrees");
+    }
     const Vec3 view = look_at - eye;
     const double view_len = length(view);
     if (!(view_len > 0.0))
         throw InvalidParameter("Camera::eye, Camera::look_at", "coincide");
+    // Beyond about 1e154 m the squared distance overflows: the direction would be 0.
+    if (!std::isfinite(view_len) || !finite(view))
+        throw InvalidParameter("Camera::eye, Camera::look_at", "lie too far apart (more than 1e150 m)");
     // Eq. 6 frame: f = normalize(look_at − eye), r = normalize(f × up), u = r × f.
     forward_ = view / view_len;
     const Vec3 side = cross(forward_, up);

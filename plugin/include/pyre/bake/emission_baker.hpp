@@ -87,6 +87,11 @@ struct TemperatureSurvey {
 
     // The first invalid voxel in the grid's leaf order (index coordinates), when any.
     std::optional<std::array<int, 3>> first_invalid_voxel;
+    // Densities that are not finite or negative at the active temperature voxels (the
+    // bake refuses them; so does the auto adaptation, naming them rather than its sums),
+    // and the first in leaf order.
+    std::uint64_t invalid_density_count = 0;
+    std::optional<std::array<int, 3>> first_invalid_density;
 
     std::uint64_t invalid_count() const { return nan_count + inf_count + negative_count; }
     // Sums the counts; keeps this survey's first invalid voxel, else takes o's.
