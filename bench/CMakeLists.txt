@@ -15,7 +15,7 @@ find_path(NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h)
 if(NANOVDB_INCLUDE_DIR)
   add_executable(bench_nanovdb bench_nanovdb_sampling.cpp)
   target_include_directories(bench_nanovdb SYSTEM PRIVATE ${NANOVDB_INCLUDE_DIR})
-  target_link_libraries(bench_nanovdb PRIVATE OpenMP::OpenMP_CXX Threads::Threads)
+  target_link_libraries(bench_nanovdb PRIVATE pyre_medium pyre_private_headers OpenMP::OpenMP_CXX Threads::Threads)
 endif()
 
 # `ctest -L bench` runs every benchmark through scripts/bench.sh, one at a time (they

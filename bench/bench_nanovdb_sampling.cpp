@@ -1,8 +1,8 @@
 // Micro-benchmark behind the sparse layout's choice (docs/render.md, "Layouts"):
 // trilinear sampling cost of a dense interleaved 4-channel array versus NanoVDB
-// (libnanovdb-dev 10.0.1, header-only, NanoVDB ABI 32.4.2) inside a CPU
-// emission-absorption ray marcher. Self-contained: it does not use pyre's medium
-// (`scripts/bench.sh render` measures that against the dense layout).
+// (libnanovdb-dev 10.0.1, header-only, NanoVDB ABI 32.4.2) and pyre's own two
+// layouts (its DenseCorners and SparseCorners with its trilinear kernel), all in the
+// same simple emission-absorption march, same rays, same checksums.
 //
 // Run: scripts/bench.sh nanovdb [N=256] [W=256] [H=256] [repeats=5]
 //
@@ -19,6 +19,9 @@
 #include <nanovdb/util/GridHandle.h>
 #include <nanovdb/util/HostBuffer.h>
 #include <nanovdb/util/SampleFromVoxels.h>
+
+#include "medium/trilinear.hpp"
+#include "pyre/medium/grid_medium.hpp"
 
 #include <omp.h>
 
@@ -124,49 +127,46 @@ struct DenseCorners {
     }
 };
 
-struct DenseSampler4 {
+// C interleaved channels per voxel (4: sigma_a and RGB; 1: sigma_a alone).
+template <int C>
+struct DenseSampler {
     const float* d;
     int N;
     void operator()(const float q[3], float out[4]) const
     {
         const DenseCorners k(q, N);
-        const int x0 = k.x0, x1 = k.x1, y0 = k.y0, y1 = k.y1, z0 = k.z0, z1 = k.z1;
-        const float ux = k.ux, uy = k.uy, uz = k.uz;
         const size_t sN = size_t(N);
-        auto idx = [&](int x, int y, int z) { return 4 * (size_t(x) + sN * (size_t(y) + sN * size_t(z))); };
-        const float* p000 = d + idx(x0, y0, z0); const float* p100 = d + idx(x1, y0, z0);
-        const float* p010 = d + idx(x0, y1, z0); const float* p110 = d + idx(x1, y1, z0);
-        const float* p001 = d + idx(x0, y0, z1); const float* p101 = d + idx(x1, y0, z1);
-        const float* p011 = d + idx(x0, y1, z1); const float* p111 = d + idx(x1, y1, z1);
-        for (int ch = 0; ch < 4; ++ch) {
-            const float a00 = p000[ch] + ux * (p100[ch] - p000[ch]);
-            const float a10 = p010[ch] + ux * (p110[ch] - p010[ch]);
-            const float a01 = p001[ch] + ux * (p101[ch] - p001[ch]);
-            const float a11 = p011[ch] + ux * (p111[ch] - p011[ch]);
-            const float b0 = a00 + uy * (a10 - a00);
-            const float b1 = a01 + uy * (a11 - a01);
-            out[ch] = b0 + uz * (b1 - b0);
+        auto idx = [&](int x, int y, int z) { return C * (size_t(x) + sN * (size_t(y) + sN * size_t(z))); };
+        const float* p000 = d + idx(k.x0, k.y0, k.z0); const float* p100 = d + idx(k.x1, k.y0, k.z0);
+        const float* p010 = d + idx(k.x0, k.y1, k.z0); const float* p110 = d + idx(k.x1, k.y1, k.z0);
+        const float* p001 = d + idx(k.x0, k.y0, k.z1); const float* p101 = d + idx(k.x1, k.y0, k.z1);
+        const float* p011 = d + idx(k.x0, k.y1, k.z1); const float* p111 = d + idx(k.x1, k.y1, k.z1);
+        for (int ch = 0; ch < C; ++ch) {
+            const float a00 = p000[ch] + k.ux * (p100[ch] - p000[ch]);
+            const float a10 = p010[ch] + k.ux * (p110[ch] - p010[ch]);
+            const float a01 = p001[ch] + k.ux * (p101[ch] - p001[ch]);
+            const float a11 = p011[ch] + k.ux * (p111[ch] - p011[ch]);
+            const float b0 = a00 + k.uy * (a10 - a00);
+            const float b1 = a01 + k.uy * (a11 - a01);
+            out[ch] = b0 + k.uz * (b1 - b0);
         }
     }
 };
 
-struct DenseSampler1 {
-    const float* d;
-    int N;
+// pyre's kernels: the corners of its dense lattice or of its sparse bricks, then its
+// trilinear interpolation (the march's own code).
+struct PyreDenseSampler {
+    pyre::detail::DenseCorners corners;
     void operator()(const float q[3], float out[4]) const
     {
-        const DenseCorners k(q, N);
-        const int x0 = k.x0, x1 = k.x1, y0 = k.y0, y1 = k.y1, z0 = k.z0, z1 = k.z1;
-        const float ux = k.ux, uy = k.uy, uz = k.uz;
-        const size_t sN = size_t(N);
-        auto at = [&](int x, int y, int z) { return d[size_t(x) + sN * (size_t(y) + sN * size_t(z))]; };
-        const float a00 = at(x0, y0, z0) + ux * (at(x1, y0, z0) - at(x0, y0, z0));
-        const float a10 = at(x0, y1, z0) + ux * (at(x1, y1, z0) - at(x0, y1, z0));
-        const float a01 = at(x0, y0, z1) + ux * (at(x1, y0, z1) - at(x0, y0, z1));
-        const float a11 = at(x0, y1, z1) + ux * (at(x1, y1, z1) - at(x0, y1, z1));
-        const float b0 = a00 + uy * (a10 - a00);
-        const float b1 = a01 + uy * (a11 - a01);
-        out[0] = b0 + uz * (b1 - b0);
+        pyre::detail::trilinear_from<4>(corners(q[0], q[1], q[2]), 4, out);
+    }
+};
+struct PyreSparseSampler {
+    mutable pyre::detail::SparseCorners corners;  // remembers its last brick
+    void operator()(const float q[3], float out[4]) const
+    {
+        pyre::detail::trilinear_from<4>(corners(q[0], q[1], q[2]), 4, out);
     }
 };
 
@@ -316,6 +316,19 @@ int main(int argc, char** argv)
                 hF[0].size() / 1048576.0, hF[1].size() / 1048576.0, hF[2].size() / 1048576.0,
                 hF[3].size() / 1048576.0, denseS.size() * 4 / 1048576.0, hF[0].size() / 1048576.0);
 
+    // ---- pyre's layouts of the same voxels
+    pyre::DenseLattice lattice;
+    lattice.nx = lattice.ny = lattice.nz = N;
+    lattice.channel_count = 4;
+    lattice.voxel_size_m = 1.0;
+    lattice.data.assign(dense4.begin(), dense4.end());
+    const pyre::GridMedium pyre_dense =
+        pyre::GridMedium::from_lattice(lattice, {"sigma_a", "emission.r", "emission.g", "emission.b"});
+    const pyre::GridMedium pyre_sparse = pyre::GridMedium::from_lattice(
+        lattice, {"sigma_a", "emission.r", "emission.g", "emission.b"}, "", pyre::MediumLayout::Sparse);
+    std::printf("memory: pyre dense = %.2f MiB, pyre sparse = %.2f MiB\n", pyre_dense.stored_bytes() / 1048576.0,
+                pyre_sparse.stored_bytes() / 1048576.0);
+
     // ---- 3./4. march & time
     struct Method {
         const char* name;
@@ -324,12 +337,16 @@ int main(int argc, char** argv)
     const float* d4 = dense4.data();
     const float* dS = denseS.data();
     std::vector<Method> methods = {
-        {"dense4", [&] { return march<4>(c, [&] { return DenseSampler4{d4, N}; }); }},
+        {"dense4", [&] { return march<4>(c, [&] { return DenseSampler<4>{d4, N}; }); }},
         {"nanoV4", [&] { return march<4>(c, [&] { return NanoSamplerV4(gV4); }); }},
         {"nano4xF", [&] { return march<4>(c, [&] { return NanoSampler4xF(gF); }); }},
         {"nanoV4c", [&] { return march<4>(c, [&] { return NanoSamplerV4Cached(gV4); }); }},
-        {"denseS", [&] { return march<1>(c, [&] { return DenseSampler1{dS, N}; }); }},
+        {"denseS", [&] { return march<1>(c, [&] { return DenseSampler<1>{dS, N}; }); }},
         {"nanoS", [&] { return march<1>(c, [&] { return NanoSamplerF1(gF[0]); }); }},
+        {"pyreD", [&] { return march<4>(c, [&] { return PyreDenseSampler{pyre::detail::DenseCorners(pyre_dense.lattice())}; }); }},
+        {"pyreS", [&] {
+             return march<4>(c, [&] { return PyreSparseSampler{pyre::detail::SparseCorners(*pyre_sparse.sparse_lattice())}; });
+         }},
     };
 
     const int threadCounts[2] = {1, 2};
@@ -368,6 +385,8 @@ int main(int argc, char** argv)
     check(0, 2);
     check(0, 3);
     check(4, 5);
+    check(0, 6);
+    check(0, 7);
 
     std::printf("\nSUMMARY N=%d (Msamples/s; ratio = nano/dense)\n", N);
     std::printf("%-8s %10s %10s\n", "method", "1 thread", "2 threads");
@@ -377,5 +396,9 @@ int main(int argc, char** argv)
     std::printf("ratio nano4xF/dense4  %6.3f %6.3f\n", msps[2][0] / msps[0][0], msps[2][1] / msps[0][1]);
     std::printf("ratio nanoV4c/dense4  %6.3f %6.3f\n", msps[3][0] / msps[0][0], msps[3][1] / msps[0][1]);
     std::printf("ratio nanoS/denseS    %6.3f %6.3f\n", msps[5][0] / msps[4][0], msps[5][1] / msps[4][1]);
+    std::printf("ratio pyreD/dense4    %6.3f %6.3f\n", msps[6][0] / msps[0][0], msps[6][1] / msps[0][1]);
+    std::printf("ratio pyreS/pyreD     %6.3f %6.3f\n", msps[7][0] / msps[6][0], msps[7][1] / msps[6][1]);
+    std::printf("ratio nanoV4/pyreS    %6.3f %6.3f\n", msps[1][0] / msps[7][0], msps[1][1] / msps[7][1]);
+    std::printf("ratio nanoV4c/pyreS   %6.3f %6.3f\n", msps[3][0] / msps[7][0], msps[3][1] / msps[7][1]);
     return ok ? 0 : 2;
 }

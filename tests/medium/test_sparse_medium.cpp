@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -422,4 +423,39 @@ TEST_CASE("a rotated file's sparse bricks follow its nodes, not its box, and hol
             REQUIRE(same_bits(v, chosen.sparse_lattice()->voxel(x, y, z), 4));
     });
     CHECK(nonzero > 2000);
+}
+
+TEST_CASE("a bad value is reported alike from either layout", "[medium][sparse]") {
+    initialize_vdb();
+    const std::string dir = test::scratch_dir("sparse_nan").string();
+    auto emission = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    emission->setName("emission");
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    auto e = emission->getAccessor();
+    auto d = density->getAccessor();
+    for (const openvdb::Coord c : {openvdb::Coord(0, 0, 0), openvdb::Coord(200, 10, 30)})
+        for (int z = -9; z <= 9; ++z)
+            for (int y = -9; y <= 9; ++y)
+                for (int x = -9; x <= 9; ++x) {
+                    e.setValue(c.offsetBy(x, y, z), openvdb::Vec3s(1.0f, 0.5f, 0.25f));
+                    d.setValue(c.offsetBy(x, y, z), 2.0f);
+                }
+    // Two NaNs: one on a brick's first voxel (also in the +1 layers of seven other
+    // bricks' windows), one inside.
+    d.setValue(openvdb::Coord(0, 0, 0), std::numeric_limits<float>::quiet_NaN());
+    d.setValue(openvdb::Coord(3, 2, 1), std::numeric_limits<float>::quiet_NaN());
+    const std::string path = dir + "/nan.vdb";
+    write_vdb_atomic(path, {emission, density}, openvdb::MetaMap());
+    const auto message = [&](MediumLayout layout) {
+        try {
+            GridMedium::load(path, with_layout(layout));
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    const std::string dense = message(MediumLayout::Dense);
+    CHECK_THAT(dense, Catch::Contains("grid 'density' holds 2 non-finite or negative values of"));
+    CHECK(message(MediumLayout::Sparse) == dense);
 }

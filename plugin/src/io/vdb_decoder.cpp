@@ -293,6 +293,44 @@ std::vector<const VdbLeaf*> leaves_meeting(const VdbTree& tree, const LeafIndex&
     return hits;
 }
 
+// Decodes `hits` (leaves of `tree`, in file order) on all threads and calls
+// visit(leaf, values) for each (values: 512 voxels, x-major, `components` floats each);
+// tasks of consecutive leaves, whose records lie one after another in the file, are
+// one read each into their thread's window. visit must be thread safe; the first
+// failure (a bad record, or an exception from visit) is rethrown.
+template <class Visit>
+void decode_leaves(const VdbTree& tree, const std::vector<const VdbLeaf*>& hits, int fd, const std::string& grid,
+                   Visit&& visit) {
+    const std::string where = "grid '" + grid + "' leaf buffers";
+    std::string error;
+    constexpr std::size_t leaves_per_task = 16;
+    const long tasks = static_cast<long>((hits.size() + leaves_per_task - 1) / leaves_per_task);
+#pragma omp parallel
+    {
+        FileWindow file(fd, 0);
+        VdbScratch scratch;
+        std::vector<float> values(512 * std::size_t(tree.coding.components));
+#pragma omp for schedule(dynamic, 1)
+        for (long k = 0; k < tasks; ++k) {
+            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
+            const std::size_t i1 = std::min(hits.size(), i0 + leaves_per_task);
+            file.set_limit(hits[i1 - 1]->buffer_pos + hits[i1 - 1]->buffer_size);
+            try {
+                for (std::size_t i = i0; i < i1; ++i) {
+                    const VdbLeaf& leaf = *hits[i];
+                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size, tree.coding,
+                                    leaf, values.data(), scratch, where);
+                    visit(leaf, values.data());
+                }
+            } catch (const std::exception& e) {
+#pragma omp critical(pyre_vdb_decode_error)
+                if (error.empty()) error = e.what();
+            }
+        }
+    }
+    if (!error.empty()) throw std::runtime_error(error);
+}
+
 template <int NC>
 void fill_tree(const VdbTree& tree, const LeafIndex& index, const DenseTarget& t, const std::string& grid, int fd) {
     std::array<std::int64_t, 3> b0{}, b1{};
@@ -309,39 +347,11 @@ void fill_tree(const VdbTree& tree, const LeafIndex& index, const DenseTarget& t
         if (!is_background(tile.value) && t.clip(tile.origin, 1 << tile.log2_dim, b0, b1))
             fill_box<NC>(t, b0, b1, tile.value);
 
-    const std::vector<const VdbLeaf*> hits = leaves_meeting(tree, index, t);
-    const std::string where = "grid '" + grid + "' leaf buffers";
-    std::string error;
-    // Tasks of consecutive leaves, whose records lie one after another in the file: each
-    // is one read, into its thread's window.
-    constexpr std::size_t leaves_per_task = 16;
-    const long tasks = static_cast<long>((hits.size() + leaves_per_task - 1) / leaves_per_task);
-#pragma omp parallel
-    {
-        FileWindow file(fd, 0);
-        VdbScratch scratch;
-        std::vector<float> values(512 * NC);
+    decode_leaves(tree, leaves_meeting(tree, index, t), fd, grid, [&](const VdbLeaf& leaf, const float* values) {
         std::array<std::int64_t, 3> c0{}, c1{};
-#pragma omp for schedule(dynamic, 1)
-        for (long k = 0; k < tasks; ++k) {
-            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
-            const std::size_t i1 = std::min(hits.size(), i0 + leaves_per_task);
-            file.set_limit(hits[i1 - 1]->buffer_pos + hits[i1 - 1]->buffer_size);
-            try {
-                for (std::size_t i = i0; i < i1; ++i) {
-                    const VdbLeaf& leaf = *hits[i];
-                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size,
-                                    tree.coding, leaf, values.data(), scratch, where);
-                    t.clip(leaf.origin, 8, c0, c1);
-                    write_leaf<NC>(t, leaf, values.data(), c0, c1);
-                }
-            } catch (const std::exception& e) {
-#pragma omp critical(pyre_vdb_fill_error)
-                if (error.empty()) error = e.what();
-            }
-        }
-    }
-    if (!error.empty()) throw std::runtime_error(error);
+        t.clip(leaf.origin, 8, c0, c1);
+        write_leaf<NC>(t, leaf, values, c0, c1);
+    });
 }
 
 // The windows of VdbDecoder::fill_windows: cubes of `side` index points at `origins`
@@ -417,53 +427,28 @@ void fill_windows_tree(const VdbTree& tree, const LeafIndex& index, const Window
     }
     // The leaves meeting a window: a window at o (a multiple of 8, side 9) meets the
     // leaves at o + {0, 8} per axis.
-    std::vector<std::uint32_t> hits;
+    std::vector<std::uint32_t> indices;
     for (const auto& o : w.origins)
         for (int k = 0; k < 8; ++k) {
             const long leaf = index.find({o[0] + ((k & 1) ? 8 : 0), o[1] + ((k & 2) ? 8 : 0), o[2] + ((k & 4) ? 8 : 0)});
-            if (leaf >= 0) hits.push_back(std::uint32_t(leaf));
+            if (leaf >= 0) indices.push_back(std::uint32_t(leaf));
         }
-    std::sort(hits.begin(), hits.end());
-    hits.erase(std::unique(hits.begin(), hits.end()), hits.end());
-    const std::string where = "grid '" + grid + "' leaf buffers";
-    std::string error;
-    constexpr std::size_t leaves_per_task = 16;
-    const long tasks = static_cast<long>((hits.size() + leaves_per_task - 1) / leaves_per_task);
-#pragma omp parallel
-    {
-        FileWindow file(fd, 0);
-        VdbScratch scratch;
-        std::vector<float> values(512 * NC);
+    std::sort(indices.begin(), indices.end());
+    indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
+    std::vector<const VdbLeaf*> hits;
+    hits.reserve(indices.size());
+    for (const std::uint32_t i : indices) hits.push_back(&tree.leaves[i]);
+    decode_leaves(tree, hits, fd, grid, [&](const VdbLeaf& leaf, const float* values) {
+        // Each window point lies in one leaf: no two leaves write the same point.
         std::array<std::int64_t, 3> c0{}, c1{};
         DenseTarget target{};
-#pragma omp for schedule(dynamic, 1)
-        for (long k = 0; k < tasks; ++k) {
-            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
-            const std::size_t i1 = std::min(hits.size(), i0 + leaves_per_task);
-            const VdbLeaf& last = tree.leaves[hits[i1 - 1]];
-            file.set_limit(last.buffer_pos + last.buffer_size);
-            try {
-                for (std::size_t i = i0; i < i1; ++i) {
-                    const VdbLeaf& leaf = tree.leaves[hits[i]];
-                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size, tree.coding,
-                                    leaf, values.data(), scratch, where);
-                    // Each window point lies in one leaf: no two leaves write the same point.
-                    for (int n = 0; n < 8; ++n) {
-                        const long win = w.find({leaf.origin[0] - ((n & 1) ? 8 : 0), leaf.origin[1] - ((n & 2) ? 8 : 0),
-                                                 leaf.origin[2] - ((n & 4) ? 8 : 0)});
-                        if (win < 0 || !w.target(std::size_t(win), target) ||
-                            !w.clip_cube(target, leaf.origin, 8, c0, c1))
-                            continue;
-                        write_leaf<NC>(target, leaf, values.data(), c0, c1);
-                    }
-                }
-            } catch (const std::exception& e) {
-#pragma omp critical(pyre_vdb_fill_error)
-                if (error.empty()) error = e.what();
-            }
+        for (int n = 0; n < 8; ++n) {
+            const long win = w.find({leaf.origin[0] - ((n & 1) ? 8 : 0), leaf.origin[1] - ((n & 2) ? 8 : 0),
+                                     leaf.origin[2] - ((n & 4) ? 8 : 0)});
+            if (win < 0 || !w.target(std::size_t(win), target) || !w.clip_cube(target, leaf.origin, 8, c0, c1)) continue;
+            write_leaf<NC>(target, leaf, values, c0, c1);
         }
-    }
-    if (!error.empty()) throw std::runtime_error(error);
+    });
 }
 
 }  // namespace
@@ -786,35 +771,12 @@ std::size_t VdbDecoder::leaf_count(const VdbGridInfo& grid) const {
 
 void VdbDecoder::for_each_leaf(const VdbGridInfo& grid, const LeafVisitor& visit) const {
     const VdbTree& tree = impl_->tree(grid, /*need_map=*/false).tree;
-    const std::string where = "grid '" + grid.name + "' leaf buffers";
-    const int nc = tree.coding.components;
-    std::string error;
-    constexpr std::size_t leaves_per_task = 16;
-    const long tasks = static_cast<long>((tree.leaves.size() + leaves_per_task - 1) / leaves_per_task);
-#pragma omp parallel
-    {
-        FileWindow file(impl_->file.fd(), 0);
-        VdbScratch scratch;
-        std::vector<float> values(512 * std::size_t(nc));
-#pragma omp for schedule(dynamic, 1)
-        for (long k = 0; k < tasks; ++k) {
-            const std::size_t i0 = static_cast<std::size_t>(k) * leaves_per_task;
-            const std::size_t i1 = std::min(tree.leaves.size(), i0 + leaves_per_task);
-            file.set_limit(tree.leaves[i1 - 1].buffer_pos + tree.leaves[i1 - 1].buffer_size);
-            try {
-                for (std::size_t i = i0; i < i1; ++i) {
-                    const VdbLeaf& leaf = tree.leaves[i];
-                    decode_vdb_leaf(file.bytes(leaf.buffer_pos, leaf.buffer_size), leaf.buffer_size, tree.coding,
-                                    leaf, values.data(), scratch, where);
-                    if (visit) visit(i, leaf, values.data());
-                }
-            } catch (const std::exception& e) {
-#pragma omp critical(pyre_vdb_leaf_error)
-                if (error.empty()) error = e.what();
-            }
-        }
-    }
-    if (!error.empty()) throw std::runtime_error(error);
+    std::vector<const VdbLeaf*> all;
+    all.reserve(tree.leaves.size());
+    for (const VdbLeaf& leaf : tree.leaves) all.push_back(&leaf);
+    decode_leaves(tree, all, impl_->file.fd(), grid.name, [&](const VdbLeaf& leaf, const float* values) {
+        if (visit) visit(std::size_t(&leaf - tree.leaves.data()), leaf, values);
+    });
 }
 
 void VdbDecoder::verify(const VdbGridInfo& grid) const { for_each_leaf(grid, {}); }

@@ -162,20 +162,25 @@ std::string require_grid(const detail::MediumSource& source, const std::string& 
 // Throws Error(Numerical) naming the file, the grid, how many voxels hold a non-finite
 // (or, when `non_negative`, negative) value among channels [offset, offset + width) and
 // where the first one lies, so that a bad value is never rendered as a NaN pixel.
+// `counted` (when given) says which of the n voxels are the box's own (a voxel held
+// twice, in a brick's +1 layer, is counted where it is its brick's own), and
+// `box_voxels` (when > 0) how many the box has, for the message.
 void require_valid_values(const std::string& path, const std::string& grid, long n,
-                          const std::function<Vec3(long)>& position, const float* values, std::size_t stride,
-                          std::size_t offset, int width, bool non_negative) {
+                          const std::function<Vec3(long)>& position, const std::function<bool(long)>& counted,
+                          long box_voxels, const float* values, std::size_t stride, std::size_t offset, int width,
+                          bool non_negative) {
     long bad = 0, first = n;
 #pragma omp parallel for schedule(static) reduction(+ : bad) reduction(min : first)
     for (long v = 0; v < n; ++v) {
         const float* x = values + std::size_t(v) * stride + offset;
         bool ok = true;
         for (int c = 0; c < width; ++c) ok = ok && std::isfinite(x[c]) && (!non_negative || x[c] >= 0.0f);
-        if (!ok) {
+        if (!ok && (!counted || counted(v))) {
             ++bad;
             first = std::min(first, v);
         }
     }
+    if (box_voxels > 0) n = box_voxels;
     if (bad == 0) return;
     const Vec3 at = position(first);
     char where[160];
@@ -348,6 +353,8 @@ std::uint64_t check_load_memory(const detail::MediumSource& source, const GridCh
 struct FillTarget {
     std::function<void(const std::string& grid, float* dst, std::size_t stride, std::size_t offset, float scale)> fill;
     std::function<Vec3(long voxel)> position;
+    std::function<bool(long voxel)> counted;  // the box's own voxels (empty: all)
+    long box_voxels = 0;                       // the box's count for messages (0: these)
 };
 
 // The target of a dense box of L's shape placed at `frame`.
@@ -443,7 +450,8 @@ public:
 private:
     void check(const std::string& grid, const float* values, std::size_t stride, std::size_t offset, int width,
                bool non_negative) const {
-        require_valid_values(source_.path(), grid, n_, target_.position, values, stride, offset, width, non_negative);
+        require_valid_values(source_.path(), grid, n_, target_.position, target_.counted, target_.box_voxels, values,
+                             stride, offset, width, non_negative);
     }
     const detail::MediumSource& source_;
     FillTarget target_;
@@ -594,7 +602,12 @@ private:
                     const auto& f = first_voxels[std::size_t(v / detail::SparseLattice::stored_voxels)];
                     const long p = v % detail::SparseLattice::stored_voxels;
                     return box_.world_origin + Vec3(f[0] + p % S, f[1] + (p / S) % S, f[2] + p / (S * S)) * h;
-                }};
+                },
+                [&](long v) {  // a brick's own 8³, not its +1 layer
+                    const long p = v % detail::SparseLattice::stored_voxels;
+                    return p % S < S - 1 && (p / S) % S < S - 1 && p / (S * S) < S - 1;
+                },
+                long(box_.nx) * long(box_.ny) * long(box_.nz)};
             fill_channels(source_, std::move(target), grids_, recipe, batch);
             builder_.add_windows(bricks, batch.data.data());
         }
@@ -612,9 +625,27 @@ private:
             zero(block, std::size_t(b.n[0]) * std::size_t(b.n[1]) * std::size_t(b.n[2]) *
                             std::size_t(box_.channel_count));
             const detail::LatticePlacement frame = block_frame(b);
-            fill_channels(source_, box_target(source_, frame, block), grids_, recipe, block);
+            FillTarget target = box_target(source_, frame, block);
+            // The block's own voxels: not its +1 layer where that is the next block's.
+            int own[3];
+            for (int a = 0; a < 3; ++a) {
+                const int B = detail::SparseLatticeBuilder::block_voxels;
+                const int g = b.lo[a] + builder_align(a);
+                own[a] = std::min(b.n[a], (g / B + 1) * B - g);
+            }
+            target.counted = [own, &block](long v) {
+                return v % block.nx < own[0] && (v / block.nx) % block.ny < own[1] && v / (long(block.nx) * block.ny) < own[2];
+            };
+            target.box_voxels = long(box_.nx) * long(box_.ny) * long(box_.nz);
+            fill_channels(source_, std::move(target), grids_, recipe, block);
             builder_.add_block(b, block.data.data());
         }
+    }
+
+    // The lattice's voxel x lies at brick coordinate x + align.
+    int builder_align(int a) const {
+        const int m = extent_.frame.box.min[a];
+        return m - (m >= 0 ? m / 8 : -((-m + 7) / 8)) * 8;
     }
 
     // L's data as n zeros (reused from batch to batch), zeroed on all cores.
