@@ -53,7 +53,8 @@ pyre_library(pyre_io
 pyre_library(pyre_medium
   SOURCES src/medium/grid_medium.cpp src/medium/lattice_fill.cpp src/medium/lattice_resample.cpp
           src/medium/medium_source.cpp
-          src/medium/medium_source_native.cpp src/medium/sparse_lattice.cpp
+          src/medium/medium_source_native.cpp src/medium/sparse_lattice.cpp src/medium/sparse_load.cpp
+          src/medium/channel_fill.cpp
   PUBLIC pyre_colour
   PRIVATE pyre_io)
 

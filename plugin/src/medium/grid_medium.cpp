@@ -5,9 +5,10 @@
 #include "pyre/core/invalid_parameter.hpp"
 #include "pyre/core/page_memory.hpp"
 #include "pyre/colour/temperature_table.hpp"
-#include "medium/lattice_fill.hpp"
+#include "medium/channel_fill.hpp"
 #include "medium/medium_source.hpp"
 #include "medium/sparse_lattice.hpp"
+#include "medium/sparse_load.hpp"
 #include "medium/trilinear.hpp"
 
 #include <algorithm>
@@ -25,39 +26,14 @@
 
 namespace pyre {
 
-namespace {
+using detail::allocate_zeroed;
+using detail::box_target;
+using detail::ChannelRecipe;
+using detail::fill_channels;
+using detail::GridChoice;
+using detail::LatticeExtent;
+using detail::lattice_extent;
 
-// `v` resized to `n` zeros: huge pages (LatticeData's allocator), first touched and
-// zeroed on all cores, a huge page at a time (a serial zero fill of a large lattice is
-// a visible share of the load time).
-void allocate_zeroed(LatticeData& v, std::size_t n) {
-    LatticeData().swap(v);
-    v.resize(n);  // uninitialised
-    float* p = v.data();
-    constexpr long chunk = 1L << 19;  // floats (2 MiB)
-    const long chunks = (static_cast<long>(n) + chunk - 1) / chunk;
-#pragma omp parallel for schedule(static)
-    for (long c = 0; c < chunks; ++c) {
-        const long begin = c * chunk;
-        const long end = std::min(static_cast<long>(n), begin + chunk);
-        std::memset(p + begin, 0, static_cast<std::size_t>(end - begin) * sizeof(float));
-    }
-}
-
-// The black-body band table for `bands`, built once per band set (frames of a
-// sequence share it; building it integrates the observer table once per band).
-const TemperatureTable& band_table(const SpectralBands& bands) {
-    static std::mutex mutex;
-    static std::vector<std::pair<std::array<double, 3>, std::unique_ptr<TemperatureTable>>> cache;
-    const std::array<double, 3> key{double(bands.count), bands.lambda_min_nm, bands.lambda_max_nm};
-    std::lock_guard<std::mutex> lock(mutex);
-    for (const auto& entry : cache)
-        if (entry.first == key) return *entry.second;
-    cache.emplace_back(key, std::make_unique<TemperatureTable>(TemperatureTable::blackbody_bands(bands)));
-    return *cache.back().second;
-}
-
-}  // namespace
 
 std::vector<std::string> GridMedium::grids_needed(const MediumOptions& options,
                                                   const std::vector<std::string>& names_in_file) {
@@ -159,57 +135,6 @@ std::string require_grid(const detail::MediumSource& source, const std::string& 
     return name;
 }
 
-// Throws Error(Numerical) naming the file, the grid, how many voxels hold a non-finite
-// (or, when `non_negative`, negative) value among channels [offset, offset + width) and
-// where the first one lies, so that a bad value is never rendered as a NaN pixel.
-// `counted` (when given) says which of the n voxels are the box's own (a voxel held
-// twice, in a brick's +1 layer, is counted where it is its brick's own), and
-// `box_voxels` (when > 0) how many the box has, for the message.
-void require_valid_values(const std::string& path, const std::string& grid, long n,
-                          const std::function<Vec3(long)>& position, const std::function<bool(long)>& counted,
-                          long box_voxels, const float* values, std::size_t stride, std::size_t offset, int width,
-                          bool non_negative) {
-    long bad = 0, first = n;
-#pragma omp parallel for schedule(static) reduction(+ : bad) reduction(min : first)
-    for (long v = 0; v < n; ++v) {
-        const float* x = values + std::size_t(v) * stride + offset;
-        bool ok = true;
-        for (int c = 0; c < width; ++c) ok = ok && std::isfinite(x[c]) && (!non_negative || x[c] >= 0.0f);
-        if (!ok && (!counted || counted(v))) {
-            ++bad;
-            first = std::min(first, v);
-        }
-    }
-    if (box_voxels > 0) n = box_voxels;
-    if (bad == 0) return;
-    const Vec3 at = position(first);
-    char where[160];
-    std::snprintf(where, sizeof where, "first at (%.6g, %.6g, %.6g) m", at.x, at.y, at.z);
-    throw Error(ErrorKind::Numerical, path + ": grid '" + grid + "' holds " + std::to_string(bad) + " " +
-                                          (non_negative ? "non-finite or negative" : "non-finite") + " value" +
-                                          (bad == 1 ? "" : "s") + " of " + std::to_string(n) +
-                                          " voxels (" + where + ")");
-}
-
-// The grids a medium reads, by role (empty: not read), and the channels they make.
-struct GridChoice {
-    std::string density, emission, temperature, core;
-    std::vector<std::string> band_grids;
-    std::vector<std::string> channel_names;
-    SpectralBands bands;  // spectral mode
-
-    // Every grid read; the first one's index space is the lattice's.
-    std::vector<std::string> read() const {
-        std::vector<std::string> names;
-        if (!emission.empty()) names.push_back(emission);
-        if (!temperature.empty()) names.push_back(temperature);
-        names.insert(names.end(), band_grids.begin(), band_grids.end());
-        if (!core.empty()) names.push_back(core);
-        if (!density.empty()) names.push_back(density);
-        return names;
-    }
-};
-
 // Which grids `options` asks for in `source`: density (optional) and the emission
 // source of the mode (emission in rgb; band grids, else temperature, in spectral).
 GridChoice choose_grids(const detail::MediumSource& source, const MediumOptions& options) {
@@ -284,43 +209,6 @@ double read_sigma_a_per_density(const detail::MediumSource& source, const std::s
     return k;
 }
 
-// The lattice of `grids`: the union of their active boxes in the first one's space.
-// Extents in 64 bits: a legal file may hold voxels near both ends of the int range.
-struct LatticeExtent {
-    detail::LatticePlacement frame;
-    std::int64_t n[3] = {0, 0, 0};
-    double voxels() const { return double(n[0]) * double(n[1]) * double(n[2]); }
-};
-
-LatticeExtent lattice_extent(const detail::MediumSource& source, const std::vector<std::string>& grids) {
-    LatticeExtent e;
-    e.frame = source.placement(grids);
-    if (e.frame.box.empty()) {
-        std::string names;
-        for (const auto& g : grids) names += (names.empty() ? "" : ", ") + g;
-        throw Error(ErrorKind::InputFile,
-                    source.path() + ": grids " + names + " have no active voxels: the medium is empty");
-    }
-    for (int a = 0; a < 3; ++a) e.n[a] = std::int64_t(e.frame.box.max[a]) - std::int64_t(e.frame.box.min[a]) + 1;
-    return e;
-}
-
-// The chemiluminescence's RGB per unit sheet radiance, from grid `core`'s metadata
-// (written by the baker): what spectral mode needs to spread emission_core over bands.
-void require_core_rgb_per_radiance(const detail::MediumSource& source, const std::string& core, double (&c)[3]) {
-    const char* keys[3] = {"pyre:core_rgb_per_radiance_r", "pyre:core_rgb_per_radiance_g",
-                           "pyre:core_rgb_per_radiance_b"};
-    for (int k = 0; k < 3; ++k) {
-        const auto value = detail::numeric_value(source.metadata(core, keys[k]));
-        if (!value)
-            throw Error(ErrorKind::InputFile,
-                        source.path() + ": grid '" + core + "' has no " + keys[k] +
-                            " metadata, so spectral mode cannot spread it over wavelengths; "
-                            "re-bake it with pyre bake, or render it in rgb mode");
-        c[k] = *value;
-    }
-}
-
 // The memory the load needs: the lattice's channels, the temporaries filled alongside
 // them (the chemiluminescence's RGB, 3 floats a voxel, and a temperature grid, 1), both
 // held until the load ends, and the largest block a resampled grid decodes while it is
@@ -343,350 +231,6 @@ std::uint64_t check_load_memory(const detail::MediumSource& source, const GridCh
                        : lattice + " (with the " + format_bytes(options.held_bytes) + " the caller holds)",
                    peak + options.held_bytes, limit, ErrorKind::InputFile);
     return peak;
-}
-
-// The fills of the lattice's channels (channel 0 sigma_a, then emission RGB or the
-// bands), each grid checked as it lands.
-// Where a LatticeFill's voxels come from: a grid's values into the voxels
-// (MediumSource::fill over a box, or fill_windows over bricks), and each voxel's world
-// position (for the messages).
-struct FillTarget {
-    std::function<void(const std::string& grid, float* dst, std::size_t stride, std::size_t offset, float scale)> fill;
-    std::function<Vec3(long voxel)> position;
-    std::function<bool(long voxel)> counted;  // the box's own voxels (empty: all)
-    long box_voxels = 0;                       // the box's count for messages (0: these)
-};
-
-// The target of a dense box of L's shape placed at `frame`.
-FillTarget box_target(const detail::MediumSource& source, const detail::LatticePlacement& frame, const DenseLattice& L) {
-    return {[&source, &frame](const std::string& grid, float* dst, std::size_t stride, std::size_t offset, float scale) {
-                source.fill(grid, frame, dst, stride, offset, scale);
-            },
-            [&L](long v) {
-                const long i = v % L.nx, j = (v / L.nx) % L.ny, k = v / (long(L.nx) * L.ny);
-                return L.world_origin + Vec3{double(i), double(j), double(k)} * L.voxel_size_m;
-            }};
-}
-
-class LatticeFill {
-public:
-    // L's voxels (channel_count floats each) are the target's; only their count matters
-    // (nx·ny·nz).
-    LatticeFill(const detail::MediumSource& source, FillTarget target, DenseLattice& L)
-        : source_(source), target_(std::move(target)), L_(L), nc_(static_cast<std::size_t>(L.channel_count)),
-          n_(long(L.nx) * long(L.ny) * long(L.nz)) {}
-
-    // sigma_a = density x k into channel 0. The density is checked before k scales it:
-    // k = 0 would hide nothing (0 x NaN is NaN) but a negative density would turn into
-    // a negative sigma_a.
-    void absorption(const std::string& density, double sigma_a_per_density) {
-        float* data = L_.data.data();
-        target_.fill(density, data, nc_, 0, 1.0f);
-        check(density, data, nc_, 0, 1, /*non_negative=*/true);
-        const float k = static_cast<float>(sigma_a_per_density);
-        const long n = n_;
-        const std::size_t nc = nc_;
-#pragma omp parallel for schedule(static)
-        for (long v = 0; v < n; ++v) data[static_cast<std::size_t>(v) * nc] *= k;
-        // A finite density times a huge k can overflow float: infinite sigma_a would
-        // march to NaN pixels.
-        try {
-            check(density, data, nc_, 0, 1, /*non_negative=*/true);
-        } catch (const Error& e) {
-            char factor[64];
-            std::snprintf(factor, sizeof factor, "%.6g", sigma_a_per_density);
-            throw Error(ErrorKind::Numerical, std::string(e.what()) + " once multiplied by the absorption per density " +
-                                                  factor + " /m: sigma_a overflows 32-bit floats; the absorption "
-                                                  "per density is too large");
-        }
-    }
-    // Emission RGB into channels 1-3 (wide-gamut RGB may be < 0).
-    void emission(const std::string& grid) {
-        target_.fill(grid, L_.data.data(), nc_, 1, 1.0f);
-        check(grid, L_.data.data(), nc_, 1, 3, /*non_negative=*/false);
-    }
-    // The chemiluminescence resampled onto the lattice, three floats per voxel.
-    LatticeData core(const std::string& grid) {
-        LatticeData rgb;
-        allocate_zeroed(rgb, static_cast<std::size_t>(n_) * 3);
-        target_.fill(grid, rgb.data(), 3, 0, 1.0f);
-        check(grid, rgb.data(), 3, 0, 3, /*non_negative=*/false);
-        return rgb;
-    }
-    // rgb: emission + emission_core, so that the march still fetches four channels.
-    void add_core_to_emission(const LatticeData& core_rgb) {
-        float* data = L_.data.data();
-        const float* c = core_rgb.data();
-        const long n = n_;
-        const std::size_t nc = nc_;
-#pragma omp parallel for schedule(static)
-        for (long v = 0; v < n; ++v)
-            for (int k = 0; k < 3; ++k) data[static_cast<std::size_t>(v) * nc + 1 + k] += c[v * 3 + k];
-    }
-    // Band grid b into channel 1 + b.
-    void band(const std::string& grid, std::size_t b) {
-        target_.fill(grid, L_.data.data(), nc_, 1 + b, 1.0f);
-        check(grid, L_.data.data(), nc_, 1 + b, 1, /*non_negative=*/true);
-    }
-    // Spectral mode from temperature: Kirchhoff's sigma_a B_lambda(T) per band x `scale`,
-    // and the chemiluminescence of grid `core` (filled into `core_rgb`; none when empty)
-    // unfolded over the bands.
-    void emission_from_temperature(const std::string& grid, float kelvin_per_unit, double scale,
-                                   const SpectralBands& bands, const std::string& core, const LatticeData& core_rgb) {
-        LatticeData T;
-        allocate_zeroed(T, static_cast<std::size_t>(n_));
-        target_.fill(grid, T.data(), 1, 0, kelvin_per_unit);
-        check(grid, T.data(), 1, 0, 1, /*non_negative=*/true);
-        detail::emission_from_temperature(band_table(bands), T.data(), n_, static_cast<float>(scale), bands.count,
-                                          L_.data.data(), nc_);
-        if (core.empty()) return;
-        double rgb_per_radiance[3];
-        require_core_rgb_per_radiance(source_, core, rgb_per_radiance);
-        detail::unfold_core_spectrum(core_rgb.data(), n_, rgb_per_radiance, scale,
-                                     Chemiluminescence::methane_air_stoichiometric().band_fractions(bands),
-                                     L_.data.data(), nc_);
-    }
-
-private:
-    void check(const std::string& grid, const float* values, std::size_t stride, std::size_t offset, int width,
-               bool non_negative) const {
-        require_valid_values(source_.path(), grid, n_, target_.position, target_.counted, target_.box_voxels, values,
-                             stride, offset, width, non_negative);
-    }
-    const detail::MediumSource& source_;
-    FillTarget target_;
-    DenseLattice& L_;
-    std::size_t nc_;
-    long n_;
-};
-
-// What turns the grids into channels, besides the grids themselves.
-struct ChannelRecipe {
-    double sigma_a_per_density = 1.0;
-    SpectralBands bands;             // spectral mode
-    double spectral_scale = 1.0;     // emission from temperature
-    float kelvin_per_unit = 1.0f;    // of the temperature grid
-};
-
-// The channels of the voxels of `frame` (the whole box, or one block of it) into `L`
-// (zeroed, the frame's size): σa from the density, then the emission (rgb, with the
-// chemiluminescence added), the band grids, or the emission from temperature.
-void fill_channels(const detail::MediumSource& source, FillTarget target, const GridChoice& grids,
-                   const ChannelRecipe& recipe, DenseLattice& L) {
-    LatticeFill fill(source, std::move(target), L);
-    if (!grids.density.empty()) fill.absorption(grids.density, recipe.sigma_a_per_density);
-    if (!grids.emission.empty()) fill.emission(grids.emission);
-    LatticeData core_rgb;
-    if (!grids.core.empty()) core_rgb = fill.core(grids.core);
-    if (!grids.core.empty() && !grids.emission.empty()) fill.add_core_to_emission(core_rgb);
-    for (std::size_t b = 0; b < grids.band_grids.size(); ++b) fill.band(grids.band_grids[b], b);
-    if (!grids.temperature.empty())
-        fill.emission_from_temperature(grids.temperature, recipe.kelvin_per_unit, recipe.spectral_scale, recipe.bands,
-                                       grids.core, core_rgb);
-}
-
-// The sparse layout's load. Every brick the grids' nodes can reach is a candidate;
-// where every grid lies on the reference lattice the candidates' windows (9³ voxels
-// each) are filled straight from the decoded leaves, a batch at a time, by the same
-// channel fills as the dense lattice; else the box's 64³ blocks that hold candidates
-// are filled densely and cut. Either way a brick is kept when a voxel is non-zero.
-class SparseLoad {
-public:
-    SparseLoad(const detail::MediumSource& source, const GridChoice& grids, const LatticeExtent& extent,
-               const DenseLattice& box)
-        : source_(source), grids_(grids), extent_(extent), box_(box),
-          builder_(box.nx, box.ny, box.nz, box.channel_count, box.voxel_size_m, box.world_origin,
-                   extent.frame.box.min) {
-        // Emission from temperature is zero wherever σa is: the temperature's nodes do not
-        // place bricks.
-        for (const std::string& grid : grids.read()) {
-            windows_ = windows_ && source.fills_windows(grid, extent.frame);
-            if (grid == grids.temperature) continue;
-            for (detail::VdbIndexBox b : source.node_boxes(grid, extent.frame)) {
-                for (int a = 0; a < 3; ++a) {
-                    b.min[a] = int(std::max<std::int64_t>(std::int64_t(b.min[a]) - extent.frame.box.min[a], 0));
-                    b.max[a] = int(std::min<std::int64_t>(std::int64_t(b.max[a]) - extent.frame.box.min[a],
-                                                          extent.n[a] - 1));
-                }
-                boxes_.push_back(b);
-            }
-        }
-        try {
-            // 2²⁶ bricks (780 GB in rgb): beyond any machine, refused by the memory check.
-            bricks_ = builder_.candidate_bricks(boxes_, std::uint64_t(1) << 26);
-            if (!windows_) blocks_ = builder_.blocks_covering(boxes_);
-        } catch (const std::length_error&) {
-            too_large_ = true;  // refused by check_memory, with the bound below
-        }
-    }
-
-    // The most the bricks can take (every candidate stored, and the zero brick).
-    double brick_bytes_bound() const {
-        const double bricks = too_large_ ? builder_.candidate_count(boxes_) : double(bricks_.size());
-        return (bricks + 1.0) * detail::SparseLattice::stored_voxels * box_.channel_count * sizeof(float);
-    }
-
-    // The load's peak: the bricks' bound, one batch (or block) of channels and
-    // temporaries (the chemiluminescence's RGB, a temperature grid), the largest decoded
-    // block of a resampled grid, the candidates and the nodes. Throws InputFile naming
-    // `lattice` when it exceeds the limit.
-    std::uint64_t check_memory(const MediumOptions& options, const std::string& lattice) const {
-        const double floats_per_voxel =
-            box_.channel_count + (grids_.core.empty() ? 0 : 3) + (grids_.temperature.empty() ? 0 : 1);
-        const double batch_voxels = windows_ ? double(batch_bricks()) * detail::SparseLattice::stored_voxels
-                                             : std::pow(double(detail::SparseLatticeBuilder::block_voxels + 1), 3);
-        const double nodes = double(bricks_.size()) / detail::SparseLattice::node_slots * 8.0 *
-                                 sizeof(detail::SparseLattice::Node) + sizeof(detail::SparseLattice::Node);
-        std::uint64_t scratch_bytes = 0;
-        if (!blocks_.empty())
-            for (const auto& grid : grids_.read())
-                scratch_bytes = std::max(scratch_bytes, source_.fill_scratch_bytes(grid, block_frame(blocks_.front())));
-        const double bytes = brick_bytes_bound() + nodes + batch_voxels * floats_per_voxel * sizeof(float) +
-                             double(bricks_.size()) * 2 * sizeof(bricks_[0]) + double(scratch_bytes);
-        if (bytes > 1.0e18) throw Error(ErrorKind::InputFile, lattice + " is too large to hold in memory");
-        const auto peak = static_cast<std::uint64_t>(bytes);
-        const MemoryLimit limit = options.memory_limit ? *options.memory_limit : MemoryLimit::of_this_process();
-        const std::string what = lattice + " in sparse bricks";
-        require_memory(options.held_bytes == 0
-                           ? what
-                           : what + " (with the " + format_bytes(options.held_bytes) + " the caller holds)",
-                       peak + options.held_bytes, limit, ErrorKind::InputFile);
-        return peak;
-    }
-
-    std::shared_ptr<const detail::SparseLattice> build(const ChannelRecipe& recipe) {
-        if (too_large_)
-            throw Error(ErrorKind::InputFile, source_.path() + ": the medium would need more than 2^26 sparse bricks (" +
-                                                  format_bytes(std::uint64_t(brick_bytes_bound())) + ")");
-        if (windows_)
-            build_from_windows(recipe);
-        else
-            build_from_blocks(recipe);
-        return std::make_shared<const detail::SparseLattice>(builder_.finish());
-    }
-
-private:
-    // Candidates per batch: about 32 MiB of channels.
-    std::size_t batch_bricks() const {
-        const std::size_t per = std::size_t(detail::SparseLattice::stored_voxels) * std::size_t(box_.channel_count) *
-                                sizeof(float);
-        return std::max<std::size_t>(1, std::min(bricks_.size(), std::max<std::size_t>(64, (std::size_t(32) << 20) / per)));
-    }
-
-    void build_from_windows(const ChannelRecipe& recipe) {
-        constexpr int S = detail::SparseLattice::stored_side;
-        DenseLattice batch;
-        batch.channel_count = box_.channel_count;
-        batch.voxel_size_m = box_.voxel_size_m;
-        batch.ny = batch.nz = 1;
-        std::vector<std::array<int, 3>> bricks, origins, first_voxels;
-        const double h = box_.voxel_size_m;
-        for (std::size_t start = 0; start < bricks_.size(); start += batch_bricks()) {
-            const std::size_t end = std::min(bricks_.size(), start + batch_bricks());
-            bricks.assign(bricks_.begin() + long(start), bricks_.begin() + long(end));
-            origins.clear();
-            first_voxels.clear();
-            for (const auto& b : bricks) {
-                const std::array<int, 3> v = builder_.brick_first_voxel(b);
-                first_voxels.push_back(v);
-                origins.push_back({extent_.frame.box.min[0] + v[0], extent_.frame.box.min[1] + v[1],
-                                   extent_.frame.box.min[2] + v[2]});
-            }
-            batch.nx = int(bricks.size()) * detail::SparseLattice::stored_voxels;
-            zero(batch, std::size_t(batch.nx) * std::size_t(batch.channel_count));
-            FillTarget target{
-                [&](const std::string& grid, float* dst, std::size_t stride, std::size_t offset, float scale) {
-                    source_.fill_windows(grid, extent_.frame, origins, dst, stride, offset, scale);
-                },
-                [&](long v) {
-                    const auto& f = first_voxels[std::size_t(v / detail::SparseLattice::stored_voxels)];
-                    const long p = v % detail::SparseLattice::stored_voxels;
-                    return box_.world_origin + Vec3(f[0] + p % S, f[1] + (p / S) % S, f[2] + p / (S * S)) * h;
-                },
-                [&](long v) {  // a brick's own 8³, not its +1 layer
-                    const long p = v % detail::SparseLattice::stored_voxels;
-                    return p % S < S - 1 && (p / S) % S < S - 1 && p / (S * S) < S - 1;
-                },
-                long(box_.nx) * long(box_.ny) * long(box_.nz)};
-            fill_channels(source_, std::move(target), grids_, recipe, batch);
-            builder_.add_windows(bricks, batch.data.data());
-        }
-    }
-
-    void build_from_blocks(const ChannelRecipe& recipe) {
-        DenseLattice block;
-        block.channel_count = box_.channel_count;
-        block.voxel_size_m = box_.voxel_size_m;
-        for (const auto& b : blocks_) {
-            block.nx = b.n[0];
-            block.ny = b.n[1];
-            block.nz = b.n[2];
-            block.world_origin = box_.world_origin + Vec3(b.lo[0], b.lo[1], b.lo[2]) * box_.voxel_size_m;
-            zero(block, std::size_t(b.n[0]) * std::size_t(b.n[1]) * std::size_t(b.n[2]) *
-                            std::size_t(box_.channel_count));
-            const detail::LatticePlacement frame = block_frame(b);
-            FillTarget target = box_target(source_, frame, block);
-            // The block's own voxels: not its +1 layer where that is the next block's.
-            int own[3];
-            for (int a = 0; a < 3; ++a) {
-                const int B = detail::SparseLatticeBuilder::block_voxels;
-                const int g = b.lo[a] + builder_align(a);
-                own[a] = std::min(b.n[a], (g / B + 1) * B - g);
-            }
-            target.counted = [own, &block](long v) {
-                return v % block.nx < own[0] && (v / block.nx) % block.ny < own[1] && v / (long(block.nx) * block.ny) < own[2];
-            };
-            target.box_voxels = long(box_.nx) * long(box_.ny) * long(box_.nz);
-            fill_channels(source_, std::move(target), grids_, recipe, block);
-            builder_.add_block(b, block.data.data());
-        }
-    }
-
-    // The lattice's voxel x lies at brick coordinate x + align.
-    int builder_align(int a) const {
-        const int m = extent_.frame.box.min[a];
-        return m - (m >= 0 ? m / 8 : -((-m + 7) / 8)) * 8;
-    }
-
-    // L's data as n zeros (reused from batch to batch), zeroed on all cores.
-    static void zero(DenseLattice& L, std::size_t n) {
-        if (L.data.size() != n) L.data.resize(n);  // uninitialised
-        float* p = L.data.data();
-        constexpr long chunk = 1L << 16;
-        const long chunks = (long(n) + chunk - 1) / chunk;
-#pragma omp parallel for schedule(static)
-        for (long c = 0; c < chunks; ++c)
-            std::memset(p + c * chunk, 0, std::size_t(std::min(long(n), (c + 1) * chunk) - c * chunk) * sizeof(float));
-    }
-
-    // The block's voxels as a placement in the reference grid's index space.
-    detail::LatticePlacement block_frame(const detail::SparseLatticeBuilder::Block& b) const {
-        detail::LatticePlacement f = extent_.frame;
-        for (int a = 0; a < 3; ++a) {
-            f.box.min[a] = extent_.frame.box.min[a] + b.lo[a];
-            f.box.max[a] = f.box.min[a] + b.n[a] - 1;
-        }
-        f.world_origin = extent_.frame.world_origin + Vec3(b.lo[0], b.lo[1], b.lo[2]) * extent_.frame.voxel_size_m;
-        return f;
-    }
-
-    const detail::MediumSource& source_;
-    const GridChoice& grids_;
-    const LatticeExtent& extent_;
-    const DenseLattice& box_;
-    detail::SparseLatticeBuilder builder_;
-    std::vector<detail::VdbIndexBox> boxes_;
-    std::vector<std::array<int, 3>> bricks_;  // the candidates
-    std::vector<detail::SparseLatticeBuilder::Block> blocks_;
-    bool windows_ = true;
-    bool too_large_ = false;
-};
-
-// Whether the sparse layout can hold a box of n voxels a side (node keys: 2²⁸).
-bool sparse_can_hold(const LatticeExtent& extent) {
-    for (int a = 0; a < 3; ++a)
-        if (extent.n[a] > (std::int64_t(1) << 28) - 2 * detail::SparseLattice::brick_voxels) return false;
-    return true;
 }
 
 }  // namespace
@@ -742,15 +286,11 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
     }
     medium.has_density_ = !grids.density.empty();
 
-    if (options.layout != MediumLayout::Dense && sparse_can_hold(extent)) {
-        SparseLoad sparse(source, grids, extent, L);
-        const double dense_bytes = extent.voxels() * L.channel_count * sizeof(float);
-        if (options.layout == MediumLayout::Sparse || dense_bytes > 2.0 * sparse.brick_bytes_bound()) {
-            medium.load_peak_bytes_ = sparse.check_memory(options, lattice);
-            medium.sparse_ = sparse.build(recipe);
-            medium.finish();
-            return medium;
-        }
+    if (const auto sparse = detail::load_sparse(source, grids, extent, L, recipe, options, lattice)) {
+        medium.load_peak_bytes_ = sparse->load_peak_bytes;
+        medium.sparse_ = sparse->lattice;
+        medium.finish();
+        return medium;
     }
     medium.load_peak_bytes_ = check_load_memory(source, grids, extent, L.channel_count, options, lattice);
     allocate_zeroed(L.data, static_cast<std::size_t>(extent.voxels()) * static_cast<std::size_t>(L.channel_count));
