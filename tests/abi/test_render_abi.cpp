@@ -427,3 +427,45 @@ TEST_CASE("integrate_batch gives every ray integrate's bits, on any thread count
     CHECK(api->integrate_batch(volume, 0, nullptr, nullptr, 0.0, 1e30, nullptr, 0, nullptr, nullptr) == PYRE_OK);
     api->destroy(volume);
 }
+
+TEST_CASE("a host chooses the layout through pyre_options2.layout, learns it from the info, and gets the same answers",
+          "[render][abi]") {
+    const pyre_api2* api = pyre_api2_from(plugin_table(PYRE_ABI_VERSION_2));
+    REQUIRE(api != nullptr);
+    const fs::path dir = scratch("layout");
+    const std::string vdb = write_blob(dir);
+    std::vector<float> first;
+    for (const int32_t layout : {PYRE_LAYOUT_DENSE, PYRE_LAYOUT_SPARSE, PYRE_LAYOUT_AUTO}) {
+        INFO("layout " << layout);
+        pyre_options2 opt{};
+        opt.struct_size = sizeof opt;
+        opt.layout = layout;
+        pyre_volume_info2 info{};
+        info.struct_size = sizeof info;
+        pyre_volume* volume = nullptr;
+        char error[512] = "";
+        REQUIRE(api->create(vdb.c_str(), &opt, &volume, &info, error, sizeof error) == PYRE_OK);
+        // The blob nearly fills its box: auto keeps it dense.
+        CHECK(info.layout == (layout == PYRE_LAYOUT_SPARSE ? PYRE_LAYOUT_SPARSE : PYRE_LAYOUT_DENSE));
+        std::vector<float> L;
+        for (int k = 0; k < 200; ++k) {
+            const double origin[3] = {0.5, 0.4, 1.2};
+            const double direction[3] = {-0.6 + 0.006 * k, -0.5 + 0.0025 * k, -2.0};
+            float radiance[3], transmittance = 0.0f;
+            REQUIRE(api->integrate(volume, origin, direction, 0.0, 10.0, 1.0, radiance, &transmittance) == PYRE_OK);
+            L.insert(L.end(), {radiance[0], radiance[1], radiance[2], transmittance});
+        }
+        if (first.empty()) first = L;
+        CHECK(std::memcmp(L.data(), first.data(), L.size() * sizeof(float)) == 0);
+        api->destroy(volume);
+    }
+    pyre_options2 bad{};
+    bad.struct_size = sizeof bad;
+    bad.layout = 7;
+    pyre_volume_info2 info{};
+    info.struct_size = sizeof info;
+    pyre_volume* volume = nullptr;
+    char error[512] = "";
+    CHECK(api->create(vdb.c_str(), &bad, &volume, &info, error, sizeof error) == PYRE_ERROR_INVALID_ARGUMENT);
+    CHECK_THAT(std::string(error), Catch::Contains("layout 7"));
+}

@@ -155,7 +155,12 @@ typedef struct pyre_options2 {
     double lambda_min_nm;           /* spectral: 0 = 380 */
     double lambda_max_nm;           /* spectral: 0 = 780 */
     double min_transmittance;       /* < 0: never stop early; 0: default 1e-4 */
+    int32_t layout;                 /* PYRE_LAYOUT_AUTO (0), _DENSE (1) or _SPARSE (2): how the
+                                       volume is held (docs/render.md, "Layouts"); the same
+                                       answers either way */
 } pyre_options2;
+
+typedef enum pyre_layout { PYRE_LAYOUT_AUTO = 0, PYRE_LAYOUT_DENSE = 1, PYRE_LAYOUT_SPARSE = 2 } pyre_layout;
 
 /* What create reports. The host sets struct_size = sizeof(pyre_volume_info2); the
  * plugin writes no field beyond it. Pointers stay valid until destroy. */
@@ -168,6 +173,7 @@ typedef struct pyre_volume_info2 {
     double step_m;                       /* the step integrate() uses */
     const char* const* channel_names;    /* channel_count names */
     const char* colour_space;            /* of rgb emission; "" when unknown */
+    int32_t layout;                      /* PYRE_LAYOUT_DENSE or PYRE_LAYOUT_SPARSE: the one chosen */
 } pyre_volume_info2;
 
 /* Version 2's table. Functions return a pyre_status value as int32_t. Arguments, units

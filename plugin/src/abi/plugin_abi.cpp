@@ -66,6 +66,10 @@ struct CreateRequest {
     double min_transmittance = 1e-4;
 };
 
+// The layout asked for: version 2's options have the field, version 1's do not (auto).
+int32_t layout_field(const pyre_options&) { return PYRE_LAYOUT_AUTO; }
+int32_t layout_field(const pyre_options2& o) { return o.layout; }
+
 template <typename Options>
 pyre_status read_options(const Options* options, const char* struct_name, CreateRequest& request) {
     Options opt{};
@@ -82,7 +86,15 @@ pyre_status read_options(const Options* options, const char* struct_name, Create
         return fail(PYRE_ERROR_INVALID_ARGUMENT, std::string("create: ") + struct_name + ".quadrature " +
                                                      std::to_string(int(opt.quadrature)) +
                                                      " is neither exact (0) nor Eq. 5 (1)");
+    const int32_t layout = layout_field(opt);
+    if (layout != PYRE_LAYOUT_AUTO && layout != PYRE_LAYOUT_DENSE && layout != PYRE_LAYOUT_SPARSE)
+        return fail(PYRE_ERROR_INVALID_ARGUMENT, std::string("create: ") + struct_name + ".layout " +
+                                                     std::to_string(int(layout)) +
+                                                     " is neither auto (0), dense (1) nor sparse (2)");
     pyre::MediumOptions& mo = request.medium;
+    mo.layout = layout == PYRE_LAYOUT_DENSE    ? pyre::MediumLayout::Dense
+                : layout == PYRE_LAYOUT_SPARSE ? pyre::MediumLayout::Sparse
+                                               : pyre::MediumLayout::Auto;
     mo.mode = opt.mode == PYRE_MODE_SPECTRAL ? pyre::MediumMode::Spectral : pyre::MediumMode::Rgb;
     if (opt.emission_grid) mo.emission_grid = opt.emission_grid;
     if (opt.density_grid) mo.density_grid = opt.density_grid;
@@ -167,6 +179,7 @@ int32_t create_v2(const char* vdb_path, const pyre_options2* options, pyre_volum
         pyre_volume_info2 full{};
         full.struct_size = info_size;
         describe(*volume, full);
+        full.layout = volume->medium.layout() == pyre::MediumLayout::Sparse ? PYRE_LAYOUT_SPARSE : PYRE_LAYOUT_DENSE;
         std::memcpy(info, &full, info_size);  // no field beyond the host's struct
         *out = volume.release();
         return PYRE_OK;
