@@ -72,7 +72,7 @@ pyre_library(pyre_openvdb
 
 # The emission baker: temperature (and σa) to colour-managed emission grids.
 pyre_library(pyre_bake
-  SOURCES src/bake/emission_baker.cpp
+  SOURCES src/bake/emission_baker.cpp src/bake/reaction_sheet.cpp
   PUBLIC pyre_colour pyre_openvdb)
 
 # The render-stage plugin: a shared library whose only exported symbol is
