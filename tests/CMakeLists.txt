@@ -120,7 +120,7 @@ target_compile_definitions(test_render_abi PRIVATE PYRE_HOST_BINARY="$<TARGET_FI
                            PYRE_PLUGIN_PATH="$<TARGET_FILE:pyre_plugin>")
 pyre_add_test(test_render_cli LABELS cli SOURCES cli/test_render_cli.cpp LIBS pyre_test_main pyre_cli_support OpenEXR::OpenEXR
               PkgConfig::OpenImageIO)
-pyre_add_test(test_sim LABELS unit SOURCES sim/test_sim_projection.cpp sim/test_sim_level_set.cpp sim/test_sim_fire.cpp sim/test_sim_mixing.cpp sim/test_sim_core_shape.cpp
+pyre_add_test(test_sim LABELS unit SOURCES sim/test_sim_advection.cpp sim/test_sim_projection.cpp sim/test_sim_level_set.cpp sim/test_sim_fire.cpp sim/test_sim_mixing.cpp sim/test_sim_core_shape.cpp
               LIBS pyre_test_main pyre_sim pyre_simulate_io)
 # Nguyen02's front relations measured on planar fronts and nozzles: minutes each, so
 # also labelled `slow` (the sanitizer build leaves them out: the short simulator tests

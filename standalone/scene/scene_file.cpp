@@ -19,6 +19,10 @@ extern const char default_scene_toml[];
 namespace pyre::sim {
 namespace {
 
+const char* velocity_advection_name(VelocityAdvection a) {
+    return a == VelocityAdvection::MacCormack ? "maccormack" : "semi-lagrangian";
+}
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // An allowed interval for a number; `what` says its unit or meaning in messages.
@@ -332,6 +336,12 @@ Scene read_scene(const toml::table& root, const std::string& source, const Scene
         r.number("fps", s.fps, positive(1000.0, "frames per second"));
         r.number("cfl", s.cfl, positive(10.0, "(cells per sub-step)"));
         r.number("pressure_tolerance", s.pressure_tolerance, {0.0, 0.1, true, false, "(relative residual)"});
+        std::string advection = velocity_advection_name(s.velocity_advection);
+        r.string("velocity_advection", advection, 32);
+        if (advection == "semi-lagrangian") s.velocity_advection = VelocityAdvection::SemiLagrangian;
+        else if (advection == "maccormack") s.velocity_advection = VelocityAdvection::MacCormack;
+        else fail(source, *r.node("velocity_advection"), r.full("velocity_advection"),
+                  fmt::format("= \"{}\": allowed \"semi-lagrangian\", \"maccormack\"", advection));
         r.reject_unknown();
     }
     if (auto* t = top.subtable("output")) {
@@ -475,8 +485,9 @@ std::string scene_to_toml(const Scene& s) {
                        num(s.buoyancy_alpha_m_per_s2_K), num(s.vorticity_eps_fuel), num(s.vorticity_eps_hot));
     out += fmt::format("[medium]\nsigma_a_soot_per_m = {}\nsigma_a_hot_gas_per_m = {}\n\n", num(s.sigma_a_soot_per_m),
                        num(s.sigma_a_hot_gas_per_m));
-    out += fmt::format("[time]\nduration_s = {}\nfps = {}\ncfl = {}\npressure_tolerance = {}\n\n", num(s.duration_s),
-                       num(s.fps), num(s.cfl), num(s.pressure_tolerance));
+    out += fmt::format("[time]\nduration_s = {}\nfps = {}\ncfl = {}\npressure_tolerance = {}\nvelocity_advection = \"{}\"\n\n",
+                       num(s.duration_s), num(s.fps), num(s.cfl), num(s.pressure_tolerance),
+                       velocity_advection_name(s.velocity_advection));
     out += fmt::format("[output]\nemission_bands = {}\nadapt_white_K = {}\ncheckpoint_every_frames = {}\n"
                        "checkpoint_every_s = {}\n",
                        s.emission_bands, num(s.adapt_white_K), s.checkpoint_every_frames, num(s.checkpoint_every_s));

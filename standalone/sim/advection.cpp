@@ -47,15 +47,20 @@ private:
 
 }  // namespace
 
-void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces, float dt_s,
-                     MacGrid& out) {
+namespace {
+
+// Visits every face with its own phase (0 hot, 1 fuel) and its displacement over dt in
+// index units: the face's own component exact and the other two averaged onto the face,
+// all of the face's own gas (ghost values across the front), so that the jump does not
+// smear into either gas. visit(axis, n, i, j, k, phase, s) for face n = (i, j, k) of axis.
+template <class Visit>
+void for_each_face_trace(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces, float dt_s,
+                         Visit&& visit) {
     const Dims cells = u_fuel.cells();
-    if (!(out.cells() == cells)) out = MacGrid(cells, u_fuel.dx_m());
     const float steps_per_m_s = dt_s / u_fuel.dx_m();  // displacement in cells per (m/s)
     for (int axis = 0; axis < 3; ++axis) {
         const Dims fd = face_dims(cells, axis);
         const int b = (axis + 1) % 3, c = (axis + 2) % 3;
-        Field3& dst = out.component(axis);
         const std::uint8_t* fuel = faces.fuel[axis].data();
 #pragma omp parallel for schedule(static) if (parallel_worth(fd.count()))
         for (int k = 0; k < fd.nz; ++k)
@@ -65,24 +70,69 @@ void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhas
                                                  TransverseRow(u_fuel.component(b), axis, b, j, k)};
                 const TransverseRow mean_c[2] = {TransverseRow(u_hot.component(c), axis, c, j, k),
                                                  TransverseRow(u_fuel.component(c), axis, c, j, k)};
-                const std::size_t row = dst.index(0, j, k);
+                const std::size_t row = u_fuel.component(axis).index(0, j, k);
                 for (int i = 0; i < fd.nx; ++i) {
                     const std::size_t n = row + std::size_t(i);
-                    const int phase = fuel[n] ? 1 : 0;  // the face's own gas: ghost values across
-                    const Field3& own = grids[phase]->component(axis);
-                    // Forward-Euler trace back from the face centre with the face's own
-                    // component exact and the other two averaged onto the face.
-                    Vec3f v0;
-                    v0[std::size_t(axis)] = own[n];
-                    v0[std::size_t(b)] = mean_b[phase](i);
-                    v0[std::size_t(c)] = mean_c[phase](i);
-                    // The departure point in this component's index space (face (i, j, k) is
-                    // at index (i, j, k)).
-                    dst[n] = own.sample_index(float(i) - steps_per_m_s * v0[0], float(j) - steps_per_m_s * v0[1],
-                                              float(k) - steps_per_m_s * v0[2]);
+                    const int phase = fuel[n] ? 1 : 0;
+                    Vec3f s;
+                    s[std::size_t(axis)] = steps_per_m_s * grids[phase]->component(axis)[n];
+                    s[std::size_t(b)] = steps_per_m_s * mean_b[phase](i);
+                    s[std::size_t(c)] = steps_per_m_s * mean_c[phase](i);
+                    visit(axis, n, i, j, k, phase, s);
                 }
             }
     }
+}
+
+}  // namespace
+
+void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces, float dt_s,
+                     MacGrid& out) {
+    if (!(out.cells() == u_fuel.cells())) out = MacGrid(u_fuel.cells(), u_fuel.dx_m());
+    const MacGrid* grids[2] = {&u_hot, &u_fuel};
+    // Forward-Euler trace back from the face centre; the departure point in this
+    // component's index space (face (i, j, k) is at index (i, j, k)).
+    for_each_face_trace(u_fuel, u_hot, faces, dt_s, [&](int axis, std::size_t n, int i, int j, int k, int phase,
+                                                        const Vec3f& s) {
+        out.component(axis)[n] =
+            grids[phase]->component(axis).sample_index(float(i) - s[0], float(j) - s[1], float(k) - s[2]);
+    });
+}
+
+void advect_velocity_maccormack(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces,
+                                const Field3& phi, float dt_s, MacGrid& forward, MacGrid& out) {
+    const Dims cells = u_fuel.cells();
+    advect_velocity(u_fuel, u_hot, faces, dt_s, forward);
+    if (!(out.cells() == cells)) out = MacGrid(cells, u_fuel.dx_m());
+    const MacGrid* grids[2] = {&u_hot, &u_fuel};
+    // Faces nearer the front than the backward trace's reach (its displacement plus the
+    // two stencils' cell) keep the semi-Lagrangian value: there the forward values mix
+    // both gases, and the error estimate would carry the jump into either.
+    const float reach_m = (float(u_fuel.max_abs() * dt_s / u_fuel.dx_m()) + 2.0f) * u_fuel.dx_m();
+    for_each_face_trace(u_fuel, u_hot, faces, dt_s, [&](int axis, std::size_t n, int i, int j, int k, int phase,
+                                                        const Vec3f& s) {
+        const Field3& own = grids[phase]->component(axis);
+        const Field3& ahead = forward.component(axis);
+        int lo_cell[3] = {i, j, k};
+        lo_cell[axis] -= 1;  // face i of axis a lies between cells i - 1 and i along a
+        const int hi_cell[3] = {std::min(i, cells.nx - 1), std::min(j, cells.ny - 1), std::min(k, cells.nz - 1)};
+        const float near_m = std::min(std::fabs(phi(std::max(lo_cell[0], 0), std::max(lo_cell[1], 0), std::max(lo_cell[2], 0))),
+                                      std::fabs(phi(hi_cell[0], hi_cell[1], hi_cell[2])));
+        const float reach_cells = reach_m / u_fuel.dx_m();
+        const float edge_cells = float(std::min({i, j, k, cells.nx - i, cells.ny - j, cells.nz - k}));
+        if (near_m < reach_m || edge_cells < reach_cells + 1.0f) {
+            out.component(axis)[n] = ahead[n];
+            return;
+        }
+        // Selle et al. 2008: the forward result traced forward again estimates the
+        // step's error, half of which is taken back, clamped to the 8 points the
+        // forward step interpolated.
+        const Field3::Stencil from = own.stencil(float(i) - s[0], float(j) - s[1], float(k) - s[2]);
+        const float back = ahead.sample_index(float(i) + s[0], float(j) + s[1], float(k) + s[2]);
+        float lo, hi;
+        own.range(from, lo, hi);
+        out.component(axis)[n] = std::clamp(ahead[n] + 0.5f * (own[n] - back), lo, hi);
+    });
 }
 
 namespace {

@@ -1,6 +1,6 @@
 #pragma once
-// Transport: semi-Lagrangian velocity advection with ghost values across the front
-// (Nguyen02 Sec. 4.2, Stam 1999), and MacCormack scalar advection with the min/max
+// Transport: semi-Lagrangian (or MacCormack) velocity advection with ghost values across
+// the front (Nguyen02 Sec. 4.2, Stam 1999), and MacCormack scalar advection with the min/max
 // limiter of Selle et al. 2008 on the (possibly finer) scalar grids.
 #include "sim/ghost_fluid.hpp"
 #include "sim/mac_grid.hpp"
@@ -15,6 +15,14 @@ namespace pyre::sim {
 // side of the front), so that the jump does not smear into either gas.
 void advect_velocity(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces, float dt_s,
                      MacGrid& out);
+
+// The same with MacCormack's error correction and the min/max limiter (Selle et al.
+// 2008, as for the scalars): second order in smooth flow, so far less numerical
+// viscosity (the first-order trace diffuses at about |u| dx / 2). Faces within the
+// backward trace's reach of the front (phi, a signed distance) keep the first-order
+// value. `forward` is workspace.
+void advect_velocity_maccormack(const MacGrid& u_fuel, const MacGrid& u_hot, const FacePhases& faces,
+                                const Field3& phi, float dt_s, MacGrid& forward, MacGrid& out);
 
 // Advects every field of `fields` (same dims, cell centred) with u over dt
 // (MacCormack with the limiter clamping to the 8 points of the backward sample).

@@ -70,7 +70,7 @@ struct FireSolver::State {
     float max_source_speed = 0;
 
     // Per-step buffers kept between steps (no allocation in the loop).
-    MacGrid u_fuel, u_hot, u_new;
+    MacGrid u_fuel, u_hot, u_new, u_forward;  // u_forward: MacCormack's first step
     Field3 phi_new, T_coarse;
     FacePhases faces_old, faces_new;
     NormalField normals;
@@ -199,7 +199,10 @@ void FireSolver::State::substep(float dt_s, bool reinitialise_now, StepStats& st
     apply_sources(phi_new);  // the distances recomputed inside a source keep it fuel
 
     // Velocity and scalars.
-    advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);
+    if (scene.velocity_advection == VelocityAdvection::MacCormack)
+        advect_velocity_maccormack(u_fuel, u_hot, faces_old, phi, dt_s, u_forward, u_new);
+    else
+        advect_velocity(u_fuel, u_hot, faces_old, dt_s, u_new);
     advect_scalars({&T_K, &soot}, {float(scene.T_air_K), 0.0f}, u_hot, dt_s, scalar_ws);
     // Sub-grid mixing: below a millikelvin and a soot density of 1e-6 (sigma_a ~1e-5 /m)
     // the gas is ambient air.

@@ -12,6 +12,10 @@ using Vec3d = std::array<double, 3>;
 
 enum class SourceShape { Sphere, Box, Disc };
 
+// How velocity is carried by itself: the first-order semi-Lagrangian trace, or with
+// MacCormack's correction (less numerical viscosity, about twice the advection's cost).
+enum class VelocityAdvection { SemiLagrangian, MacCormack };
+
 // A fuel injector: fuel (phi > 0 in Nguyen's sign) is kept inside the shape and
 // injected at `speed_m_per_s` along `direction` (unit vector, default +y).
 struct FuelSource {
@@ -71,6 +75,7 @@ struct Scene {
     double fps = 24.0;
     double cfl = 1.0;                       // CFL number incl. the expansion speed
     double pressure_tolerance = 1e-6;       // MGPCG relative residual
+    VelocityAdvection velocity_advection = VelocityAdvection::SemiLagrangian;
 
     // Output.
     int emission_bands = 8;                 // spectral band grids per frame (0: none)

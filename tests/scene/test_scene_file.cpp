@@ -254,6 +254,12 @@ TEST_CASE("out-of-range values name the key and the allowed range", "[scene][err
     CHECK_THROWS_WITH(parse_scene(minimal("[output]\nadapt_white_K = 500\n"), "t.toml"),
                       Contains("'output.adapt_white_K' = 500") && Contains("[1000, 25000] kelvin"));
     CHECK(kind_of(minimal("[time]\nduration_s = -1\n")) == pyre::ErrorKind::InvalidArgument);
+    CHECK_THROWS_WITH(parse_scene(minimal("[time]\nvelocity_advection = \"bfecc\"\n"), "t.toml"),
+                      Contains("t.toml:9:") && Contains("'time.velocity_advection' = \"bfecc\"") &&
+                          Contains("\"semi-lagrangian\", \"maccormack\""));
+    CHECK(parse_scene(minimal("[time]\nvelocity_advection = \"maccormack\"\n"), "t.toml").velocity_advection ==
+          VelocityAdvection::MacCormack);
+    CHECK(parse_scene(minimal(""), "t.toml").velocity_advection == VelocityAdvection::SemiLagrangian);
 }
 
 TEST_CASE("sources are checked against their shape and the domain", "[scene][errors]") {
