@@ -30,9 +30,19 @@ TEST_CASE("validate povray takes a chunk of a frame pattern and skips frames alr
     // The whole range: frame 3 skipped, 1 and 2 made.
     const auto before = fs::last_write_time(dir / "val/0003/report.txt");
     const std::string err = (dir / "err.txt").string();
-    REQUIRE(test_util::run_shell(validate + ">/dev/null 2>/dev/null") == 0);
+    REQUIRE(test_util::run_shell(validate + ">/dev/null 2>'" + err + "'") == 0);
     CHECK(fs::last_write_time(dir / "val/0003/report.txt") == before);
     CHECK(test_util::exists(dir / "val/0001/report.txt"));
+    // Quiet: POV-Ray's own output goes to each frame's log (-o relative to the working
+    // directory), nothing to the task's stderr.
+    CHECK(test_util::read_text(err).empty());
+    CHECK_THAT(test_util::read_text(dir / "val/0001/povray/povray.log"), Catch::Contains("POV-Ray finished"));
+    // --pending: the frames whose reports are missing.
+    fs::remove(dir / "val/0002/report.txt");
+    const std::string out = (dir / "out.txt").string();
+    CHECK(test_util::run_shell(validate + "--pending >'" + out + "' 2>/dev/null") == 0);
+    CHECK(test_util::read_text(out) == "2\n");
+    REQUIRE(test_util::run_shell(validate + ">/dev/null 2>/dev/null") == 0);
     // Above a tolerance no frame meets: exit 7 naming the frames, and again when the
     // reports are skipped.
     const std::string strict = validate + "--tolerance 0.0001 ";

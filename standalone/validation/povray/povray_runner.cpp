@@ -76,14 +76,14 @@ ProcessRun run_process(const std::string& exe, const std::vector<std::string>& a
     if (pid < 0)
         throw Error(ErrorKind::External, exe + ": cannot start a process: " + std::strerror(errno));
     if (pid == 0) {
-        // Child: only async-signal-safe calls until exec.
-        if (::chdir(directory.c_str()) != 0) ::_exit(126);
+        // Child: only async-signal-safe calls until exec. The log first: a relative path
+        // names it from the parent's directory, not `directory`.
         const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-            ::dup2(fd, STDOUT_FILENO);
-            ::dup2(fd, STDERR_FILENO);
-            ::close(fd);
-        }
+        if (fd < 0) ::_exit(125);
+        ::dup2(fd, STDOUT_FILENO);
+        ::dup2(fd, STDERR_FILENO);
+        ::close(fd);
+        if (::chdir(directory.c_str()) != 0) ::_exit(126);
         const int devnull = ::open("/dev/null", O_RDONLY);
         if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
         ::execv(exe.c_str(), cargv.data());
@@ -113,6 +113,8 @@ PovRunResult run_povray(const PovScene& scene) {
         throw Error(ErrorKind::External, "povray was killed by signal " + std::to_string(WTERMSIG(status)) +
                                              where + tail_of(result.log_path, 12));
     const int code = WEXITSTATUS(status);
+    if (code == 125)
+        throw Error(ErrorKind::External, "povray: cannot write its log " + result.log_path);
     if (code == 126 || code == 127)
         throw Error(ErrorKind::External, "povray: could not run " + exe + " in " + scene.directory);
     if (code != 0)
