@@ -408,6 +408,7 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global, const CLI::App& 
     const FramesToMake make = frames_to_make(
         farm, frame_keys(farm, settings, pipeline, options_fingerprint(cmd, {"input", "--output", "--preview-strip"})),
         o.farm, recorded_vdb_key, "bake", global.quiet);
+    if (o.farm.pending) return print_pending(farm, make);
     const std::vector<FramePaths>& plan = make.frames;  // the task's frames still to bake
     const std::vector<std::string>& keys = make.keys;
     if (plan.empty() && o.preview_strip.empty()) return 0;

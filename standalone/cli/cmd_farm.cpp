@@ -3,6 +3,7 @@
 // readable scripts in DIR (farm/slurm_chain.hpp), requests from a timed first frame
 // (farm/frame_estimate.hpp), and how to watch the chain and resubmit what failed.
 #include "cli/commands.hpp"
+#include "cli_support/farm_task.hpp"
 #include "cli_support/frames.hpp"
 #include "farm/frame_estimate.hpp"
 #include "farm/slurm_chain.hpp"
@@ -47,6 +48,21 @@ std::string this_executable() {
     return self.string();
 }
 
+// Every frame of a sequence to bake must be there before a chain is written: a missing
+// one would fail only once its task runs, hours later on a farm. Names them (exit 3).
+void require_sequence(const std::string& pattern, FrameRange frames) {
+    std::vector<int> missing;
+    std::error_code ec;
+    for (int f = frames.first; f <= frames.last; ++f)
+        if (!fs::is_regular_file(expand_frame(pattern, f), ec)) missing.push_back(f);
+    if (missing.empty()) return;
+    throw Error(ErrorKind::InputFile,
+                fmt::format("--sequence {}: {} of {} frame(s) of --frames {}-{} are missing or not regular files: {} "
+                            "(e.g. {})",
+                            pattern, missing.size(), frames.last - frames.first + 1, frames.first, frames.last,
+                            describe_frames(missing), expand_frame(pattern, missing.front())));
+}
+
 int minutes_for(double seconds) { return std::max(1, static_cast<int>(std::ceil(seconds / 60.0))); }
 
 // Requests from the first frame, made for real in DIR/.estimate: memory from each
@@ -55,6 +71,13 @@ int minutes_for(double seconds) { return std::max(1, static_cast<int>(std::ceil(
 void estimate_requests(const FarmOptions& o, farm::ChainSpec& spec, const sim::Scene* scene, bool quiet) {
     const fs::path work = fs::path(spec.dir) / ".estimate";
     fs::create_directories(work);
+    struct RemoveOnExit {  // also when a first frame fails
+        fs::path dir;
+        ~RemoveOnExit() {
+            std::error_code ec;
+            fs::remove_all(dir, ec);
+        }
+    } remove_work{work};
     // Not quiet: the commands print their memory estimates (into the log run_timed reads).
     const std::string threads = fmt::format("--threads {} ", spec.threads);
     std::string first_input;
@@ -102,8 +125,6 @@ void estimate_requests(const FarmOptions& o, farm::ChainSpec& spec, const sim::S
                      sim_seconds ? fmt::format("simulate {:.2f} s, ", *sim_seconds).c_str() : "", bake.seconds,
                      format_bytes(bake.estimated_bytes).c_str(), render.seconds,
                      format_bytes(render.estimated_bytes).c_str());
-    std::error_code ec;
-    fs::remove_all(work, ec);
 }
 
 // A floor under every request: a process and its libraries.
@@ -143,10 +164,6 @@ int run_farm_slurm(const FarmOptions& o, const GlobalOptions& global) {
 
     farm::ChainSpec spec;
     spec.pyre = this_executable();
-    std::error_code ec;
-    fs::create_directories(o.dir, ec);
-    if (!fs::is_directory(o.dir, ec)) throw Error(ErrorKind::OutputFile, o.dir + ": cannot create the job directory");
-    spec.dir = fs::canonical(o.dir).string();
     spec.scene = o.scene.empty() ? std::string() : fs::absolute(o.scene).string();
     spec.sequence = simulate ? std::string() : fs::absolute(o.sequence).string();
     spec.frames = o.frames.empty() ? FrameRange{1, scene->frame_count()} : parse_frame_range(o.frames);
@@ -155,6 +172,12 @@ int run_farm_slurm(const FarmOptions& o, const GlobalOptions& global) {
                                                             scene->frame_count()));
     if (simulate && spec.frames.first < 1)
         throw Error(ErrorKind::InvalidArgument, "--frames " + o.frames + ": a simulation's frames start at 1");
+    if (!simulate) require_sequence(o.sequence, spec.frames);
+    // Only now, with the chain known to be possible: no empty job folder for a refusal.
+    std::error_code ec;
+    fs::create_directories(o.dir, ec);
+    if (!fs::is_directory(o.dir, ec)) throw Error(ErrorKind::OutputFile, o.dir + ": cannot create the job directory");
+    spec.dir = fs::canonical(o.dir).string();
     spec.chunk = o.chunk;
     spec.throttle = o.throttle;
     spec.threads = o.cpus;
@@ -180,7 +203,7 @@ int run_farm_slurm(const FarmOptions& o, const GlobalOptions& global) {
         std::printf("pyre farm: submit with: %s/submit.sh\n"
                     "  then watch: squeue (submit.sh prints the job ids; sacct -j JOBS where accounting is on); "
                     "logs in %s/logs/\n"
-                    "  afterwards: %s/resubmit.sh submits only the tasks whose frames are missing\n",
+                    "  afterwards: %s/resubmit.sh submits only the tasks with frames missing or stale (pyre ... --pending)\n",
                     spec.dir.c_str(), spec.dir.c_str(), spec.dir.c_str());
         return 0;
     }

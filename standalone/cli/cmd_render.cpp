@@ -571,6 +571,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g, const CLI::App& c
     Plan plan = make_plan(o, g);
     plan.todo = frames_to_make(plan.farm, frame_keys(plan, options_fingerprint(cmd, {"input", "--output"})), o.farm,
                                recorded_image_key, "render", g.quiet);
+    if (o.farm.pending) return print_pending(plan.farm, plan.todo);
     if (plan.todo.frames.empty()) return 0;
     // The image, its encoding and the decoder's node buffers, on huge pages already
     // faulted in, for the worker threads too: here a fresh 4 KiB page costs 5-13 µs the

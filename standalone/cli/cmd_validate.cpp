@@ -131,6 +131,12 @@ int run_validate_povray(const ValidatePovrayOptions& o, const GlobalOptions& glo
     const std::vector<bool> todo = frames_to_do(
         plan, keys, o.farm, [](const std::string& dir) { return report_field(dir, kOutputKeyName); },
         "validate povray", global.quiet);
+    if (o.farm.pending) {
+        std::vector<int> frames;
+        for (std::size_t i = 0; i < plan.task.size(); ++i)
+            if (todo[i]) frames.push_back(plan.task[i].frame);
+        return print_pending(plan, frames);
+    }
     FrameFailures failures("validate povray", plan);
     std::vector<int> failed_validation;
     for (std::size_t i = 0; i < plan.task.size(); ++i) {

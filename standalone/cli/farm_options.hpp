@@ -21,6 +21,9 @@ inline void add_farm_options(CLI::App* cmd, FarmTaskOptions& o) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_flag("--overwrite", o.overwrite,
                   "Redo frames whose output is complete and records the same options and inputs (default: skip them)");
+    cmd->add_flag("--pending", o.pending,
+                  "Farm: print the task's frames that would be made (output missing, cut short, or from other "
+                  "options or inputs) on one line, and make none");
 }
 
 // Every option of `cmd` but `excluded` (and the farm options, which choose frames, not
@@ -31,7 +34,7 @@ inline std::string options_fingerprint(const CLI::App& cmd, std::initializer_lis
         const std::string name = opt->get_name();
         const auto is = [&](const char* n) { return name == n; };
         if (std::any_of(excluded.begin(), excluded.end(), is) || is("--help") || is("--chunk") ||
-            is("--task-index") || is("--overwrite"))
+            is("--task-index") || is("--overwrite") || is("--pending"))
             continue;
         std::string value;
         if (opt->count() > 0) {

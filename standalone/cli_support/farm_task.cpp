@@ -1,6 +1,7 @@
 #include "cli_support/farm_task.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -57,6 +58,23 @@ struct Hash64 {
     }
 };
 
+// An OpenVDB file's header holds a random UUID, new each time a file is written
+// (io::Archive::writeHeader: magic 8 bytes, file version 4, library version 4 + 4, the
+// grid-offsets flag 1, then the UUID as 36 ASCII characters): the same grids written
+// twice differ there and nowhere else, so it is left out of a content hash. Blanks it in
+// `head` (the file's first bytes) when they are such a header.
+void blank_vdb_uuid(unsigned char* head, std::size_t n) {
+    constexpr std::size_t at = 21, length = 36;
+    static const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
+    if (n < at + length || std::memcmp(head, magic, 8) != 0) return;
+    for (std::size_t i = 0; i < length; ++i) {
+        const unsigned char c = head[at + i];
+        const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
+        if (dash ? c != '-' : !std::isxdigit(c)) return;
+    }
+    std::memset(head + at, '0', length);
+}
+
 std::string hash_file(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) return "unreadable: not a regular file";
@@ -71,7 +89,10 @@ std::string hash_file(const std::string& path) {
     std::vector<unsigned char> block(std::size_t(64) << 10);
     std::size_t n;
     // Whole blocks of 8-byte words: the same hash as hash_hex of the whole file.
-    while ((n = std::fread(block.data(), 1, block.size(), file.get())) > 0) h.bytes(block.data(), n);
+    for (bool first = true; (n = std::fread(block.data(), 1, block.size(), file.get())) > 0; first = false) {
+        if (first) blank_vdb_uuid(block.data(), n);
+        h.bytes(block.data(), n);
+    }
     if (std::ferror(file.get())) return std::string("unreadable: ") + std::strerror(errno);
     return h.hex();
 }
@@ -170,6 +191,21 @@ FramesToMake frames_to_make(const FarmPlan& plan, const std::vector<std::string>
             make.keys.push_back(keys[i]);
         }
     return make;
+}
+
+int print_pending(const FarmPlan& plan, const std::vector<int>& frames) {
+    if (!plan.pattern)
+        throw Error(ErrorKind::InvalidArgument, "--pending needs a frame pattern (fire.####.vdb) and --frames A-B");
+    std::string line;
+    for (int f : frames) line += (line.empty() ? "" : " ") + std::to_string(f);
+    std::printf("%s\n", line.c_str());
+    return 0;
+}
+
+int print_pending(const FarmPlan& plan, const FramesToMake& make) {
+    std::vector<int> frames;
+    for (const FramePaths& f : make.frames) frames.push_back(f.frame);
+    return print_pending(plan, frames);
 }
 
 void FrameFailures::add(int frame, const Error& error) {

@@ -26,6 +26,7 @@ struct FarmTaskOptions {
     int chunk = 0;                  // frames per task; 0: the whole range is this task's
     std::optional<int> task_index;  // none: from Slurm (only with chunk)
     bool overwrite = false;         // redo frames whose output is complete and current
+    bool pending = false;           // only print the frames that would be made
 };
 
 // --task-index, else, with --chunk, SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN. Throws
@@ -44,7 +45,8 @@ struct FarmPlan {
 FarmPlan plan_farm_frames(const std::string& input, const std::string& output, const std::string& frames_option,
                           const FarmTaskOptions& options);
 
-// The content hash of input files, each read once per run (16 hex digits). A path that
+// The content hash of input files, each read once per run (16 hex digits; an OpenVDB
+// file's header UUID, new at every write, left out). A path that
 // is not a regular file, or cannot be read, hashes as `unreadable: REASON` (never opened
 // when it is not a regular file: a FIFO would block); the command's reader then reports
 // it in its own words.
@@ -91,6 +93,13 @@ struct FramesToMake {
 FramesToMake frames_to_make(const FarmPlan& plan, const std::vector<std::string>& keys,
                             const FarmTaskOptions& options, const RecordedKey& recorded, const char* command,
                             bool quiet);
+
+// --pending: prints the frames of the task that would be made (those frames_to_do
+// selects: output missing, cut short, or keyed by other options or inputs) on one line of
+// stdout, space-separated (empty when none), and returns the exit code 0. Throws
+// pyre::Error(InvalidArgument) for a single file, which has no frames to choose.
+int print_pending(const FarmPlan& plan, const std::vector<int>& frames);
+int print_pending(const FarmPlan& plan, const FramesToMake& make);
 
 // The frames that failed in a run that goes on past a failure (thread-safe).
 class FrameFailures {

@@ -36,7 +36,10 @@ Measured run_timed(const std::string& pyre, const std::string& args, const std::
         std::string last, line;
         while (std::getline(text, line))
             if (!line.empty()) last = line;
-        throw Error(ErrorKind::External, "timing the first frame: pyre " + args + " failed" +
+        // pyre's own exit codes (2-6) say what failed, a bad input file say: passed on.
+        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 0;
+        const ErrorKind kind = code >= 2 && code <= 6 ? ErrorKind(code) : ErrorKind::External;
+        throw Error(kind, "timing the first frame: pyre " + args + " failed" +
                                              (last.empty() ? std::string() : ": " + last) +
                                              " (--no-estimate skips the timing; --time and --mem-per-task then set the requests)");
     }

@@ -156,14 +156,14 @@ std::vector<ChainFile> slurm_chain(const ChainSpec& s) {
               "command -v sacct >/dev/null && echo \"  accounting: sacct -j " + ids +
               " --format=JobID,State,Elapsed,MaxRSS,ExitCode\"\n"
               "echo \"  logs:       $DIR/logs/\"\n"
-              "echo \"  afterwards: $DIR/resubmit.sh submits only the tasks whose frames are missing\"\n";
+              "echo \"  afterwards: $DIR/resubmit.sh submits only the tasks with frames missing or stale\"\n";
     files.push_back({"submit.sh", submit, true});
 
     std::string resubmit =
-        "#!/bin/bash\n# Submits again only the array tasks whose frames are missing (a failed, cancelled or\n"
-        "# timed-out task writes no partial frame). Run it once the chain has left the queue.\n"
-        "# pyre itself skips every frame that is complete and current, so a task resubmitted\n"
-        "# makes only what is missing.\n"
+        "#!/bin/bash\n# Submits again only the array tasks with a frame still to make: pyre itself says which\n"
+        "# (--pending: output missing, cut short by a failed, cancelled or timed-out task, or made\n"
+        "# from other options or inputs; the same check a task makes before it skips a frame).\n"
+        "# Run it once the chain has left the queue.\n"
         "set -euo pipefail\nsource " + shell_quote(s.dir + "/farm.env") + "\ncd \"$DIR\"\n"
         "# Not while jobs of the chain (or of an earlier resubmission, all listed in jobs) are\n"
         "# still queued or running: their frames would be submitted twice.\n"
@@ -173,20 +173,27 @@ std::vector<ChainFile> slurm_chain(const ChainSpec& s) {
         "  if [[ -n $queued ]]; then\n"
         "    echo \"pyre farm: jobs of this chain are still in the queue (squeue -j $ids): run resubmit.sh once \"\\\n"
         "\"they have left it\" >&2\n    exit 1\n  fi\nfi\n"
-        "# missing PATTERN: the comma list of tasks with a frame (printf PATTERN) missing\n"
-        "missing() {\n  local tasks=() i f\n  for ((i = 0; i < TASKS; i++)); do\n"
-        "    for ((f = FIRST + i * CHUNK; f <= LAST && f < FIRST + (i + 1) * CHUNK; f++)); do\n"
-        "      [[ -e $(printf \"$1\" \"$f\") ]] || { tasks+=(\"$i\"); break; }\n"
-        "    done\n  done\n  local IFS=,\n  echo \"${tasks[*]}\"\n}\n"
+        "# tasks FRAMES...: the comma list of the array tasks those frames belong to\n"
+        "tasks() {\n  local f\n  for f in \"$@\"; do echo $(((f - FIRST) / CHUNK)); done | sort -nu | paste -sd, -\n}\n"
+        "# pending COMMAND ARGS...: the tasks with a frame pyre would make\n"
+        "pending() {\n  local frames\n  frames=$(\"$PYRE\" --quiet \"$@\" --frames \"$FRAMES\" --pending)\n"
+        "  # shellcheck disable=SC2086\n  tasks $frames\n}\n"
         "all=0-$((TASKS - 1))\nthrottle() { ((THROTTLE > 0)) && echo \"%$THROTTLE\" || true; }\n"
         "submit() { local id; id=$(sbatch --parsable \"$@\"); echo \"${id%%;*}\"; }\n";
     if (simulate)
-        resubmit += "if [[ -n $(missing \"$INPUT\") ]]; then\n"
-                    "  echo \"pyre farm: simulated frames are missing: the whole chain again (the simulation resumes "
-                    "from its checkpoint, complete frames are skipped)\"\n  exec ./submit.sh\nfi\n";
-    resubmit += "bake_tasks=$(missing \"$BAKED\")\nrender_tasks=$(missing \"$IMAGES\")\n";
+        resubmit += "# The simulation's frames: it writes each one atomically, so a frame there is complete.\n"
+                    "for ((f = FIRST; f <= LAST; f++)); do\n"
+                    "  if [[ ! -f $(printf \"$INPUT\" \"$f\") ]]; then\n"
+                    "    echo \"pyre farm: simulated frame $f is missing: the whole chain again (the simulation resumes "
+                    "from its checkpoint, complete frames are skipped)\"\n    exec ./submit.sh\n  fi\ndone\n";
+    resubmit += "bake_tasks=$(pending bake \"$INPUT\" -o \"$BAKED\" \"${BAKE_ARGS[@]}\")\n"
+                "# With frames to bake the later stages run again whole (below); else pyre says which.\n"
+                "render_tasks=\n" + std::string(s.validate ? "validate_tasks=\n" : "") +
+                "if [[ -z $bake_tasks ]]; then\n"
+                "  render_tasks=$(pending render \"$BAKED\" -o \"$IMAGES\" \"${RENDER_ARGS[@]}\")\n";
     if (s.validate)
-        resubmit += "validate_tasks=$(missing \"$VALIDATED/report.txt\")\n";
+        resubmit += "  validate_tasks=$(pending validate povray \"$BAKED\" -o \"$VALIDATED\" \"${VALIDATE_ARGS[@]}\")\n";
+    resubmit += "fi\n";
     resubmit += "after=()\nif [[ -n $bake_tasks ]]; then\n"
                 "  bake=$(submit --array=\"$bake_tasks$(throttle)\" bake.sbatch)\n"
                 "  echo \"pyre farm: bake tasks $bake_tasks again: job $bake\"\n"

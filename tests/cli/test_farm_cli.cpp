@@ -35,6 +35,20 @@ Run run_pyre(const fs::path& dir, const std::string& args, const std::string& en
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
 }
 
+// The same, with stdout kept too.
+struct Printed {
+    int code;
+    std::string out, err;
+};
+Printed run_pyre_printed(const fs::path& dir, const std::string& args) {
+    const fs::path out = dir / "out.txt";
+    const Run r = run_pyre(dir, args + " >'" + out.string() + "'");
+    std::ifstream in(out);
+    std::stringstream s;
+    s << in.rdbuf();
+    return {r.code, s.str(), r.err};
+}
+
 // Eight frames of the embedded default scene in DIR/sim.
 fs::path simulated(const std::string& name) {
     const fs::path dir = pyre::test::scratch_dir("farm_cli_" + name);
@@ -171,6 +185,72 @@ TEST_CASE("two tasks given the same frame leave it whole", "[cli][farm]") {
     }
     for (const auto& e : fs::directory_iterator(dir / "out"))
         CHECK(e.path().filename().string().find("pyre-tmp") == std::string::npos);
+}
+
+TEST_CASE("a farm task names with --pending the frames it would make; grids written again unchanged stay current",
+          "[cli][farm]") {
+    const fs::path dir = simulated("pending");
+    fs::create_directories(dir / "out");
+    const std::string bake = bake_args + " -o 'out/fire.####.vdb'";
+    const std::string render = render_args + " 'out/fire.####.vdb' -o 'out/fire.####.exr' --exposure 0";
+    REQUIRE(run_pyre(dir, "-q " + bake).code == 0);
+    REQUIRE(run_pyre(dir, "-q " + render).code == 0);
+    fs::remove(dir / "out/fire.0005.exr");
+    fs::resize_file(dir / "out/fire.0007.exr", fs::file_size(dir / "out/fire.0007.exr") / 2);
+    const Printed pending = run_pyre_printed(dir, "-q " + render + " --pending");
+    INFO(pending.err);
+    CHECK(pending.code == 0);
+    CHECK(pending.out == "5 7\n");
+    CHECK(!fs::exists(dir / "out/fire.0005.exr"));  // it made none
+    CHECK(run_pyre_printed(dir, "-q " + bake + " --pending").out == "\n");
+    CHECK(run_pyre_printed(dir, "-q " + render + " --chunk 4 --task-index 0 --pending").out == "\n");
+    CHECK(run_pyre_printed(dir, "-q " + render + " --chunk 4 --task-index 1 --pending").out == "5 7\n");
+    CHECK(run_pyre_printed(dir, "-q " + render + " --step 0.01 --pending").out == "1 2 3 4 5 6 7 8\n");
+    // Baked again with the same options: the same grids in files that differ in their
+    // header's UUID alone; the images made from them are still current.
+    fs::copy_file(dir / "out/fire.0002.vdb", dir / "before.vdb");
+    REQUIRE(run_pyre(dir, "-q " + bake + " --overwrite").code == 0);
+    std::ifstream a(dir / "before.vdb", std::ios::binary), b(dir / "out/fire.0002.vdb", std::ios::binary);
+    const std::string bytes_a((std::istreambuf_iterator<char>(a)), {}), bytes_b((std::istreambuf_iterator<char>(b)), {});
+    REQUIRE(bytes_a.size() == bytes_b.size());
+    CHECK(bytes_a != bytes_b);
+    CHECK(bytes_a.substr(57) == bytes_b.substr(57));  // past the header's UUID
+    CHECK(run_pyre_printed(dir, "-q " + render + " --pending").out == "5 7\n");
+    // One file has no frames to choose.
+    const Printed single = run_pyre_printed(dir, "-q render out/fire.0001.vdb -o one.exr --pending");
+    CHECK(single.code == 2);
+    CHECK_THAT(single.err, Catch::Contains("--pending needs a frame pattern"));
+}
+
+TEST_CASE("farm slurm refuses a sequence with missing frames before it writes anything", "[cli][farm][errors]") {
+    const fs::path dir = simulated("chain_inputs");
+    fs::remove(dir / "sim/fire.0003.vdb");
+    fs::remove(dir / "sim/fire.0006.vdb");
+    fs::remove(dir / "sim/fire.0007.vdb");
+    fs::create_directories(dir / "sim/fire.0007.vdb");  // a directory in a frame's place
+    for (const char* estimate : {"", " --no-estimate"}) {
+        const Run r = run_pyre(dir, std::string("-q farm slurm -o job --sequence 'sim/fire.####.vdb' --frames 1-8") + estimate);
+        INFO(r.err);
+        CHECK(r.code == 3);
+        CHECK_THAT(r.err, Catch::Contains("3 of 8 frame(s) of --frames 1-8 are missing or not regular files: 3, 6-7") &&
+                              Catch::Contains("sim/fire.0003.vdb"));
+        CHECK(!fs::exists(dir / "job"));
+    }
+    // A range beyond the scene: refused, and no job folder left behind.
+    CHECK(run_pyre(dir, "-q farm slurm -o job2 --frames 1-100").code == 2);
+    CHECK(!fs::exists(dir / "job2"));
+    // A first frame that exists but is not a VDB: the estimate's bake says so, exit 3
+    // (pyre's own code for a bad input), and its scratch folder is gone.
+    fs::remove_all(dir / "sim/fire.0007.vdb");
+    fs::copy_file(dir / "sim/fire.0008.vdb", dir / "sim/fire.0003.vdb");
+    fs::copy_file(dir / "sim/fire.0008.vdb", dir / "sim/fire.0006.vdb");
+    fs::copy_file(dir / "sim/fire.0008.vdb", dir / "sim/fire.0007.vdb");
+    { std::ofstream(dir / "sim/fire.0001.vdb", std::ios::trunc) << "not a vdb"; }
+    const Run bad = run_pyre(dir, "-q farm slurm -o job3 --sequence 'sim/fire.####.vdb' --frames 1-8");
+    INFO(bad.err);
+    CHECK(bad.code == 3);
+    CHECK_THAT(bad.err, Catch::Contains("timing the first frame"));
+    CHECK(!fs::exists(dir / "job3/.estimate"));
 }
 
 TEST_CASE("farm options refuse what cannot be divided, naming the option", "[cli][farm][errors]") {

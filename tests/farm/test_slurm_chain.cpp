@@ -56,7 +56,10 @@ TEST_CASE("the chain simulates once, then bakes and renders in arrays, render af
     const std::string& env = files.at("farm.env");
     CHECK_THAT(env, Catch::Contains("DIR='/shared/shot 1'") && Catch::Contains("TASKS=3 ") &&
                         Catch::Contains("RENDER_ARGS=(--width 960 --height 540)"));
-    CHECK_THAT(files.at("resubmit.sh"), Catch::Contains("missing \"$IMAGES\"") && Catch::Contains("exec ./submit.sh"));
+    // pyre itself says which frames are still to make (--pending), not the files' presence.
+    CHECK_THAT(files.at("resubmit.sh"), Catch::Contains("pending render \"$BAKED\" -o \"$IMAGES\" \"${RENDER_ARGS[@]}\"") &&
+                                            Catch::Contains("--frames \"$FRAMES\" --pending") &&
+                                            Catch::Contains("exec ./submit.sh"));
     // Refused while jobs of the chain are queued (a second chain would run), and what it
     // submits is listed in jobs for the next time.
     CHECK_THAT(files.at("resubmit.sh"), Catch::Contains("squeue -h -j \"$ids\"") &&
@@ -77,7 +80,8 @@ TEST_CASE("a sequence is baked without a simulation, then rendered and validated
                                           Catch::Contains("--dependency=afterok:$bake render.sbatch") &&
                                           Catch::Contains("--dependency=afterok:$bake validate.sbatch") &&
                                           !Catch::Contains("aftercorr"));
-    CHECK_THAT(files.at("resubmit.sh"), !Catch::Contains("submit.sh\n") && Catch::Contains("report.txt"));
+    CHECK_THAT(files.at("resubmit.sh"), !Catch::Contains("submit.sh\n") &&
+                                            Catch::Contains("pending validate povray \"$BAKED\" -o \"$VALIDATED\""));
 }
 
 TEST_CASE("shell quoting, printf patterns and memory estimates", "[farm][unit]") {

@@ -1,8 +1,10 @@
 // `pyre farm slurm` on a real Slurm cluster of one node, started for the test on
 // loopback (tests/farm/local_slurm.sh): the chain of an 8-frame sequence runs to the
 // end, every frame is bit for bit the single-machine pipeline's (same --threads), one
-// render task cancelled on purpose and one that fails at a frame are all resubmit.sh
-// submits again, and the frames they make are the missing ones, the others untouched.
+// render task cancelled on purpose, one that fails at a frame and a frame replaced by
+// another's image are all resubmit.sh submits again, and the frames they make are those,
+// the others untouched. Written and submitted by `pyre farm slurm --submit`, with the
+// validation array.
 #include "support/external_tool.hpp"
 #include "support/farm_fixtures.hpp"
 #include "support/scratch_dir.hpp"
@@ -99,42 +101,44 @@ TEST_CASE("a Slurm job chain gives the single-machine frames and resubmits only 
     REQUIRE(started == 0);
 
     const std::string pyre = std::string("'") + PYRE_BINARY + "' -q --threads 1 ";
-    const std::string render_args = "--width 64 --height 96";
+    const std::string render_args = "--width 64 --height 96", validate_args = "--width 32 --height 48";
     // The single-machine pipeline, one thread as each farm task has.
     const auto one_start = std::chrono::steady_clock::now();
     const Shell one = shell(cluster.dir, "cd '" + dir.string() + "' && " + pyre + "simulate -o one/sim --frames 1-8 && " +
                                              "mkdir -p one/bake one/render && " + pyre +
                                              "bake one/sim/fire.%04d.vdb -o one/bake/fire.%04d.vdb --frames 1-8 && " +
                                              pyre + "render one/bake/fire.%04d.vdb -o one/render/fire.%04d.png --frames 1-8 " +
-                                             render_args);
+                                             render_args + " && " + pyre +
+                                             "validate povray one/bake/fire.%04d.vdb -o one/validate --frames 1-8 " +
+                                             validate_args);
     const double one_s = seconds_since(one_start);
     INFO(one.out);
     REQUIRE(one.code == 0);
 
-    // The chain: one simulate job, bake and render arrays of 4 tasks of 2 frames, 2 at once.
+    // The chain, written and submitted by one command: one simulate job, bake, render and
+    // validate arrays of 4 tasks of 2 frames, 2 at once. Render task 3 (frames 7-8) will
+    // fail at frame 7: a directory holds its name.
     const fs::path job = dir / "job";
-    const Shell written = shell(cluster.dir, std::string("'") + PYRE_BINARY + "' farm slurm -o '" + job.string() +
-                                                 "' --frames 1-8 --chunk 2 --throttle 2 --cpus 1 --render-args '\\''" +
-                                                 render_args + "'\\''");
-    INFO(written.out);
-    REQUIRE(written.code == 0);
-    CHECK_THAT(written.out, Catch::Contains("first frame timed") && Catch::Contains("submit.sh"));
-    for (const char* script : {"simulate.sbatch", "bake.sbatch", "render.sbatch", "submit.sh", "resubmit.sh"})
-        REQUIRE(fs::exists(job / script));
-    // Render task 3 (frames 7-8) fails at frame 7: a directory holds its name.
     fs::create_directories(job / "render" / "fire.0007.png" / "in the way");
     const auto chain_start = std::chrono::steady_clock::now();
-    const Shell submitted = shell(cluster.dir, "'" + (job / "submit.sh").string() + "'");
+    const Shell submitted = shell(cluster.dir, std::string("'") + PYRE_BINARY + "' farm slurm -o '" + job.string() +
+                                                   "' --frames 1-8 --chunk 2 --throttle 2 --cpus 1 --render-args '\\''" +
+                                                   render_args + "'\\'' --validate --validate-args '\\''" +
+                                                   validate_args + "'\\'' --submit");
     INFO(submitted.out);
     REQUIRE(submitted.code == 0);
-    CHECK_THAT(submitted.out, Catch::Contains("squeue -j"));
+    CHECK_THAT(submitted.out, Catch::Contains("first frame timed") && Catch::Contains("squeue -j"));
+    for (const char* script : {"simulate.sbatch", "bake.sbatch", "render.sbatch", "validate.sbatch", "submit.sh",
+                               "resubmit.sh"})
+        REQUIRE(fs::exists(job / script));
     const std::string jobs = read_text(job / "jobs");
-    const std::string sim = job_id(jobs, "simulate"), bake = job_id(jobs, "bake"), render = job_id(jobs, "render");
+    const std::string sim = job_id(jobs, "simulate"), bake = job_id(jobs, "bake"), render = job_id(jobs, "render"),
+                      validate = job_id(jobs, "validate");
     // Render task 1 (frames 3-4) cancelled while it waits for its bake task.
     const Shell cancelled = shell(cluster.dir, "scancel " + render + "_1");
     INFO(cancelled.out);
     REQUIRE(cancelled.code == 0);
-    const bool done = wait_for_jobs(cluster.dir, sim + "," + bake + "," + render, 200.0);
+    const bool done = wait_for_jobs(cluster.dir, sim + "," + bake + "," + render + "," + validate, 200.0);
     const double chain_s = seconds_since(chain_start);
     {
         const Shell logs = shell(cluster.dir, "tail -n 5 '" + job.string() + "'/logs/*.log; tail -n 20 '" +
@@ -153,20 +157,29 @@ TEST_CASE("a Slurm job chain gives the single-machine frames and resubmits only 
         }
     }
 
+    // Every baked frame validated against POV-Ray, a report each.
+    for (int f = 1; f <= 8; ++f) {
+        char report[32];
+        std::snprintf(report, sizeof report, "%04d/report.txt", f);
+        CHECK_THAT(read_text(job / "validate" / report), Catch::Contains("pyre:output_key"));
+    }
+
     // The failed task's log names its frame; its other frame was made.
     const Shell failed_log = shell(cluster.dir, "cat '" + job.string() + "'/logs/render-" + render + "_3.log");
     CHECK_THAT(failed_log.out, Catch::Contains("fire.0007.png") && Catch::Contains("1 of 2 frame(s) failed: 7"));
 
-    // Resubmission, the way cleared: render tasks 1 and 3 alone.
+    // Resubmission, the way cleared, and frame 5 replaced by a complete image of another
+    // frame (it records frame 2's key, so pyre redoes it): render tasks 1, 2 and 3 alone.
     fs::remove_all(frame(job / "render", 7, "png"));
+    fs::copy_file(frame(job / "render", 2, "png"), frame(job / "render", 5, "png"), fs::copy_options::overwrite_existing);
     std::map<int, fs::file_time_type> before;
-    for (int f : {1, 2, 5, 6, 8}) before[f] = fs::last_write_time(frame(job / "render", f, "png"));
+    for (int f : {1, 2, 6, 8}) before[f] = fs::last_write_time(frame(job / "render", f, "png"));
     const auto again_start = std::chrono::steady_clock::now();
     const Shell again = shell(cluster.dir, "'" + (job / "resubmit.sh").string() + "'");
     INFO(again.out);
     REQUIRE(again.code == 0);
-    CHECK_THAT(again.out, Catch::Contains("render tasks 1,3 again"));
-    CHECK_THAT(again.out, !Catch::Contains("bake tasks"));
+    CHECK_THAT(again.out, Catch::Contains("render tasks 1,2,3 again"));
+    CHECK_THAT(again.out, !Catch::Contains("bake tasks") && !Catch::Contains("validate tasks"));
     const auto at = again.out.find("again: job ");
     REQUIRE(at != std::string::npos);
     const std::string again_job = again.out.substr(at + 11, again.out.find_first_of(" \n", at + 11) - at - 11);
@@ -178,8 +191,9 @@ TEST_CASE("a Slurm job chain gives the single-machine frames and resubmits only 
     const Shell nothing = shell(cluster.dir, "'" + (job / "resubmit.sh").string() + "'");
     CHECK_THAT(nothing.out, Catch::Contains("nothing to resubmit"));
 
-    std::printf("slurm farm: 8-frame chain (1 simulate job, 4 bake + 4 render tasks of 2 frames, 2 at once, 1 thread "
-                "each): %.1f s on the local cluster; the same pipeline on one machine: %.1f s; overhead %.2f s a job "
-                "(the difference over 9 jobs); resubmission of two render tasks: %.1f s\n",
-                chain_s, one_s, (chain_s - one_s) / 9.0, again_s);
+    std::printf("slurm farm: 8-frame chain (1 simulate job, 4 bake + 4 render + 4 validate tasks of 2 frames, 2 at "
+                "once, 1 thread each; the first-frame estimate included): %.1f s on the local cluster; the same "
+                "pipeline on one machine: %.1f s; overhead %.2f s a job (the difference over 13 jobs); resubmission "
+                "of three render tasks: %.1f s\n",
+                chain_s, one_s, (chain_s - one_s) / 13.0, again_s);
 }
