@@ -80,6 +80,9 @@ pyre_add_test(test_povray LABELS external povray
               validation/test_povray_farm.cpp
               LIBS pyre_test_main pyre_povray pyre_cli_support PkgConfig::OpenImageIO)
 pyre_add_test(test_ociocheck LABELS external ociocheck SOURCES colour/test_ociocheck.cpp LIBS pyre_test_main)
+# Files baked with one OCIO config rendered with Blender 3.4's (Debian's `blender`).
+pyre_add_test(test_colour_configs LABELS external blender SOURCES colour/test_colour_configs.cpp
+              LIBS pyre_test_main PkgConfig::OpenImageIO)
 # Blender 3.4 (Debian's `blender`) with the add-on in plugin/blender: Cycles against pyre
 # render. Slow (a simulation and Blender's start-up), so the sanitizer build leaves it out.
 pyre_add_test(test_blender LABELS external blender SLOW_CASES "blender" SOURCES blender/test_blender_cycles.cpp

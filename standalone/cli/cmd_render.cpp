@@ -62,7 +62,7 @@ struct RenderOptions {
     // they fit in this many MiB (1 GiB: 1000 frames of 320x480, 70 of 1920x1080);
     // beyond it, the frames are metered in a pass of their own and loaded again.
     double exposure_memory_MiB = 1024.0;
-    std::string display, view, colour_space;
+    std::string display, view, colour_space, source_space;
     bool jitter = false;
     std::uint64_t seed = 0;
     double min_transmittance = 1e-4;
@@ -294,34 +294,103 @@ Camera sequence_camera(const RenderOptions& o, const GridMedium& first, bool wal
 }
 
 // A frame's settings and output colour space: the emission's (file metadata), else the
-// config's scene_linear.
+// config's scene_linear; `convert` takes the rendered values there when the file's space
+// belongs to another OCIO config (docs/colour.md, "Files from another config").
 struct FrameColour {
     RenderSettings settings;
     std::string space;
+    std::optional<Matrix3> convert;
 };
 
-FrameColour frame_colour(const Plan& plan, const RenderOptions& o, const GridMedium& medium) {
-    FrameColour f{plan.settings, medium.colour_space()};
-    if (medium.mode() == MediumMode::Spectral && !o.colour_space.empty()) f.space = o.colour_space;
-    if (f.space.empty()) f.space = plan.pipeline->scene_linear_space();
+// The rgb emission's space in the render's config. In order: --source-space; the
+// file's space through the interchange roles when the file records another config
+// pyre can read; the file's space by name; the space of the render's config that the
+// file's interchange role names. Throws pyre::Error(InvalidArgument) naming the file,
+// both configs and --source-space when none applies.
+void emission_space(const Plan& plan, const RenderOptions& o, const GridMedium& medium, const std::string& input,
+                    FrameColour& f) {
+    const ColourPipeline& here = *plan.pipeline;
+    if (!o.source_space.empty()) {
+        f.space = here.require_emission_space(o.source_space, "--source-space");
+        return;
+    }
+    const std::string& space = medium.colour_space();
+    if (space.empty()) {
+        f.space = here.scene_linear_space();
+        return;
+    }
+    const std::string& config = medium.colour_config();
+    if (!config.empty() && config != here.description()) {
+        const std::optional<ColourPipeline> source = ColourPipeline::recorded(config);
+        if (source && source->has_colour_space(space)) {
+            f.space = here.scene_linear_space();
+            f.convert = here.matrix_from_config(*source, space, f.space);
+            return;
+        }
+    }
+    if (here.has_colour_space(space)) {
+        f.space = here.require_emission_space(space, "the file's colour space");
+        return;
+    }
+    std::stringstream roles(medium.colour_space_roles());
+    for (std::string role; std::getline(roles, role, ',');)
+        if (const std::string named = here.role_colour_space(role); !named.empty()) {
+            f.space = named;
+            return;
+        }
+    std::string spaces;
+    for (const std::string& name : here.emission_space_names()) spaces += (spaces.empty() ? "'" : ", '") + name + "'";
+    throw Error(ErrorKind::InvalidArgument,
+                fmt::format("{}: its emission is in colour space '{}'{}, which OCIO config '{}' does not have{}; give "
+                            "--source-space NAME, the space of this config its values are in (one of {})",
+                            input, space, config.empty() ? "" : " of OCIO config '" + config + "'",
+                            here.description(),
+                            config.empty() ? "" : " (and that config cannot be read here)", spaces));
+}
+
+FrameColour frame_colour(const Plan& plan, const RenderOptions& o, const GridMedium& medium, const std::string& input) {
+    FrameColour f{plan.settings, {}, std::nullopt};
     if (medium.mode() == MediumMode::Spectral) {
+        // The bands are physical: the spectrum is made into this config's RGB, the
+        // --colorspace given or scene_linear.
+        f.space = o.colour_space.empty() ? plan.pipeline->scene_linear_space() : o.colour_space;
         // The baker's adaptation, so both modes land in the same colours.
         const double white_K = medium.adapting_white_K();
         const std::optional<XYZ> white = white_K > 0.0 ? std::optional<XYZ>(blackbody_xyz(white_K)) : std::nullopt;
         f.settings.spectral_to_rgb = spectral_to_rgb_matrix(medium.bands(), plan.pipeline->rgb_from_xyz(f.space, white));
         f.settings.spectral_colour_space = f.space;
+    } else {
+        emission_space(plan, o, medium, input, f);
     }
     return f;
+}
+
+// The rendered image in the frame's output space (a matrix on the colour channels: the
+// march is linear in the emission, the transmittance the same for every channel).
+Image render_in_space(const GridMedium& medium, const Camera& camera, const FrameColour& f, RenderStats* stats = nullptr,
+                      const std::function<void(long, long)>& progress = {}) {
+    Image image = render(medium, camera, f.settings, stats, progress);
+    if (f.convert && image.channels >= 3) {
+        const Matrix3& m = *f.convert;
+        const std::size_t pixels = image.pixels.size() / std::size_t(image.channels);
+        for (std::size_t n = 0; n < pixels; ++n) {
+            float* p = image.pixels.data() + n * std::size_t(image.channels);
+            const auto rgb = m.apply({p[0], p[1], p[2]});
+            for (int c = 0; c < 3; ++c) p[c] = static_cast<float>(rgb[std::size_t(c)]);
+        }
+    }
+    image.colour_space = f.space;
+    return image;
 }
 
 // Adds a preview render of `medium` (display_exposure.hpp's size, the same camera) to
 // the meter.
 void meter_frame(ExposureMeter& meter, const Plan& plan, const RenderOptions& o, const GridMedium& medium,
-                 const Camera& camera) {
-    const FrameColour f = frame_colour(plan, o, medium);
+                 const std::string& input, const Camera& camera) {
+    const FrameColour f = frame_colour(plan, o, medium, input);
     const auto [w, h] = exposure_preview_size(o.width, o.height);
     const Camera preview(camera.eye(), camera.look_at(), camera.up_hint(), camera.hfov_deg(), w, h);
-    meter.add(render(medium, preview, f.settings), plan.pipeline->luminance_weights(f.space));
+    meter.add(render_in_space(medium, preview, f), plan.pipeline->luminance_weights(f.space));
 }
 
 // One run of `pyre render` over its frames, in stages: load a frame's medium (the
@@ -370,7 +439,7 @@ class SequenceRender {
                     held.push_back(render_frame(next++, /*add_to_meter=*/true));
                 } else {
                     const GridMedium medium = load(frame);
-                    meter_frame(meter_, plan_, o_, medium, *camera_);
+                    meter_frame(meter_, plan_, o_, medium, frame.input, *camera_);
                 }
             }
             set_metered_exposure();
@@ -379,7 +448,7 @@ class SequenceRender {
             const auto meter_start = std::chrono::steady_clock::now();
             for (const FramePaths& frame : plan_.farm.sequence) {
                 const GridMedium medium = load(frame);  // sets the camera on the first frame
-                meter_frame(meter_, plan_, o_, medium, *camera_);
+                meter_frame(meter_, plan_, o_, medium, frame.input, *camera_);
             }
             set_metered_exposure();
             if (!g_.quiet) std::fprintf(stderr, "pyre render: metering pass %.3f s\n", seconds_since(meter_start));
@@ -438,15 +507,14 @@ class SequenceRender {
         const GridMedium medium = load(frame);
         const double load_s = seconds_since(load_start);
         const WallRoom room = wall_room(medium);
-        if (add_to_meter) meter_frame(meter_, plan_, o_, medium, *camera_);
-        const auto [settings, space] = frame_colour(plan_, o_, medium);
-        const long tiles = static_cast<long>((o_.width + settings.tile_px - 1) / settings.tile_px) *
-                           ((o_.height + settings.tile_px - 1) / settings.tile_px);
+        if (add_to_meter) meter_frame(meter_, plan_, o_, medium, frame.input, *camera_);
+        const FrameColour colour = frame_colour(plan_, o_, medium, frame.input);
+        const long tiles = static_cast<long>((o_.width + colour.settings.tile_px - 1) / colour.settings.tile_px) *
+                           ((o_.height + colour.settings.tile_px - 1) / colour.settings.tile_px);
         Progress progress(fmt::format("render {}", fs::path(frame.output).filename().string()), tiles, g_.quiet);
         RenderStats stats;
-        Image image = render(medium, *camera_, settings, &stats, [&](long, long) { progress.advance(1); });
+        Image image = render_in_space(medium, *camera_, colour, &stats, [&](long, long) { progress.advance(1); });
         progress.finish();
-        image.colour_space = space;
         // EXR: the raw integral, times 2^EV only for an explicit --exposure EV.
         if (plan_.kind == OutputKind::Exr && plan_.exposure_EV) {
             const float gain = static_cast<float>(std::exp2(*plan_.exposure_EV));
@@ -646,6 +714,9 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
                     "OCIO view for PNG (default: 'Tone mapped', a hue-preserving soft clip, when the "
                     "display has it, else the display's default)");
     cmd->add_option("--colorspace", o->colour_space, "Spectral mode: output colour space (default: scene_linear)");
+    cmd->add_option("--source-space", o->source_space,
+                    "RGB mode: the colour space of this OCIO config that the file's emission is in (default: the "
+                    "file's, converted through the interchange roles when it belongs to another config)");
     cmd->add_flag("--jitter", o->jitter, "Seeded per-pixel jitter of the step lattice (removes banding)");
     cmd->add_option("--seed", o->seed, "Jitter seed (an integer in [0, 2^64))")
         ->check(cli::number_in(0.0, 18446744073709551615.0))

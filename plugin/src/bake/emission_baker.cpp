@@ -292,6 +292,7 @@ EmissionBaker::EmissionBaker(const ColourPipeline& pipeline, const BakeSettings&
     if (adapting_temperature_K) white = blackbody_xyz(*adapting_temperature_K);
     rgb_from_xyz_ = pipeline.rgb_from_xyz(space, white);
     if (settings_.colour_space.empty()) settings_.colour_space = rgb_from_xyz_.space;
+    space_interchange_roles_ = pipeline.interchange_roles_of(rgb_from_xyz_.space);
 
     emission_scale_ = std::exp2(settings.exposure_EV);
     if (settings.normalise_temperature_K > 0.0)
@@ -619,6 +620,9 @@ void EmissionBaker::annotate(openvdb::MetaMap& m) const {
     put("pyre:version", version_string());
     put("pyre:ocio_config", config_description_);
     put("pyre:emission_colour_space", rgb_from_xyz_.space);
+    // A renderer with another config finds the same colour by these roles when it cannot
+    // read pyre:ocio_config.
+    put("pyre:emission_colour_space_roles", space_interchange_roles_);
     put("pyre:emission_units", "W m^-3 sr^-1 (radiance per metre of path) x pyre:emission_scale");
     put("pyre:brightness_convention", brightness_convention());
     put_d("pyre:emission_scale", emission_scale_);

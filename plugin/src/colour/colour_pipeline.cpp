@@ -488,6 +488,55 @@ ColourProcessor ColourPipeline::processor(const std::string& src_space, const st
                           "'" + src + "' to '" + dst + "'", impl_->description);
 }
 
+bool ColourPipeline::has_colour_space(const std::string& name) const {
+    return impl_->config->getColorSpace(name.c_str()) != nullptr;
+}
+
+std::optional<ColourPipeline> ColourPipeline::recorded(const std::string& description) {
+    if (description.empty()) return std::nullopt;
+    if (description == embedded_default().description()) return embedded_default();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(description, ec)) return std::nullopt;
+    try {
+        return from_file(description);
+    } catch (const Error&) {
+        return std::nullopt;
+    }
+}
+
+Matrix3 ColourPipeline::matrix_from_config(const ColourPipeline& source, const std::string& src_space,
+                                           const std::string& space) const {
+    const std::string src = source.require_colour_space(src_space, "source colour space");
+    const std::string dst = require_colour_space(space, "colour space");
+    const std::string what = "'" + src + "' of OCIO config '" + source.description() + "' to '" + dst +
+                             "' of OCIO config '" + impl_->description + "'";
+    OCIO::ConstProcessorRcPtr processor;
+    try {
+        processor = OCIO::Config::GetProcessorFromConfigs(source.impl_->config, src.c_str(), impl_->config,
+                                                          dst.c_str());
+    } catch (const std::exception& e) {
+        throw Error(ErrorKind::InvalidArgument,
+                    "no route from " + what + " (both configs need the interchange role aces_interchange): " +
+                        e.what());
+    }
+    const std::optional<Matrix3> m = linear_matrix(processor);
+    if (!m) throw Error(ErrorKind::InvalidArgument, "the route from " + what + " is not a linear map");
+    return *m;
+}
+
+std::string ColourPipeline::role_colour_space(const std::string& role) const {
+    return role_space(impl_->config, role.c_str());
+}
+
+std::string ColourPipeline::interchange_roles_of(const std::string& space) const {
+    auto cs = impl_->config->getColorSpace(space.c_str());
+    if (!cs) return {};
+    std::string roles;
+    for (const char* role : {"aces_interchange", "cie_xyz_d65_interchange"})
+        if (role_space(impl_->config, role) == cs->getName()) roles += (roles.empty() ? "" : ",") + std::string(role);
+    return roles;
+}
+
 std::string ColourPipeline::default_display() const {
     const char* d = impl_->config->getDefaultDisplay();
     return d ? d : "";

@@ -247,6 +247,8 @@ GridMedium GridMedium::from_source(const detail::MediumSource& source, const Med
         medium.colour_space_ = lookup_string(source, grids.emission, key);
         if (!medium.colour_space_.empty()) break;
     }
+    medium.colour_config_ = lookup_string(source, grids.emission, "pyre:ocio_config");
+    medium.colour_space_roles_ = lookup_string(source, grids.emission, "pyre:emission_colour_space_roles");
     medium.adapting_white_K_ =
         detail::numeric_value(source.metadata("", "pyre:adapting_white_K")).value_or(0.0);
     medium.domain_box_ = read_domain_box(source);

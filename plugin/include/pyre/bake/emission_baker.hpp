@@ -183,6 +183,7 @@ private:
     std::optional<double> adapting_temperature_K_;
     double emission_scale_ = 1.0;
     std::string config_description_;
+    std::string space_interchange_roles_;  // the emission space's interchange roles in the config
     const Chemiluminescence& core_spectrum_;
     std::array<double, 3> core_rgb_per_radiance_{};
     std::vector<double> core_band_fractions_;

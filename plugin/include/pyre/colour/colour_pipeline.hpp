@@ -95,6 +95,26 @@ public:
     // Colour space `src_space` → `space` (plain ColorSpaceTransform).
     ColourProcessor processor(const std::string& src_space, const std::string& space) const;
 
+    // True when `name` is a colour space (or role/alias) of the config.
+    bool has_colour_space(const std::string& name) const;
+    // The config an output records in `pyre:ocio_config` (description()): pyre's embedded
+    // config for "pyre built-in config", the file when that path can be read; none
+    // otherwise (a config of another machine, say).
+    static std::optional<ColourPipeline> recorded(const std::string& description);
+    // Linear RGB in `src_space` of `source`'s config → `space` of this config, through
+    // the interchange role both configs define (OCIO 2.1's processor between configs:
+    // aces_interchange for scene-referred spaces), as a matrix. Throws pyre::Error
+    // (InvalidArgument) naming both configs when there is no such route or either space
+    // is not linear.
+    Matrix3 matrix_from_config(const ColourPipeline& source, const std::string& src_space,
+                               const std::string& space) const;
+    // The interchange roles (aces_interchange, cie_xyz_d65_interchange) that name
+    // `space` in this config, comma-separated ("" when none): a colour every config
+    // defining the role means alike.
+    std::string interchange_roles_of(const std::string& space) const;
+    // The space a role names here ("" when the config lacks the role).
+    std::string role_colour_space(const std::string& role) const;
+
     // Display output: `exposure_EV` (a scene-linear gain 2^EV) then the display/view
     // of the config. Empty `display`/`view` mean the config's defaults.
     ColourProcessor display_processor(const std::string& src_space, const std::string& display,

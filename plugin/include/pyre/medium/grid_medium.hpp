@@ -204,6 +204,11 @@ public:
     const SpectralBands& bands() const { return bands_; }  // spectral mode
     // Colour space of the rgb emission (file metadata); empty when the file does not say.
     const std::string& colour_space() const { return colour_space_; }
+    // The OCIO config that colour space is one of (`pyre:ocio_config`: "pyre built-in
+    // config" or a path) and its interchange roles there
+    // (`pyre:emission_colour_space_roles`); empty when the file does not say.
+    const std::string& colour_config() const { return colour_config_; }
+    const std::string& colour_space_roles() const { return colour_space_roles_; }
     double sigma_a_per_density() const { return sigma_a_per_density_; }
     bool has_density() const { return has_density_; }
     // The file's `pyre:adapting_white_K` (the baker's chromatic adaptation), 0 when absent.
@@ -246,7 +251,7 @@ private:
     Box bounds_;
     std::vector<std::string> channel_names_;
     SpectralBands bands_;
-    std::string colour_space_;
+    std::string colour_space_, colour_config_, colour_space_roles_;
     double sigma_a_per_density_ = 1.0;
     bool has_density_ = false;
     double adapting_white_K_ = 0.0;
