@@ -20,6 +20,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <unistd.h>
@@ -51,16 +53,34 @@ std::string this_executable() {
 // Every frame of a sequence to bake must be there before a chain is written: a missing
 // one would fail only once its task runs, hours later on a farm. Names them (exit 3).
 void require_sequence(const std::string& pattern, FrameRange frames) {
-    std::vector<int> missing;
+    std::vector<int> missing, not_vdb;
     std::error_code ec;
-    for (int f = frames.first; f <= frames.last; ++f)
-        if (!fs::is_regular_file(expand_frame(pattern, f), ec)) missing.push_back(f);
-    if (missing.empty()) return;
-    throw Error(ErrorKind::InputFile,
-                fmt::format("--sequence {}: {} of {} frame(s) of --frames {}-{} are missing or not regular files: {} "
-                            "(e.g. {})",
-                            pattern, missing.size(), frames.last - frames.first + 1, frames.first, frames.last,
-                            describe_frames(missing), expand_frame(pattern, missing.front())));
+    for (int f = frames.first; f <= frames.last; ++f) {
+        const std::string path = expand_frame(pattern, f);
+        if (!fs::is_regular_file(path, ec)) {
+            missing.push_back(f);
+            continue;
+        }
+        // OpenVDB's magic number, the first 8 bytes (the bake reads the rest).
+        static const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
+        unsigned char head[8] = {};
+        std::ifstream in(path, std::ios::binary);
+        in.read(reinterpret_cast<char*>(head), sizeof head);
+        if (!in || std::memcmp(head, magic, sizeof head) != 0) not_vdb.push_back(f);
+    }
+    const int count = frames.last - frames.first + 1;
+    if (!missing.empty())
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("--sequence {}: {} of {} frame(s) of --frames {}-{} are missing or not regular files: "
+                                "{} (e.g. {})",
+                                pattern, missing.size(), count, frames.first, frames.last, describe_frames(missing),
+                                expand_frame(pattern, missing.front())));
+    if (!not_vdb.empty())
+        throw Error(ErrorKind::InputFile,
+                    fmt::format("--sequence {}: {} of {} frame(s) of --frames {}-{} are not OpenVDB files (no VDB "
+                                "magic number at their start): {} (e.g. {})",
+                                pattern, not_vdb.size(), count, frames.first, frames.last, describe_frames(not_vdb),
+                                expand_frame(pattern, not_vdb.front())));
 }
 
 int minutes_for(double seconds) { return std::max(1, static_cast<int>(std::ceil(seconds / 60.0))); }
@@ -175,9 +195,18 @@ int run_farm_slurm(const FarmOptions& o, const GlobalOptions& global) {
     if (!simulate) require_sequence(o.sequence, spec.frames);
     // Only now, with the chain known to be possible: no empty job folder for a refusal.
     std::error_code ec;
+    const bool existed = fs::exists(o.dir, ec);
     fs::create_directories(o.dir, ec);
     if (!fs::is_directory(o.dir, ec)) throw Error(ErrorKind::OutputFile, o.dir + ": cannot create the job directory");
     spec.dir = fs::canonical(o.dir).string();
+    struct RemoveIfFailed {  // a job folder this run made and could not fill
+        std::string dir;
+        bool armed;
+        ~RemoveIfFailed() {
+            std::error_code e;
+            if (armed) fs::remove_all(dir, e);
+        }
+    } remove_job{spec.dir, !existed};
     spec.chunk = o.chunk;
     spec.throttle = o.throttle;
     spec.threads = o.cpus;
@@ -194,11 +223,14 @@ int run_farm_slurm(const FarmOptions& o, const GlobalOptions& global) {
 
     for (const farm::ChainFile& f : farm::slurm_chain(spec))
         write_file_atomic((fs::path(spec.dir) / f.name).string(), f.text, f.executable);
+    remove_job.armed = false;
     if (!global.quiet)
         std::fprintf(stderr,
-                     "pyre farm: job chain in %s: %s%d bake and %d render task(s) of %d frame(s), %d thread(s) each\n",
+                     "pyre farm: job chain in %s: %s%d bake, %d render%s task(s) of %d frame(s), %d thread(s) each\n",
                      spec.dir.c_str(), simulate ? "one simulate job, " : "", farm::chain_tasks(spec),
-                     farm::chain_tasks(spec), spec.chunk, spec.threads);
+                     farm::chain_tasks(spec),
+                     spec.validate ? fmt::format(" and {} validate", farm::chain_tasks(spec)).c_str() : "",
+                     spec.chunk, spec.threads);
     if (!o.submit) {
         std::printf("pyre farm: submit with: %s/submit.sh\n"
                     "  then watch: squeue (submit.sh prints the job ids; sacct -j JOBS where accounting is on); "

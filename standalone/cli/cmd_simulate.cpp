@@ -3,6 +3,7 @@
 // one file per frame, with the emission baked in (see simulate_output.hpp).
 #include "simulate_io/checkpoint.hpp"
 #include "cli/commands.hpp"
+#include "cli_support/farm_task.hpp"
 #include "cli/number_checks.hpp"
 #include "cli_support/progress.hpp"
 #include "pyre/core/error.hpp"
@@ -134,11 +135,11 @@ void prepare_output_dir(const std::string& dir) {
 }
 
 // --resume: the solver loaded from OUT's checkpoint when there is one that fits this
-// scene and frame range; the adapting white to go on with (the checkpoint's, else
-// `adapting_white_K`).
-double resume(const SimulateOptions& opt, const GlobalOptions& global, const std::string& scene_name,
-              const std::string& scene_toml, const FrameSpan& span, int threads, sim::FireSolver& solver,
-              double adapting_white_K) {
+// scene and frame range (a fresh one when a frame before it is gone from OUT); the
+// adapting white to go on with (the checkpoint's, else `adapting_white_K`).
+double resume(const SimulateOptions& opt, const GlobalOptions& global, const sim::Scene& scene,
+              const std::string& scene_name, const std::string& scene_toml, const FrameSpan& span, int threads,
+              std::unique_ptr<sim::FireSolver>& solver, double adapting_white_K) {
     if (has_checkpoint(opt.out_dir)) {
         const CheckpointInfo info = read_checkpoint_info(opt.out_dir);
         if (info.scene_toml != scene_toml) {
@@ -157,17 +158,33 @@ double resume(const SimulateOptions& opt, const GlobalOptions& global, const std
                                     "run without --resume to start again",
                                     checkpoint_path(opt.out_dir), scene_name));
         }
-        load_checkpoint_state(opt.out_dir, solver);
-        if (solver.frames_done() != info.frames_done)
+        load_checkpoint_state(opt.out_dir, *solver);
+        if (solver->frames_done() != info.frames_done)
             throw Error(ErrorKind::InputFile,
                         fmt::format("{}: not a usable pyre checkpoint (its header says frame {} but its state is at "
                                     "frame {}); the frames already written are valid: remove it, or run without "
                                     "--resume",
-                                    checkpoint_path(opt.out_dir), info.frames_done, solver.frames_done()));
+                                    checkpoint_path(opt.out_dir), info.frames_done, solver->frames_done()));
         if (info.frames_done > span.last)
             throw Error(ErrorKind::InvalidArgument,
                         fmt::format("--resume: the checkpoint is at frame {}, past the last frame asked for ({})",
                                     info.frames_done, span.last));
+        // Frames before the checkpoint that are gone (deleted, or lost with a disk) cannot
+        // be made from it: the run starts again, and since it is deterministic (the same
+        // --threads) the frames it writes over are the ones there.
+        std::vector<int> missing;
+        for (int f = span.first; f <= std::min(info.frames_done, span.last); ++f)
+            if (!fs::is_regular_file(frame_path(opt.out_dir, f))) missing.push_back(f);
+        if (!missing.empty()) {
+            // Even with --quiet, as for a missing checkpoint: the run starts again.
+            std::fprintf(stderr,
+                         "pyre simulate: warning: --resume: frame(s) %s missing from %s, before the checkpoint "
+                         "(after frame %d): starting again from frame 1\n",
+                         cli::describe_frames(missing).c_str(), opt.out_dir.c_str(), info.frames_done);
+            solver.reset();  // its memory back before the fresh one takes it
+            solver = std::make_unique<sim::FireSolver>(scene);
+            return adapting_white_K;
+        }
         if (info.threads != threads && !global.quiet)
             std::fprintf(stderr,
                          "pyre simulate: note: the checkpoint was written with %d threads, this run uses %d: the "
@@ -213,13 +230,15 @@ int run_simulate(const SimulateOptions& opt, const GlobalOptions& global) {
     // output directory behind.
     const ColourPipeline pipeline = ColourPipeline::load(global.ocio_config);
     initialize_vdb();
-    sim::FireSolver solver(scene);
+    auto owned_solver = std::make_unique<sim::FireSolver>(scene);
     prepare_output_dir(opt.out_dir);
     double adapting_white_K = sequence_adapting_white_K(scene);
     const std::string scene_toml = sim::scene_to_toml(scene);
 
     if (opt.resume)
-        adapting_white_K = resume(opt, global, scene_name, scene_toml, span, threads, solver, adapting_white_K);
+        adapting_white_K =
+            resume(opt, global, scene, scene_name, scene_toml, span, threads, owned_solver, adapting_white_K);
+    sim::FireSolver& solver = *owned_solver;
 
     const FrameWriter writer(scene, pipeline, adapting_white_K);
     const int start = solver.frames_done();

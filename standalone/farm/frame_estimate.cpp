@@ -33,9 +33,11 @@ Measured run_timed(const std::string& pyre, const std::string& args, const std::
     const std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::istringstream text(output);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        // The last line that says something (CLI11 ends a bad option's message with
+        // "Run with --help for more information.", which says nothing of what failed).
         std::string last, line;
         while (std::getline(text, line))
-            if (!line.empty()) last = line;
+            if (!line.empty() && line.rfind("Run with --help", 0) != 0) last = line;
         // pyre's own exit codes (2-6) say what failed, a bad input file say: passed on.
         const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 0;
         const ErrorKind kind = code >= 2 && code <= 6 ? ErrorKind(code) : ErrorKind::External;

@@ -187,7 +187,7 @@ TEST_CASE("two tasks given the same frame leave it whole", "[cli][farm]") {
         CHECK(e.path().filename().string().find("pyre-tmp") == std::string::npos);
 }
 
-TEST_CASE("a farm task names with --pending the frames it would make; grids written again unchanged stay current",
+TEST_CASE("a farm task names with --pending the frames it would make, and grids written again unchanged stay current",
           "[cli][farm]") {
     const fs::path dir = simulated("pending");
     fs::create_directories(dir / "out");
@@ -239,18 +239,25 @@ TEST_CASE("farm slurm refuses a sequence with missing frames before it writes an
     // A range beyond the scene: refused, and no job folder left behind.
     CHECK(run_pyre(dir, "-q farm slurm -o job2 --frames 1-100").code == 2);
     CHECK(!fs::exists(dir / "job2"));
-    // A first frame that exists but is not a VDB: the estimate's bake says so, exit 3
-    // (pyre's own code for a bad input), and its scratch folder is gone.
+    // A frame that is not a VDB file: found up front too.
     fs::remove_all(dir / "sim/fire.0007.vdb");
-    fs::copy_file(dir / "sim/fire.0008.vdb", dir / "sim/fire.0003.vdb");
-    fs::copy_file(dir / "sim/fire.0008.vdb", dir / "sim/fire.0006.vdb");
-    fs::copy_file(dir / "sim/fire.0008.vdb", dir / "sim/fire.0007.vdb");
-    { std::ofstream(dir / "sim/fire.0001.vdb", std::ios::trunc) << "not a vdb"; }
-    const Run bad = run_pyre(dir, "-q farm slurm -o job3 --sequence 'sim/fire.####.vdb' --frames 1-8");
+    for (int f : {3, 6, 7}) fs::copy_file(dir / "sim/fire.0008.vdb", dir / frame("sim", f, "vdb"));
+    { std::ofstream(dir / "sim/fire.0005.vdb", std::ios::trunc) << "not a vdb"; }
+    const Run not_vdb = run_pyre(dir, "-q farm slurm -o job3 --sequence 'sim/fire.####.vdb' --frames 1-8");
+    CHECK(not_vdb.code == 3);
+    CHECK_THAT(not_vdb.err, Catch::Contains("1 of 8 frame(s) of --frames 1-8 are not OpenVDB files") &&
+                                Catch::Contains("sim/fire.0005.vdb"));
+    CHECK(!fs::exists(dir / "job3"));
+    // An option the first frame's render refuses: its own message and exit code, and no
+    // job folder left behind.
+    fs::copy_file(dir / "sim/fire.0008.vdb", dir / "sim/fire.0005.vdb", fs::copy_options::overwrite_existing);
+    const Run bad = run_pyre(dir, "-q farm slurm -o job4 --sequence 'sim/fire.####.vdb' --frames 1-8 "
+                                  "--render-args '--bogus 3'");
     INFO(bad.err);
-    CHECK(bad.code == 3);
-    CHECK_THAT(bad.err, Catch::Contains("timing the first frame"));
-    CHECK(!fs::exists(dir / "job3/.estimate"));
+    CHECK(bad.code == 2);
+    CHECK_THAT(bad.err, Catch::Contains("timing the first frame") && Catch::Contains("--bogus") &&
+                            !Catch::Contains("Run with --help"));
+    CHECK(!fs::exists(dir / "job4"));
 }
 
 TEST_CASE("farm options refuse what cannot be divided, naming the option", "[cli][farm][errors]") {

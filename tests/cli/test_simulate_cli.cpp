@@ -315,6 +315,17 @@ TEST_CASE("simulate --resume continues a stopped run to the same result, bitwise
     REQUIRE(r.exit_code == 0);
     CHECK(vdb_files(dir) == vdb_files(full));
     for (int f = 1; f <= kTinyFrames; ++f) require_same_frames(dir / frame_name(f), full / frame_name(f));
+    // A frame before the checkpoint gone (deleted): the checkpoint cannot make it, so the
+    // run starts again, saying so, and every frame is the uninterrupted run's.
+    fs::remove(dir / frame_name(2));
+    {
+        const Run again = run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --resume");
+        INFO(again.stderr_text);
+        REQUIRE(again.exit_code == 0);
+        CHECK_THAT(again.stderr_text, Contains("frame(s) 2 missing") && Contains("starting again from frame 1"));
+        CHECK(vdb_files(dir) == vdb_files(full));
+        for (int f = 1; f <= kTinyFrames; ++f) require_same_frames(dir / frame_name(f), full / frame_name(f));
+    }
     // The log records each checkpoint's cost.
     std::ifstream log(dir / "simulate.log");
     const std::string log_text{std::istreambuf_iterator<char>(log), std::istreambuf_iterator<char>()};
