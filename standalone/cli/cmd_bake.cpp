@@ -323,6 +323,32 @@ std::optional<double> bake_adapting_white_K(const std::vector<FramePaths>& plan,
     return adapting_K;
 }
 
+// bake_adapting_white_K through --survey FILE: read when it records this range's inputs
+// and options, else surveyed and written (the white to 17 digits, or "none").
+std::optional<double> surveyed_adapting_white_K(const FarmPlan& farm, const BakeOptions& o,
+                                                const BakeSettings& settings, const ColourPipeline& pipeline,
+                                                const std::string& options, const MemoryLimit& limit,
+                                                const GlobalOptions& global) {
+    if (o.farm.survey.empty() || settings.adaptation.mode != Adaptation::Mode::Auto)
+        return bake_adapting_white_K(farm.sequence, o, settings, limit, global);
+    InputHashes inputs;
+    OutputKey key;
+    key.add("command", "bake survey").add("version", version_string()).add("ocio", pipeline.description());
+    key.add("options", options);
+    for (const FramePaths& f : farm.sequence) key.add("surveyed", inputs.of(f.input));
+    if (const std::optional<SurveyValues> kept = read_survey(o.farm.survey, key.hex())) {
+        const std::optional<double> white = survey_number(*kept, "adapting_white_K");
+        if (!global.quiet)
+            std::fprintf(stderr, "pyre bake: auto adaptation from %s: %s\n", o.farm.survey.c_str(),
+                         white ? fmt::format("emission-weighted temperature {:.1f} K", *white).c_str()
+                               : "nothing emits; no adaptation");
+        return white;
+    }
+    const std::optional<double> white = bake_adapting_white_K(farm.sequence, o, settings, limit, global);
+    write_survey(o.farm.survey, key.hex(), {{"adapting_white_K", white ? exact_number(*white) : "none"}});
+    return white;
+}
+
 // One frame baked: its input's grids but the baked ones, then emission, emission_core
 // and the bands, with the baker's metadata.
 BakedEmission bake_frame(const EmissionBaker& baker, FrameInput& in, const FramePaths& frame,
@@ -405,15 +431,19 @@ int run_bake(const BakeOptions& o, const GlobalOptions& global, const CLI::App& 
     const BakeSettings settings = bake_settings(o, pipeline);
     const FarmPlan farm = plan_farm_frames(o.input, o.output, o.frames, o.farm);
     require_writable_plan(farm.task, o);
-    const FramesToMake make = frames_to_make(
-        farm, frame_keys(farm, settings, pipeline, options_fingerprint(cmd, {"input", "--output", "--preview-strip"})),
-        o.farm, recorded_vdb_key, "bake", global.quiet);
+    const std::string options = options_fingerprint(cmd, {"input", "--output", "--preview-strip"});
+    if (o.farm.survey_only) {
+        (void)surveyed_adapting_white_K(farm, o, settings, pipeline, options, limit, global);
+        return 0;
+    }
+    const FramesToMake make =
+        frames_to_make(farm, frame_keys(farm, settings, pipeline, options), o.farm, recorded_vdb_key, "bake", global.quiet);
     if (o.farm.pending) return print_pending(farm, make);
     const std::vector<FramePaths>& plan = make.frames;  // the task's frames still to bake
     const std::vector<std::string>& keys = make.keys;
     if (plan.empty() && o.preview_strip.empty()) return 0;
     // Over the whole range, also on a farm task: one white for the sequence.
-    const std::optional<double> adapting_K = bake_adapting_white_K(farm.sequence, o, settings, limit, global);
+    const std::optional<double> adapting_K = surveyed_adapting_white_K(farm, o, settings, pipeline, options, limit, global);
 
     const EmissionBaker baker(pipeline, settings, adapting_K);
     Progress progress("bake", static_cast<long>(plan.size()), global.quiet);
@@ -513,6 +543,7 @@ CommandRun add_bake_command(CLI::App& app, const GlobalOptions& global) {
     cmd->add_option("--fuel-grid", o->fuel_grid,
                     "Fuel level set (float, m, zero on the reaction sheet); default 'fuel' when present");
     add_farm_options(cmd, o->farm);
+    add_survey_options(cmd, o->farm, "--adapt auto's adapting white");
     return [o, cmd, &global]() { return run_bake(*o, global, *cmd); };
 }
 

@@ -226,7 +226,8 @@ int run_farm_slurm(const FarmOptions& o, const GlobalOptions& global) {
     remove_job.armed = false;
     if (!global.quiet)
         std::fprintf(stderr,
-                     "pyre farm: job chain in %s: %s%d bake, %d render%s task(s) of %d frame(s), %d thread(s) each\n",
+                     "pyre farm: job chain in %s: %sthe survey jobs, %d bake, %d render%s task(s) of %d frame(s), "
+                     "%d thread(s) each\n",
                      spec.dir.c_str(), simulate ? "one simulate job, " : "", farm::chain_tasks(spec),
                      farm::chain_tasks(spec),
                      spec.validate ? fmt::format(" and {} validate", farm::chain_tasks(spec)).c_str() : "",

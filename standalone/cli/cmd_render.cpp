@@ -401,11 +401,11 @@ void meter_frame(ExposureMeter& meter, const Plan& plan, const RenderOptions& o,
 // loaded twice (a metering pass first).
 class SequenceRender {
   public:
-    SequenceRender(const RenderOptions& o, const GlobalOptions& g, Plan& plan)
-        : o_(o), g_(g), plan_(plan), png_exposure_EV_(plan.exposure_EV) {
+    SequenceRender(const RenderOptions& o, const GlobalOptions& g, Plan& plan, std::string survey_key)
+        : o_(o), g_(g), plan_(plan), png_exposure_EV_(plan.exposure_EV), survey_key_(std::move(survey_key)) {
         const std::size_t image_bytes = std::size_t(o.width) * std::size_t(o.height) * 4 * sizeof(float);  // RGBA
         auto_exposure_ = plan.kind == OutputKind::Png && !plan.exposure_EV;
-        hold_images_ = auto_exposure_ &&
+        hold_images_ = auto_exposure_ && !plan.todo.frames.empty() &&
                        double(plan.todo.frames.size() * image_bytes) <= o.exposure_memory_MiB * 1048576.0;
         // Counted with each frame's medium against the memory limit: this process as it
         // stands (libraries, colour pipeline, the caller's image reservation) and the
@@ -420,7 +420,34 @@ class SequenceRender {
     // or write is reported and the others go on; a frame that cannot be metered stops
     // the run (no exposure without it). Returns the exit code.
     int run() {
-        if (!auto_exposure_) {
+        // The exposure a --survey file keeps for this range: no metering pass.
+        if (auto_exposure_ && !o_.farm.survey.empty()) {
+            if (const std::optional<SurveyValues> kept = read_survey(o_.farm.survey, survey_key_)) {
+                const std::optional<double> ev = survey_number(*kept, "exposure_EV");
+                const std::optional<double> mean_Y = survey_number(*kept, "weighted_mean_luminance");
+                if (ev && mean_Y) {
+                    png_exposure_EV_ = *ev;
+                    metered_mean_Y_ = *mean_Y;
+                    metered_ = true;
+                    if (!g_.quiet)
+                        std::fprintf(stderr, "pyre render: exposure auto from %s: %.4f EV\n", o_.farm.survey.c_str(),
+                                     *png_exposure_EV_);
+                }
+            }
+        }
+        if (o_.farm.survey_only) {
+            if (auto_exposure_ && !metered_) {
+                for (const FramePaths& frame : plan_.farm.sequence) {
+                    const GridMedium medium = load(frame);
+                    meter_frame(meter_, plan_, o_, medium, frame.input, *camera_);
+                }
+                set_metered_exposure();
+            } else if (!auto_exposure_ && !g_.quiet) {
+                std::fprintf(stderr, "pyre render: --survey-only: nothing to survey (EXR, or --exposure given)\n");
+            }
+            return 0;
+        }
+        if (!auto_exposure_ || metered_) {
             if (plan_.todo.frames.front().frame != plan_.farm.sequence.front().frame)
                 load(plan_.farm.sequence.front());  // the sequence's camera
             for (std::size_t i = 0; i < plan_.todo.frames.size(); ++i)
@@ -562,7 +589,7 @@ class SequenceRender {
         r.meta.emplace_back("pyre:exposure_EV", fmt::format("{:.9g}", exposure_EV));
         r.meta.emplace_back("pyre:exposure",
                             auto_exposure_ ? fmt::format("auto: emission-weighted mean luminance {:.9g} of {} "
-                                                         "frame(s) shown at Y = {}", meter_.weighted_mean_luminance(),
+                                                         "frame(s) shown at Y = {}", metered_mean_Y_,
                                                          plan_.farm.sequence.size(), auto_exposure_target_Y)
                                            : std::string(plan_.exposure_EV ? "given" : "none (raw)"));
         const auto write_start = std::chrono::steady_clock::now();
@@ -585,6 +612,12 @@ class SequenceRender {
 
     void set_metered_exposure() {
         png_exposure_EV_ = meter_.exposure_EV().value_or(0.0);
+        metered_mean_Y_ = meter_.weighted_mean_luminance();
+        metered_ = true;
+        if (!o_.farm.survey.empty())
+            write_survey(o_.farm.survey, survey_key_,
+                         {{"exposure_EV", exact_number(*png_exposure_EV_)},
+                          {"weighted_mean_luminance", exact_number(metered_mean_Y_)}});
         if (!g_.quiet)
             std::fprintf(stderr,
                          "pyre render: exposure auto: %.4f EV (emission-weighted mean luminance %.6g over %zu "
@@ -597,10 +630,13 @@ class SequenceRender {
     const GlobalOptions& g_;
     Plan& plan_;
     bool auto_exposure_ = false;
+    bool metered_ = false;  // the exposure is known (metered, or read from --survey)
+    double metered_mean_Y_ = 0.0;
     bool hold_images_ = false;
     std::optional<Camera> camera_;
     ExposureMeter meter_;
     std::optional<double> png_exposure_EV_;
+    std::string survey_key_;  // what a --survey file must record to be used
     FrameFailures failures_{"render", plan_.farm};
 };
 
@@ -635,12 +671,25 @@ std::optional<std::string> recorded_image_key(const std::string& path) {
     return std::nullopt;
 }
 
+// What a --survey file's exposure was metered from: the options and every frame of the
+// range.
+std::string survey_key(const Plan& plan, const std::string& options) {
+    InputHashes inputs;
+    OutputKey key;
+    key.add("command", "render survey").add("version", version_string()).add("ocio", plan.pipeline->description());
+    key.add("options", options);
+    for (const FramePaths& f : plan.farm.sequence) key.add("metered", inputs.of(f.input));
+    return key.hex();
+}
+
 int run_render(const RenderOptions& o, const GlobalOptions& g, const CLI::App& cmd) {
     Plan plan = make_plan(o, g);
-    plan.todo = frames_to_make(plan.farm, frame_keys(plan, options_fingerprint(cmd, {"input", "--output"})), o.farm,
-                               recorded_image_key, "render", g.quiet);
-    if (o.farm.pending) return print_pending(plan.farm, plan.todo);
-    if (plan.todo.frames.empty()) return 0;
+    const std::string options = options_fingerprint(cmd, {"input", "--output"});
+    if (!o.farm.survey_only) {
+        plan.todo = frames_to_make(plan.farm, frame_keys(plan, options), o.farm, recorded_image_key, "render", g.quiet);
+        if (o.farm.pending) return print_pending(plan.farm, plan.todo);
+        if (plan.todo.frames.empty()) return 0;
+    }
     // The image, its encoding and the decoder's node buffers, on huge pages already
     // faulted in, for the worker threads too: here a fresh 4 KiB page costs 5-13 µs the
     // first time it is touched, and these buffers alone span ~3000 of them at 512x512.
@@ -649,7 +698,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g, const CLI::App& c
     const std::size_t pixels = std::size_t(o.width) * std::size_t(o.height);
     const std::size_t heap_bytes = pixels * 4 * (sizeof(float) + 2) + (std::size_t(4) << 20);
     const detail::HeapReservation heap(heap_bytes, heap_bytes);
-    return SequenceRender(o, g, plan).run();
+    return SequenceRender(o, g, plan, o.farm.survey.empty() ? std::string() : survey_key(plan, options)).run();
 }
 
 }  // namespace
@@ -737,6 +786,7 @@ CommandRun add_render_command(CLI::App& app, const GlobalOptions& global) {
         ->capture_default_str();
     cmd->add_flag("--no-emission-core", o->no_emission_core, "Leave the chemiluminescence grid out");
     add_farm_options(cmd, o->farm);
+    add_survey_options(cmd, o->farm, "a PNG sequence's metered exposure");
     return [o, cmd, &global]() -> int {
         o->density_grid_given = cmd->count("--density-grid") > 0;
         o->emission_core_grid_given = cmd->count("--emission-core-grid") > 0;

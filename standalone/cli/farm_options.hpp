@@ -26,6 +26,15 @@ inline void add_farm_options(CLI::App* cmd, FarmTaskOptions& o) {
                   "options or inputs) on one line, and make none");
 }
 
+// bake's and render's: the sequence-wide survey made once for every task of a range.
+inline void add_survey_options(CLI::App* cmd, FarmTaskOptions& o, const char* what) {
+    cmd->add_option("--survey", o.survey,
+                    std::string("Farm: keep the sequence-wide survey (") + what +
+                        ") in FILE: read when it records this range's inputs and options, else made and written");
+    cmd->add_flag("--survey-only", o.survey_only, "Farm: write the --survey FILE and make no frame")
+        ->needs("--survey");
+}
+
 // Every option of `cmd` but `excluded` (and the farm options, which choose frames, not
 // what a frame holds) as `name=value` lines: as given, else the default.
 inline std::string options_fingerprint(const CLI::App& cmd, std::initializer_list<const char*> excluded) {
@@ -34,7 +43,7 @@ inline std::string options_fingerprint(const CLI::App& cmd, std::initializer_lis
         const std::string name = opt->get_name();
         const auto is = [&](const char* n) { return name == n; };
         if (std::any_of(excluded.begin(), excluded.end(), is) || is("--help") || is("--chunk") ||
-            is("--task-index") || is("--overwrite") || is("--pending"))
+            is("--task-index") || is("--overwrite") || is("--pending") || is("--survey") || is("--survey-only"))
             continue;
         std::string value;
         if (opt->count() > 0) {

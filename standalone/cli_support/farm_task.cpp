@@ -1,5 +1,7 @@
 #include "cli_support/farm_task.hpp"
 
+#include "pyre/core/output_file.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -7,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 namespace pyre::cli {
@@ -191,6 +194,45 @@ FramesToMake frames_to_make(const FarmPlan& plan, const std::vector<std::string>
             make.keys.push_back(keys[i]);
         }
     return make;
+}
+
+std::optional<SurveyValues> read_survey(const std::string& path, const std::string& key) {
+    std::ifstream in(path);
+    if (!in) return std::nullopt;
+    SurveyValues values;
+    bool keyed = false;
+    for (std::string line; std::getline(in, line);) {
+        const auto eq = line.find(" = ");
+        if (eq == std::string::npos) continue;
+        const std::string name = line.substr(0, eq), value = line.substr(eq + 3);
+        if (name == "key") keyed = value == key;
+        else values.emplace_back(name, value);
+    }
+    if (!keyed) return std::nullopt;
+    return values;
+}
+
+void write_survey(const std::string& path, const std::string& key, const SurveyValues& values) {
+    std::string text = "key = " + key + "\n";
+    for (const auto& [name, value] : values) text += name + " = " + value + "\n";
+    write_file_atomic(path, text);
+}
+
+std::string exact_number(double x) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", x);
+    return text;
+}
+
+std::optional<double> survey_number(const SurveyValues& values, const std::string& name) {
+    for (const auto& [n, v] : values)
+        if (n == name) {
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            if (end != v.c_str() && *end == '\0') return x;
+            return std::nullopt;
+        }
+    return std::nullopt;
 }
 
 int print_pending(const FarmPlan& plan, const std::vector<int>& frames) {

@@ -27,7 +27,25 @@ struct FarmTaskOptions {
     std::optional<int> task_index;  // none: from Slurm (only with chunk)
     bool overwrite = false;         // redo frames whose output is complete and current
     bool pending = false;           // only print the frames that would be made
+    std::string survey;             // the sequence-wide survey's file (empty: none)
+    bool survey_only = false;       // make the survey file and no frame
 };
+
+// A sequence-wide choice (bake's auto adapting white, render's metered exposure) kept
+// in a small text file so that the tasks of a farm run survey the range once: `key =
+// HEX` (what it was made from: options and every input of the range) then `name =
+// value` lines, numbers to 17 digits, so every task reads the bits the survey found.
+using SurveyValues = std::vector<std::pair<std::string, std::string>>;
+// The values in `path` when it records `key`; none when it is missing, unreadable or
+// made from anything else (then the run surveys and writes it again).
+std::optional<SurveyValues> read_survey(const std::string& path, const std::string& key);
+// Writes `path` atomically (a temporary beside it, renamed). Throws pyre::Error
+// (OutputFile) naming it.
+void write_survey(const std::string& path, const std::string& key, const SurveyValues& values);
+// "x" to 17 significant digits (a double's round trip).
+std::string exact_number(double x);
+// The value `name` of `values`, parsed as a number; none when absent or not a number.
+std::optional<double> survey_number(const SurveyValues& values, const std::string& name);
 
 // --task-index, else, with --chunk, SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN. Throws
 // pyre::Error(InvalidArgument) naming the option or variable when neither gives one.

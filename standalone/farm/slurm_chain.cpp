@@ -84,7 +84,12 @@ std::vector<ChainFile> slurm_chain(const ChainSpec& s) {
     env += "INPUT=" + (simulate ? std::string("\"$DIR/sim/fire.%04d.vdb\"") : shell_quote(input)) +
            "    # frames to bake\n"
            "BAKED=\"$DIR/bake/fire.%04d.vdb\"\n"
-           "IMAGES=\"$DIR/render/fire.%04d." + s.image_extension + "\"\n";
+           "IMAGES=\"$DIR/render/fire.%04d." + s.image_extension + "\"\n"
+           "# The sequence-wide surveys, made once (bake-survey.sbatch, render-survey.sbatch) and\n"
+           "# read by every task: bake --adapt auto's white, a PNG sequence's metered exposure.\n"
+           "BAKE_SURVEY=\"$DIR/bake.survey\"\n";
+    const bool metered = s.image_extension == "png";
+    if (metered) env += "RENDER_SURVEY=\"$DIR/render.survey\"\n";
     if (s.validate) env += "VALIDATED=\"$DIR/validate/%04d\"\n";
     env += "BAKE_ARGS=(" + s.bake_args + ")\nRENDER_ARGS=(" + s.render_args + ")\n";
     if (s.validate) env += "VALIDATE_ARGS=(" + s.validate_args + ")\n";
@@ -100,19 +105,46 @@ std::vector<ChainFile> slurm_chain(const ChainSpec& s) {
                  "set -euo pipefail\nsource " + shell_quote(s.dir + "/farm.env") + "\n"
                  "exec \"$PYRE\" --threads \"$THREADS\" simulate \"${SCENE[@]}\" -o \"$SIM\" --frames \"$FRAMES\" --resume\n",
              true});
+    const auto survey_script = [&](const std::string& name, const std::string& what, const StageRequest& request,
+                                   const std::string& command) {
+        return "#!/bin/bash\n# pyre farm: " + what + "\n" + sbatch_header(s, name, name + "-%j.log", request) +
+               "#SBATCH --kill-on-invalid-dep=yes\nset -euo pipefail\nsource " + shell_quote(s.dir + "/farm.env") +
+               "\nexec " + command + "\n";
+    };
+    files.push_back({"bake-survey.sbatch",
+                     survey_script("bake-survey",
+                                   "the adapting white of --adapt auto, surveyed once over FRAMES into BAKE_SURVEY "
+                                   "(nothing to do when BAKE_ARGS give --adapt)",
+                                   s.bake,
+                                   "\"$PYRE\" --threads \"$THREADS\" bake \"$INPUT\" -o \"$BAKED\" --frames \"$FRAMES\" "
+                                   "--survey \"$BAKE_SURVEY\" --survey-only \"${BAKE_ARGS[@]}\""),
+                     true});
     files.push_back({"bake.sbatch",
-                     array_script(s, "bake", "black-body emission, CHUNK frames a task; --adapt auto still surveys "
-                                             "every frame of FRAMES, so the colours are one machine's",
+                     array_script(s, "bake", "black-body emission, CHUNK frames a task; --adapt auto's white from "
+                                             "BAKE_SURVEY (the whole range's, so the colours are one machine's)",
                                   s.bake,
                                   "\"$PYRE\" --threads \"$THREADS\" bake \"$INPUT\" -o \"$BAKED\" --frames \"$FRAMES\" "
-                                  "--chunk \"$CHUNK\" --task-index \"$SLURM_ARRAY_TASK_ID\" \"${BAKE_ARGS[@]}\""),
+                                  "--chunk \"$CHUNK\" --task-index \"$SLURM_ARRAY_TASK_ID\" --survey \"$BAKE_SURVEY\" "
+                                  "\"${BAKE_ARGS[@]}\""),
                      true});
+    if (metered)
+        files.push_back({"render-survey.sbatch",
+                         survey_script("render-survey",
+                                       "the PNG sequence's one exposure, metered once over FRAMES into RENDER_SURVEY "
+                                       "(nothing to do when RENDER_ARGS give --exposure)",
+                                       s.render,
+                                       "\"$PYRE\" --threads \"$THREADS\" render \"$BAKED\" -o \"$IMAGES\" --frames "
+                                       "\"$FRAMES\" --survey \"$RENDER_SURVEY\" --survey-only \"${RENDER_ARGS[@]}\""),
+                         true});
     files.push_back({"render.sbatch",
-                     array_script(s, "render", "images, CHUNK frames a task; the camera and a PNG's metered exposure "
-                                               "are the whole range's, as on one machine",
+                     array_script(s, "render", std::string("images, CHUNK frames a task; the camera is the range's "
+                                                           "first frame's") +
+                                                   (metered ? ", the exposure RENDER_SURVEY's, as on one machine" : ""),
                                   s.render,
                                   "\"$PYRE\" --threads \"$THREADS\" render \"$BAKED\" -o \"$IMAGES\" --frames \"$FRAMES\" "
-                                  "--chunk \"$CHUNK\" --task-index \"$SLURM_ARRAY_TASK_ID\" \"${RENDER_ARGS[@]}\""),
+                                  "--chunk \"$CHUNK\" --task-index \"$SLURM_ARRAY_TASK_ID\" " +
+                                      std::string(metered ? "--survey \"$RENDER_SURVEY\" " : "") +
+                                      "\"${RENDER_ARGS[@]}\""),
                      true});
     if (s.validate)
         files.push_back({"validate.sbatch",
@@ -136,18 +168,27 @@ std::vector<ChainFile> slurm_chain(const ChainSpec& s) {
         "\nsubmit() { local id; id=$(sbatch --parsable \"$@\"); echo \"${id%%;*}\"; }\n";
     std::string ids;
     if (simulate) {
-        submit += "sim=$(submit simulate.sbatch)\nbake=$(submit --dependency=afterok:$sim bake.sbatch)\n";
-        ids = "$sim,$bake,$render";
+        submit += "sim=$(submit simulate.sbatch)\nbake_survey=$(submit --dependency=afterok:$sim bake-survey.sbatch)\n";
+        ids = "$sim,$bake_survey,$bake,";
     } else {
-        submit += "bake=$(submit bake.sbatch)\n";
-        ids = "$bake,$render";
+        submit += "bake_survey=$(submit bake-survey.sbatch)\n";
+        ids = "$bake_survey,$bake,";
     }
-    submit += "render=$(submit --dependency=" + after_bake + ":$bake render.sbatch)\n";
+    submit += "bake=$(submit --dependency=afterok:$bake_survey bake.sbatch)\n";
+    if (metered) {
+        submit += "render_survey=$(submit --dependency=" + after_bake + ":$bake render-survey.sbatch)\n"
+                  "render=$(submit --dependency=afterok:$render_survey render.sbatch)\n";
+        ids += "$render_survey,$render";
+    } else {
+        submit += "render=$(submit --dependency=" + after_bake + ":$bake render.sbatch)\n";
+        ids += "$render";
+    }
     if (s.validate) {
         submit += "validate=$(submit --dependency=" + after_bake + ":$bake validate.sbatch)\n";
         ids += ",$validate";
     }
-    submit += std::string("echo \"") + (simulate ? "simulate=$sim " : "") + "bake=$bake render=$render" +
+    submit += std::string("echo \"") + (simulate ? "simulate=$sim " : "") + "bake_survey=$bake_survey bake=$bake " +
+              (metered ? "render_survey=$render_survey " : "") + "render=$render" +
               (s.validate ? " validate=$validate" : "") + "\" >> jobs\n" +
               "echo \"pyre farm: submitted " + (simulate ? "simulate $sim, " : "") +
               "bake $bake and render $render" + (s.validate ? " and validate $validate" : "") +
@@ -194,18 +235,25 @@ std::vector<ChainFile> slurm_chain(const ChainSpec& s) {
     if (s.validate)
         resubmit += "  validate_tasks=$(pending validate povray \"$BAKED\" -o \"$VALIDATED\" \"${VALIDATE_ARGS[@]}\")\n";
     resubmit += "fi\n";
-    resubmit += "after=()\nif [[ -n $bake_tasks ]]; then\n"
-                "  bake=$(submit --array=\"$bake_tasks$(throttle)\" bake.sbatch)\n"
+    resubmit += "after=()\nrender_after=()\nif [[ -n $bake_tasks ]]; then\n"
+                "  # The survey first (its file is redone only when its inputs changed).\n"
+                "  bake_survey=$(submit bake-survey.sbatch)\n"
+                "  bake=$(submit --array=\"$bake_tasks$(throttle)\" --dependency=afterok:$bake_survey bake.sbatch)\n"
                 "  echo \"pyre farm: bake tasks $bake_tasks again: job $bake\"\n"
-                "  echo \"bake=$bake\" >> jobs\n"
+                "  echo \"bake_survey=$bake_survey bake=$bake\" >> jobs\n"
                 "  after=(--dependency=afterok:$bake)\n"
-                "  # New bakes change the inputs of every image metered with them: all tasks, each\n"
+                "  render_after=(\"${after[@]}\")\n";
+    if (metered)
+        resubmit += "  render_survey=$(submit --dependency=afterok:$bake render-survey.sbatch)\n"
+                    "  echo \"render_survey=$render_survey\" >> jobs\n"
+                    "  render_after=(--dependency=afterok:$render_survey)\n";
+    resubmit += "  # New bakes change the inputs of every image metered with them: all tasks, each\n"
                 "  # skipping what is still current.\n"
                 "  render_tasks=$all\n";
     if (s.validate) resubmit += "  validate_tasks=$all\n";
     resubmit += "fi\n"
                 "if [[ -n $render_tasks ]]; then\n"
-                "  render=$(submit --array=\"$render_tasks$(throttle)\" \"${after[@]}\" render.sbatch)\n"
+                "  render=$(submit --array=\"$render_tasks$(throttle)\" \"${render_after[@]}\" render.sbatch)\n"
                 "  echo \"pyre farm: render tasks $render_tasks again: job $render\"\n"
                 "  echo \"render=$render\" >> jobs\nfi\n";
     if (s.validate)

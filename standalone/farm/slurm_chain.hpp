@@ -3,7 +3,8 @@
 // simulation is one job (sequential in time; requeued, it resumes from its checkpoint);
 // bake, render and the optional POV-Ray validation are job arrays of `--chunk` frames a
 // task, render and validate after the whole bake (each of their tasks reads the range's
-// first frame, and a PNG sequence meters every frame). Nothing here runs Slurm.
+// first frame); the range-wide surveys (bake's auto white, a PNG sequence's exposure) run
+// once as their own jobs and the tasks read their files. Nothing here runs Slurm.
 #include "cli_support/frames.hpp"
 
 #include <cstdint>
@@ -42,8 +43,10 @@ struct ChainFile {
     bool executable = false;
 };
 
-// farm.env, simulate.sbatch (unless a sequence is given), bake.sbatch, render.sbatch,
-// validate.sbatch (with validate), submit.sh and resubmit.sh.
+// farm.env, simulate.sbatch (unless a sequence is given), bake-survey.sbatch (one job:
+// --adapt auto's white over the range, before the bake array), bake.sbatch,
+// render-survey.sbatch (PNG only: the metered exposure over the range, after the bake),
+// render.sbatch, validate.sbatch (with validate), submit.sh and resubmit.sh.
 std::vector<ChainFile> slurm_chain(const ChainSpec& spec);
 
 // How many array tasks the chain's arrays have.

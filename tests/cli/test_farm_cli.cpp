@@ -35,6 +35,13 @@ Run run_pyre(const fs::path& dir, const std::string& args, const std::string& en
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
 }
 
+std::string read_text(const fs::path& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
 // The same, with stdout kept too.
 struct Printed {
     int code;
@@ -220,6 +227,51 @@ TEST_CASE("a farm task names with --pending the frames it would make, and grids 
     const Printed single = run_pyre_printed(dir, "-q render out/fire.0001.vdb -o one.exr --pending");
     CHECK(single.code == 2);
     CHECK_THAT(single.err, Catch::Contains("--pending needs a frame pattern"));
+}
+
+TEST_CASE("a survey made once gives every farm task one machine's white and exposure, bit for bit", "[cli][farm]") {
+    const fs::path dir = simulated("survey");
+    for (const char* d : {"one", "farm"}) fs::create_directories(dir / d);
+    REQUIRE(run_pyre(dir, "-q " + bake_args + " -o 'one/fire.####.vdb'").code == 0);
+    REQUIRE(run_pyre(dir, "-q " + render_args + " 'one/fire.####.vdb' -o 'one/fire.####.png'").code == 0);
+    // The surveys alone: a file each, no frame made.
+    const Run white = run_pyre(dir, bake_args + " -o 'farm/fire.####.vdb' --survey bake.survey --survey-only");
+    INFO(white.err);
+    REQUIRE(white.code == 0);
+    CHECK_THAT(read_text(dir / "bake.survey"), Catch::Contains("adapting_white_K = "));
+    CHECK(!fs::exists(dir / "farm/fire.0001.vdb"));
+    for (int task : {1, 0}) {
+        const Run r = run_pyre(dir, bake_args + " -o 'farm/fire.####.vdb' --survey bake.survey --chunk 4 --task-index " +
+                                        std::to_string(task));
+        INFO(r.err);
+        REQUIRE(r.code == 0);
+        CHECK_THAT(r.err, Catch::Contains("auto adaptation from bake.survey") && !Catch::Contains("auto adaptation: "));
+    }
+    const std::string render = render_args + " 'farm/fire.####.vdb' -o 'farm/fire.####.png' --survey render.survey";
+    REQUIRE(run_pyre(dir, "-q " + render + " --survey-only").code == 0);
+    CHECK(!fs::exists(dir / "farm/fire.0001.png"));
+    for (int task : {1, 0}) {
+        const Run r = run_pyre(dir, render + " --chunk 4 --task-index " + std::to_string(task));
+        INFO(r.err);
+        REQUIRE(r.code == 0);
+        CHECK_THAT(r.err, Catch::Contains("exposure auto from render.survey") && !Catch::Contains("metering pass"));
+    }
+    for (int f = 1; f <= 8; ++f) {
+        pyre::test::require_same_grids(dir / frame("one", f, "vdb"), dir / frame("farm", f, "vdb"));
+        pyre::test::require_same_pixels(dir / frame("one", f, "png"), dir / frame("farm", f, "png"));
+    }
+    // A survey of other inputs is not used: the task surveys again and rewrites it.
+    const std::string kept = read_text(dir / "render.survey");
+    {
+        std::string other = kept;
+        other.replace(other.find("key = ") + 6, 16, "0123456789abcdef");
+        std::ofstream(dir / "render.survey", std::ios::trunc) << other;
+    }
+    fs::remove(dir / "farm/fire.0002.png");
+    const Run again = run_pyre(dir, render + " --chunk 4 --task-index 0");
+    CHECK_THAT(again.err, !Catch::Contains("exposure auto from") && Catch::Contains("exposure auto:"));
+    CHECK(read_text(dir / "render.survey") == kept);
+    pyre::test::require_same_pixels(dir / frame("one", 2, "png"), dir / frame("farm", 2, "png"));
 }
 
 TEST_CASE("farm slurm refuses a sequence with missing frames before it writes anything", "[cli][farm][errors]") {

@@ -39,7 +39,7 @@ std::map<std::string, std::string> files_of(const ChainSpec& s) {
 
 TEST_CASE("the chain simulates once, then bakes and renders in arrays, render after the whole bake", "[farm][unit]") {
     const auto files = files_of(spec_of_8_frames());
-    REQUIRE(files.size() == 6);
+    REQUIRE(files.size() == 8);  // farm.env, 5 job scripts, submit.sh, resubmit.sh
     const std::string& bake = files.at("bake.sbatch");
     CHECK_THAT(bake, Catch::Contains("#SBATCH --array=0-2%2\n") && Catch::Contains("#SBATCH --mem=300M\n") &&
                          Catch::Contains("#SBATCH --time=7\n") && Catch::Contains("#SBATCH --cpus-per-task=4\n") &&
@@ -49,10 +49,18 @@ TEST_CASE("the chain simulates once, then bakes and renders in arrays, render af
                          Catch::Contains("--task-index \"$SLURM_ARRAY_TASK_ID\""));
     CHECK_THAT(files.at("simulate.sbatch"), Catch::Contains("#SBATCH --requeue") && Catch::Contains("--resume"));
     const std::string& submit = files.at("submit.sh");
-    CHECK_THAT(submit, Catch::Contains("--dependency=afterok:$sim bake.sbatch") &&
-                           Catch::Contains("--dependency=afterok:$bake render.sbatch") &&
+    // The surveys once: the white before the bake array, the exposure after it.
+    CHECK_THAT(submit, Catch::Contains("bake_survey=$(submit --dependency=afterok:$sim bake-survey.sbatch)") &&
+                           Catch::Contains("bake=$(submit --dependency=afterok:$bake_survey bake.sbatch)") &&
+                           Catch::Contains("--dependency=afterok:$bake render-survey.sbatch") &&
+                           Catch::Contains("--dependency=afterok:$render_survey render.sbatch") &&
                            !Catch::Contains("aftercorr") &&  // a render task reads every frame's bake
                            Catch::Contains("squeue -j") && Catch::Contains("sacct -j"));
+    CHECK_THAT(files.at("bake-survey.sbatch"), Catch::Contains("--survey \"$BAKE_SURVEY\" --survey-only") &&
+                                                   !Catch::Contains("--array"));
+    CHECK_THAT(files.at("render-survey.sbatch"), Catch::Contains("--survey \"$RENDER_SURVEY\" --survey-only"));
+    CHECK_THAT(bake, Catch::Contains("--survey \"$BAKE_SURVEY\""));
+    CHECK_THAT(files.at("render.sbatch"), Catch::Contains("--survey \"$RENDER_SURVEY\""));
     const std::string& env = files.at("farm.env");
     CHECK_THAT(env, Catch::Contains("DIR='/shared/shot 1'") && Catch::Contains("TASKS=3 ") &&
                         Catch::Contains("RENDER_ARGS=(--width 960 --height 540)"));
@@ -76,10 +84,16 @@ TEST_CASE("a sequence is baked without a simulation, then rendered and validated
     CHECK(files.count("validate.sbatch") == 1);
     CHECK_THAT(files.at("farm.env"), Catch::Contains("INPUT='/shared/cache/smoke.%04d.vdb'"));
     CHECK_THAT(files.at("bake.sbatch"), Catch::Contains("#SBATCH --array=0-2\n"));
-    CHECK_THAT(files.at("submit.sh"), Catch::Contains("bake=$(submit bake.sbatch)") &&
-                                          Catch::Contains("--dependency=afterok:$bake render.sbatch") &&
+    CHECK_THAT(files.at("submit.sh"), Catch::Contains("bake_survey=$(submit bake-survey.sbatch)") &&
+                                          Catch::Contains("--dependency=afterok:$render_survey render.sbatch") &&
                                           Catch::Contains("--dependency=afterok:$bake validate.sbatch") &&
                                           !Catch::Contains("aftercorr"));
+    // EXR images are raw (no metered exposure): no render survey.
+    s.image_extension = "exr";
+    const auto exr = files_of(s);
+    CHECK(exr.count("render-survey.sbatch") == 0);
+    CHECK_THAT(exr.at("submit.sh"), Catch::Contains("--dependency=afterok:$bake render.sbatch"));
+    CHECK_THAT(exr.at("render.sbatch"), !Catch::Contains("--survey"));
     CHECK_THAT(files.at("resubmit.sh"), !Catch::Contains("submit.sh\n") &&
                                             Catch::Contains("pending validate povray \"$BAKED\" -o \"$VALIDATED\""));
 }

@@ -128,8 +128,8 @@ TEST_CASE("a Slurm job chain gives the single-machine frames and resubmits only 
     INFO(submitted.out);
     REQUIRE(submitted.code == 0);
     CHECK_THAT(submitted.out, Catch::Contains("first frame timed") && Catch::Contains("squeue -j"));
-    for (const char* script : {"simulate.sbatch", "bake.sbatch", "render.sbatch", "validate.sbatch", "submit.sh",
-                               "resubmit.sh"})
+    for (const char* script : {"simulate.sbatch", "bake-survey.sbatch", "bake.sbatch", "render-survey.sbatch",
+                               "render.sbatch", "validate.sbatch", "submit.sh", "resubmit.sh"})
         REQUIRE(fs::exists(job / script));
     const std::string jobs = read_text(job / "jobs");
     const std::string sim = job_id(jobs, "simulate"), bake = job_id(jobs, "bake"), render = job_id(jobs, "render"),
@@ -157,6 +157,12 @@ TEST_CASE("a Slurm job chain gives the single-machine frames and resubmits only 
         }
     }
 
+    // The surveys were made once, by their jobs, and every task read them.
+    CHECK_THAT(read_text(job / "bake.survey"), Catch::Contains("adapting_white_K = "));
+    CHECK_THAT(read_text(job / "render.survey"), Catch::Contains("exposure_EV = "));
+    const Shell task_logs = shell(cluster.dir, "cat '" + job.string() + "'/logs/bake-*_*.log '" + job.string() +
+                                                   "'/logs/render-*_*.log");
+    CHECK_THAT(task_logs.out, !Catch::Contains("metering pass"));
     // Every baked frame validated against POV-Ray, a report each.
     for (int f = 1; f <= 8; ++f) {
         char report[32];
@@ -191,9 +197,9 @@ TEST_CASE("a Slurm job chain gives the single-machine frames and resubmits only 
     const Shell nothing = shell(cluster.dir, "'" + (job / "resubmit.sh").string() + "'");
     CHECK_THAT(nothing.out, Catch::Contains("nothing to resubmit"));
 
-    std::printf("slurm farm: 8-frame chain (1 simulate job, 4 bake + 4 render + 4 validate tasks of 2 frames, 2 at "
-                "once, 1 thread each; the first-frame estimate included): %.1f s on the local cluster; the same "
-                "pipeline on one machine: %.1f s; overhead %.2f s a job (the difference over 13 jobs); resubmission "
-                "of three render tasks: %.1f s\n",
-                chain_s, one_s, (chain_s - one_s) / 13.0, again_s);
+    std::printf("slurm farm: 8-frame chain (1 simulate job, 2 survey jobs, 4 bake + 4 render + 4 validate tasks of 2 "
+                "frames, 2 at once, 1 thread each; the first-frame estimate included): %.1f s on the local cluster; "
+                "the same pipeline on one machine: %.1f s; overhead %.2f s a job (the difference over 15 jobs); "
+                "resubmission of three render tasks: %.1f s\n",
+                chain_s, one_s, (chain_s - one_s) / 15.0, again_s);
 }
