@@ -390,7 +390,18 @@ void meter_frame(ExposureMeter& meter, const Plan& plan, const RenderOptions& o,
     const FrameColour f = frame_colour(plan, o, medium, input);
     const auto [w, h] = exposure_preview_size(o.width, o.height);
     const Camera preview(camera.eye(), camera.look_at(), camera.up_hint(), camera.hfov_deg(), w, h);
-    meter.add(render_in_space(medium, preview, f), plan.pipeline->luminance_weights(f.space));
+    const std::array<double, 3> weights = plan.pipeline->luminance_weights(f.space);
+    const Image image = render_in_space(medium, preview, f);
+    ExposureMeter mine;
+    mine.add(image, weights);
+    // An emitter smaller than a preview pixel can fall between its rays: a frame whose
+    // preview shows no light is metered at the output's size (where empty space costs
+    // little to march), so a small bright fire is not shown at 0 EV, far too bright.
+    if (!mine.exposure_EV() && (w < o.width || h < o.height)) {
+        meter.add(render_in_space(medium, camera, f), weights);
+        return;
+    }
+    meter.add(image, weights);
 }
 
 // One run of `pyre render` over its frames, in stages: load a frame's medium (the

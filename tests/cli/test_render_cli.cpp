@@ -395,6 +395,22 @@ TEST_CASE("pyre render PNG sequences get one metered exposure: frames keep their
     CHECK(diff <= 1.5 / 255.0);
 }
 
+TEST_CASE("pyre render meters a fire smaller than a preview pixel at the output's size", "[render][cli][exposure]") {
+    // The built-in fire 400 m away: about 0.4 preview pixels across at 128 px, 3 at 1024.
+    const fs::path dir = scratch("exposure_tiny");
+    REQUIRE(run("-q bake builtin:fire -o '" + (dir / "fire.vdb").string() + "'", dir).code == 0);
+    const std::string view = " --width 1024 --height 1024 --eye 0,0.5,400 --fov 40";
+    const Result png = run("render '" + (dir / "fire.vdb").string() + "' -o '" + (dir / "far.png").string() + "'" + view, dir);
+    INFO(png.err);
+    REQUIRE(png.code == 0);
+    CHECK_THAT(png.err, !Catch::Contains("nothing emits"));
+    // The exposure is the meter's definition over the full-size raw integral.
+    REQUIRE(run("render '" + (dir / "fire.vdb").string() + "' -o '" + (dir / "far.exr").string() + "'" + view, dir).code == 0);
+    const auto [sum_Y, sum_Y2] = luminance_sums(read_rgb_image((dir / "far.exr").string()));
+    REQUIRE(sum_Y2 > 0.0);
+    CHECK(std::stod(png_text(dir / "far.png", "pyre:exposure_EV")) == Approx(std::log2(sum_Y / sum_Y2)).margin(1e-4));
+}
+
 TEST_CASE("pyre render --exposure: EV given applies to PNG and EXR, auto leaves EXR raw",
           "[render][cli][exposure]") {
     const fs::path dir = scratch("exposure_given");
