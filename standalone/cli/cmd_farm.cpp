@@ -221,9 +221,16 @@ int run_farm_slurm(const FarmOptions& o, const GlobalOptions& global) {
     if (!o.no_estimate) estimate_requests(o, spec, scene.get(), global.quiet);
     apply_overrides(o, spec);
 
+    const bool rewritten = fs::exists(fs::path(spec.dir) / "farm.env", ec);
     for (const farm::ChainFile& f : farm::slurm_chain(spec))
         write_file_atomic((fs::path(spec.dir) / f.name).string(), f.text, f.executable);
     remove_job.armed = false;
+    // Even with --quiet: a wrangler's edits to the scripts are gone.
+    if (rewritten)
+        std::fprintf(stderr,
+                     "pyre farm: note: %s held a job chain: its scripts are written anew (edits to them are gone); "
+                     "jobs, logs and frames are kept\n",
+                     spec.dir.c_str());
     if (!global.quiet)
         std::fprintf(stderr,
                      "pyre farm: job chain in %s: %sthe survey jobs, %d bake, %d render%s task(s) of %d frame(s), "

@@ -310,6 +310,14 @@ TEST_CASE("farm slurm refuses a sequence with missing frames before it writes an
     CHECK_THAT(bad.err, Catch::Contains("timing the first frame") && Catch::Contains("--bogus") &&
                             !Catch::Contains("Run with --help"));
     CHECK(!fs::exists(dir / "job4"));
+    // Written again into the same folder: said, even with -q.
+    const std::string chain = "-q farm slurm -o job5 --sequence 'sim/fire.####.vdb' --frames 1-8 --no-estimate";
+    const Run first = run_pyre(dir, chain);
+    REQUIRE(first.code == 0);
+    CHECK_THAT(first.err, !Catch::Contains("held a job chain"));
+    const Run second = run_pyre(dir, chain);
+    CHECK(second.code == 0);
+    CHECK_THAT(second.err, Catch::Contains("held a job chain: its scripts are written anew"));
 }
 
 TEST_CASE("farm options refuse what cannot be divided, naming the option", "[cli][farm][errors]") {
