@@ -12,6 +12,7 @@
 #include "procedural/procedural_fire.hpp"
 #include "cli_support/progress.hpp"
 #include "pyre/colour/colour_pipeline.hpp"
+#include "pyre/colour/temperature_table.hpp"
 #include "pyre/bake/emission_baker.hpp"
 #include "pyre/core/error.hpp"
 #include "pyre/core/version.hpp"
@@ -329,20 +330,31 @@ std::optional<double> surveyed_adapting_white_K(const FarmPlan& farm, const Bake
                                                 const BakeSettings& settings, const ColourPipeline& pipeline,
                                                 const std::string& options, const MemoryLimit& limit,
                                                 const GlobalOptions& global) {
-    if (o.farm.survey.empty() || settings.adaptation.mode != Adaptation::Mode::Auto)
+    if (o.farm.survey.empty() || settings.adaptation.mode != Adaptation::Mode::Auto) {
+        if (o.farm.survey_only && !global.quiet)
+            std::fprintf(stderr, "pyre bake: --survey-only: nothing to survey (--adapt is not auto)\n");
         return bake_adapting_white_K(farm.sequence, o, settings, limit, global);
+    }
     InputHashes inputs;
     OutputKey key;
     key.add("command", "bake survey").add("version", version_string()).add("ocio", pipeline.description());
     key.add("options", options);
     for (const FramePaths& f : farm.sequence) key.add("surveyed", inputs.of(f.input));
     if (const std::optional<SurveyValues> kept = read_survey(o.farm.survey, key.hex())) {
+        // "none", or a temperature the table covers; anything else is damage, surveyed again.
         const std::optional<double> white = survey_number(*kept, "adapting_white_K");
-        if (!global.quiet)
-            std::fprintf(stderr, "pyre bake: auto adaptation from %s: %s\n", o.farm.survey.c_str(),
-                         white ? fmt::format("emission-weighted temperature {:.1f} K", *white).c_str()
-                               : "nothing emits; no adaptation");
-        return white;
+        const bool none = std::any_of(kept->begin(), kept->end(), [](const auto& v) {
+            return v.first == "adapting_white_K" && v.second == "none";
+        });
+        if (none || (white && *white >= TemperatureTable::cutoff_K && *white <= TemperatureTable::max_K)) {
+            if (!global.quiet)
+                std::fprintf(stderr, "pyre bake: auto adaptation from %s: %s\n", o.farm.survey.c_str(),
+                             white ? fmt::format("emission-weighted temperature {:.1f} K", *white).c_str()
+                                   : "nothing emits; no adaptation");
+            return none ? std::nullopt : white;
+        }
+        std::fprintf(stderr, "pyre bake: warning: %s records no valid adapting white: surveyed again\n",
+                     o.farm.survey.c_str());
     }
     const std::optional<double> white = bake_adapting_white_K(farm.sequence, o, settings, limit, global);
     write_survey(o.farm.survey, key.hex(), {{"adapting_white_K", white ? exact_number(*white) : "none"}});

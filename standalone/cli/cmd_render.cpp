@@ -320,8 +320,10 @@ void emission_space(const Plan& plan, const RenderOptions& o, const GridMedium& 
         return;
     }
     const std::string& config = medium.colour_config();
+    bool config_read = false;
     if (!config.empty() && config != here.description()) {
         const std::optional<ColourPipeline> source = ColourPipeline::recorded(config);
+        config_read = source.has_value();
         if (source && source->has_colour_space(space)) {
             f.space = here.scene_linear_space();
             f.convert = here.matrix_from_config(*source, space, f.space);
@@ -345,12 +347,19 @@ void emission_space(const Plan& plan, const RenderOptions& o, const GridMedium& 
                             "--source-space NAME, the space of this config its values are in (one of {})",
                             input, space, config.empty() ? "" : " of OCIO config '" + config + "'",
                             here.description(),
-                            config.empty() ? "" : " (and that config cannot be read here)", spaces));
+                            config.empty() ? ""
+                            : config_read  ? " (and the file at that path now has no such space)"
+                                           : " (and that config cannot be read here)",
+                            spaces));
 }
 
 FrameColour frame_colour(const Plan& plan, const RenderOptions& o, const GridMedium& medium, const std::string& input) {
     FrameColour f{plan.settings, {}, std::nullopt};
     if (medium.mode() == MediumMode::Spectral) {
+        if (!o.source_space.empty())
+            throw Error(ErrorKind::InvalidArgument,
+                        "--source-space names the colour space of an rgb emission grid; --mode spectral makes its RGB "
+                        "from the bands in --colorspace (default scene_linear)");
         // The bands are physical: the spectrum is made into this config's RGB, the
         // --colorspace given or scene_linear.
         f.space = o.colour_space.empty() ? plan.pipeline->scene_linear_space() : o.colour_space;
@@ -436,13 +445,18 @@ class SequenceRender {
             if (const std::optional<SurveyValues> kept = read_survey(o_.farm.survey, survey_key_)) {
                 const std::optional<double> ev = survey_number(*kept, "exposure_EV");
                 const std::optional<double> mean_Y = survey_number(*kept, "weighted_mean_luminance");
-                if (ev && mean_Y) {
+                // Only what a meter can give (the bake's exposure range, a finite mean);
+                // anything else is damage: metered again, and the file rewritten.
+                if (ev && mean_Y && std::fabs(*ev) <= 64.0 && std::isfinite(*mean_Y) && *mean_Y >= 0.0) {
                     png_exposure_EV_ = *ev;
                     metered_mean_Y_ = *mean_Y;
                     metered_ = true;
                     if (!g_.quiet)
                         std::fprintf(stderr, "pyre render: exposure auto from %s: %.4f EV\n", o_.farm.survey.c_str(),
                                      *png_exposure_EV_);
+                } else {
+                    std::fprintf(stderr, "pyre render: warning: %s records no valid exposure: metered again\n",
+                                 o_.farm.survey.c_str());
                 }
             }
         }

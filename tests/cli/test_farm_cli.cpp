@@ -272,6 +272,34 @@ TEST_CASE("a survey made once gives every farm task one machine's white and expo
     CHECK_THAT(again.err, !Catch::Contains("exposure auto from") && Catch::Contains("exposure auto:"));
     CHECK(read_text(dir / "render.survey") == kept);
     pyre::test::require_same_pixels(dir / frame("one", 2, "png"), dir / frame("farm", 2, "png"));
+    // The right key with a damaged value (cut short, not a number, out of range): never
+    // used, surveyed again and rewritten; the frames stay one machine's.
+    const std::string kept_white = read_text(dir / "bake.survey");
+    for (const std::string& value : {std::string(""), std::string("nan"), std::string("1e9")}) {
+        std::string damaged = kept_white;
+        damaged.replace(damaged.find("adapting_white_K = ") + 19, std::string::npos, value + "\n");
+        std::ofstream(dir / "bake.survey", std::ios::trunc) << damaged;
+        fs::remove(dir / "farm/fire.0003.vdb");
+        const Run r = run_pyre(dir, bake_args + " -o 'farm/fire.####.vdb' --survey bake.survey --chunk 4 --task-index 0");
+        INFO(value << "\n" << r.err);
+        CHECK(r.code == 0);
+        CHECK_THAT(r.err, Catch::Contains("records no valid adapting white: surveyed again"));
+        CHECK(read_text(dir / "bake.survey") == kept_white);
+        pyre::test::require_same_grids(dir / frame("one", 3, "vdb"), dir / frame("farm", 3, "vdb"));
+    }
+    for (const std::string& value : {std::string("nan"), std::string("1e308")}) {
+        std::string damaged = kept;
+        const auto at = damaged.find("exposure_EV = ") + 14;
+        damaged.replace(at, damaged.find('\n', at) - at, value);
+        std::ofstream(dir / "render.survey", std::ios::trunc) << damaged;
+        fs::remove(dir / "farm/fire.0002.png");
+        const Run r = run_pyre(dir, render + " --chunk 4 --task-index 0");
+        INFO(value << "\n" << r.err);
+        CHECK(r.code == 0);
+        CHECK_THAT(r.err, Catch::Contains("records no valid exposure: metered again"));
+        CHECK(read_text(dir / "render.survey") == kept);
+        pyre::test::require_same_pixels(dir / frame("one", 2, "png"), dir / frame("farm", 2, "png"));
+    }
 }
 
 TEST_CASE("farm slurm refuses a sequence with missing frames before it writes anything", "[cli][farm][errors]") {

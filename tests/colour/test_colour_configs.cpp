@@ -133,6 +133,20 @@ TEST_CASE("a frame baked with pyre's config renders under Blender's config in th
     CHECK(d.space == "Linear ACES");
     CHECK(max_relative_difference(c, d) < 1e-6);  // the same numbers, named by the role
 
+    // A config named by a relative path: the file records where it is, so a render from
+    // another working directory still finds it and converts.
+    {
+        std::ofstream out(dir / "relative.ocio");
+        out << pyre::embedded::default_ocio_config;
+    }
+    REQUIRE(run_pyre(dir, "-q bake builtin:fire -o acescg.vdb --colorspace ACEScg --ocio relative.ocio").code == 0);
+    fs::create_directories(dir / "elsewhere");
+    const Run elsewhere = run_pyre(dir / "elsewhere", render_of("../acescg.vdb") + "acescg.exr", blender_config);
+    INFO(elsewhere.err);
+    CHECK(elsewhere.code == 0);
+    CHECK(read_exr(dir / "elsewhere/acescg.exr").space == "Linear");
+    CHECK(max_relative_difference(a, read_exr(dir / "elsewhere/acescg.exr")) < 1e-3);
+
     // Linear Rec.709 from that vanished config has no interchange role: refused, naming
     // the file, both configs and --source-space; with it, rendered as told.
     const fs::path copy2 = dir / "config-copy2.ocio";

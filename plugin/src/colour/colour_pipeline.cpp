@@ -198,7 +198,10 @@ ColourPipeline ColourPipeline::from_file(const std::string& path) {
     }
     require_regular_luts(config, path);
     ColourPipeline p;
-    p.impl_ = make_impl(config, path);
+    // The absolute path: outputs record it (pyre:ocio_config), and a reader elsewhere,
+    // another working directory or a farm node, must find the same file.
+    const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+    p.impl_ = make_impl(config, ec ? path : absolute.lexically_normal().string());
     return p;
 }
 
