@@ -134,6 +134,22 @@ void prepare_output_dir(const std::string& dir) {
                                 "(remove it)", checkpoints));
 }
 
+// Whether `path` is a whole frame file of frame `frame`: a regular file whose header,
+// grid descriptors and offsets read (no grid decoded) and whose `pyre:frame` is `frame`.
+bool whole_frame(const std::string& path, int frame) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return false;
+    try {
+        VdbReadOptions options;
+        options.select = [](const std::vector<std::string>&) { return std::vector<std::string>(); };
+        const VdbFile file = read_vdb(path, options);
+        const auto recorded = file.metadata->getMetadata<openvdb::Int32Metadata>("pyre:frame");
+        return recorded && recorded->value() == frame;
+    } catch (const Error&) {
+        return false;
+    }
+}
+
 // --resume: the solver loaded from OUT's checkpoint when there is one that fits this
 // scene and frame range (a fresh one when a frame before it is gone from OUT); the
 // adapting white to go on with (the checkpoint's, else `adapting_white_K`).
@@ -169,17 +185,19 @@ double resume(const SimulateOptions& opt, const GlobalOptions& global, const sim
             throw Error(ErrorKind::InvalidArgument,
                         fmt::format("--resume: the checkpoint is at frame {}, past the last frame asked for ({})",
                                     info.frames_done, span.last));
-        // Frames before the checkpoint that are gone (deleted, or lost with a disk) cannot
-        // be made from it: the run starts again, and since it is deterministic (the same
-        // --threads) the frames it writes over are the ones there.
+        // Frames before the checkpoint that are gone (deleted, lost with a disk), cut short
+        // or another frame's (their structure and `pyre:frame` read, as a farm task checks
+        // a frame before it skips it) cannot be made from it: the run starts again, and
+        // since it is deterministic (the same --threads) the frames it writes over that
+        // were whole are the ones there.
         std::vector<int> missing;
         for (int f = span.first; f <= std::min(info.frames_done, span.last); ++f)
-            if (!fs::is_regular_file(frame_path(opt.out_dir, f))) missing.push_back(f);
+            if (!whole_frame(frame_path(opt.out_dir, f), f)) missing.push_back(f);
         if (!missing.empty()) {
             // Even with --quiet, as for a missing checkpoint: the run starts again.
             std::fprintf(stderr,
-                         "pyre simulate: warning: --resume: frame(s) %s missing from %s, before the checkpoint "
-                         "(after frame %d): starting again from frame 1\n",
+                         "pyre simulate: warning: --resume: frame(s) %s missing from %s, cut short or not this "
+                         "run's, before the checkpoint (after frame %d): starting again from frame 1\n",
                          cli::describe_frames(missing).c_str(), opt.out_dir.c_str(), info.frames_done);
             solver.reset();  // its memory back before the fresh one takes it
             solver = std::make_unique<sim::FireSolver>(scene);

@@ -326,6 +326,17 @@ TEST_CASE("simulate --resume continues a stopped run to the same result, bitwise
         CHECK(vdb_files(dir) == vdb_files(full));
         for (int f = 1; f <= kTinyFrames; ++f) require_same_frames(dir / frame_name(f), full / frame_name(f));
     }
+    // Cut short, or another frame's file in its place (the checkpoint is after frame 2
+    // now): the same.
+    fs::resize_file(dir / frame_name(1), fs::file_size(dir / frame_name(1)) / 2);
+    fs::copy_file(dir / frame_name(3), dir / frame_name(2), fs::copy_options::overwrite_existing);
+    {
+        const Run again = run_pyre("simulate '" + scene + "' -o '" + dir.string() + "' --resume");
+        INFO(again.stderr_text);
+        REQUIRE(again.exit_code == 0);
+        CHECK_THAT(again.stderr_text, Contains("frame(s) 1-2 missing") && Contains("starting again from frame 1"));
+        for (int f = 1; f <= kTinyFrames; ++f) require_same_frames(dir / frame_name(f), full / frame_name(f));
+    }
     // The log records each checkpoint's cost.
     std::ifstream log(dir / "simulate.log");
     const std::string log_text{std::istreambuf_iterator<char>(log), std::istreambuf_iterator<char>()};
