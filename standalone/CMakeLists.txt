@@ -1,6 +1,6 @@
 # The command line and the libraries it alone uses, one folder each (docs/architecture.md):
 #   cli/            the `pyre` command and its OpenVDB module
-#   cli_support/    frame patterns, progress, images (EXR, PNG), display exposure
+#   cli_support/    frame patterns, progress, images (EXR, PNG), display exposure, emission spaces
 #   simulate_io/    a simulated frame as OpenVDB grids, baked; checkpoints
 #   validation/povray/  the POV-Ray reference
 #   farm/           `pyre farm slurm`: job chain scripts, the first frame's estimate
@@ -53,9 +53,9 @@ target_link_libraries(pyre_scene PUBLIC pyre_core PRIVATE tomlplusplus::tomlplus
 
 add_library(pyre_cli_support STATIC cli_support/progress.cpp cli_support/frames.cpp cli_support/image_io.cpp
             cli_support/image_exr.cpp cli_support/image_png.cpp cli_support/blackbody_strip.cpp
-            cli_support/display_exposure.cpp cli_support/farm_task.cpp)
+            cli_support/display_exposure.cpp cli_support/emission_space.cpp cli_support/farm_task.cpp)
 target_include_directories(pyre_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pyre_cli_support PUBLIC pyre_colour PRIVATE OpenEXR::OpenEXR PNG::PNG OpenMP::OpenMP_CXX pyre_warnings)
+target_link_libraries(pyre_cli_support PUBLIC pyre_colour PRIVATE OpenEXR::OpenEXR PNG::PNG OpenMP::OpenMP_CXX fmt::fmt pyre_warnings)
 
 # The procedural test fire (`pyre bake --procedural`, benchmarks).
 add_library(pyre_procedural STATIC procedural/procedural_fire.cpp)

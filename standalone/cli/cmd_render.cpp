@@ -7,6 +7,7 @@
 #include "cli/commands.hpp"
 #include "cli/number_checks.hpp"
 #include "cli_support/display_exposure.hpp"
+#include "cli_support/emission_space.hpp"
 #include "cli/enum_option.hpp"
 #include "cli/farm_options.hpp"
 #include "cli_support/frames.hpp"
@@ -302,57 +303,6 @@ struct FrameColour {
     std::optional<Matrix3> convert;
 };
 
-// The rgb emission's space in the render's config. In order: --source-space; the
-// file's space through the interchange roles when the file records another config
-// pyre can read; the file's space by name; the space of the render's config that the
-// file's interchange role names. Throws pyre::Error(InvalidArgument) naming the file,
-// both configs and --source-space when none applies.
-void emission_space(const Plan& plan, const RenderOptions& o, const GridMedium& medium, const std::string& input,
-                    FrameColour& f) {
-    const ColourPipeline& here = *plan.pipeline;
-    if (!o.source_space.empty()) {
-        f.space = here.require_emission_space(o.source_space, "--source-space");
-        return;
-    }
-    const std::string& space = medium.colour_space();
-    if (space.empty()) {
-        f.space = here.scene_linear_space();
-        return;
-    }
-    const std::string& config = medium.colour_config();
-    bool config_read = false;
-    if (!config.empty() && config != here.description()) {
-        const std::optional<ColourPipeline> source = ColourPipeline::recorded(config);
-        config_read = source.has_value();
-        if (source && source->has_colour_space(space)) {
-            f.space = here.scene_linear_space();
-            f.convert = here.matrix_from_config(*source, space, f.space);
-            return;
-        }
-    }
-    if (here.has_colour_space(space)) {
-        f.space = here.require_emission_space(space, "the file's colour space");
-        return;
-    }
-    std::stringstream roles(medium.colour_space_roles());
-    for (std::string role; std::getline(roles, role, ',');)
-        if (const std::string named = here.role_colour_space(role); !named.empty()) {
-            f.space = named;
-            return;
-        }
-    std::string spaces;
-    for (const std::string& name : here.emission_space_names()) spaces += (spaces.empty() ? "'" : ", '") + name + "'";
-    throw Error(ErrorKind::InvalidArgument,
-                fmt::format("{}: its emission is in colour space '{}'{}, which OCIO config '{}' does not have{}; give "
-                            "--source-space NAME, the space of this config its values are in (one of {})",
-                            input, space, config.empty() ? "" : " of OCIO config '" + config + "'",
-                            here.description(),
-                            config.empty() ? ""
-                            : config_read  ? " (and the file at that path now has no such space)"
-                                           : " (and that config cannot be read here)",
-                            spaces));
-}
-
 FrameColour frame_colour(const Plan& plan, const RenderOptions& o, const GridMedium& medium, const std::string& input) {
     FrameColour f{plan.settings, {}, std::nullopt};
     if (medium.mode() == MediumMode::Spectral) {
@@ -369,7 +319,11 @@ FrameColour frame_colour(const Plan& plan, const RenderOptions& o, const GridMed
         f.settings.spectral_to_rgb = spectral_to_rgb_matrix(medium.bands(), plan.pipeline->rgb_from_xyz(f.space, white));
         f.settings.spectral_colour_space = f.space;
     } else {
-        emission_space(plan, o, medium, input, f);
+        EmissionSpace e = emission_space(
+            *plan.pipeline, {medium.colour_space(), medium.colour_config(), medium.colour_space_roles()},
+            o.source_space, input);
+        f.space = std::move(e.space);
+        f.convert = e.convert;
     }
     return f;
 }
