@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -27,9 +28,17 @@ TEST_CASE("read_rgb_image reads POV-Ray's +FE half EXRs (RGB and RGBA) as OpenIm
     for (const char* alpha : {"-UA", "+UA"}) {
         INFO("POV-Ray " << alpha);
         const std::string out = (dir / (std::string("ball") + alpha + ".exr")).string();
+        const fs::path log = dir / (std::string("ball") + alpha + ".log");
         const std::string cmd = "povray +I" + (dir / "ball.pov").string() + " +O" + out + " +FE " + alpha +
-                                " +W17 +H11 -D -V >/dev/null 2>&1";
-        REQUIRE(std::system(cmd.c_str()) == 0);
+                                " +W17 +H11 -D -V >'" + log.string() + "' 2>&1";
+        const int status = std::system(cmd.c_str());
+        if (status != 0) {  // what POV-Ray said, to tell a failure of its own from ours
+            std::ifstream in(log);
+            std::stringstream said;
+            said << in.rdbuf();
+            INFO("povray exit status " << status << ":\n" << said.str());
+            REQUIRE(status == 0);
+        }
         auto in = OIIO::ImageInput::open(out);
         REQUIRE(in);
         const OIIO::ImageSpec spec = in->spec();
